@@ -141,6 +141,14 @@ class ShapeSpec:
     plane: str = "xz"
     mode: str = "outline"
     fill: str = "surface"
+    where: Location | None = None  # the shape mapping in the show file
+    keys: dict[str, Location] = field(default_factory=dict)  # where each param key was written
+
+    def loc(self, key: str | None = None) -> Location | None:
+        """Location of param ``key`` (or of the shape itself) for error messages."""
+        if key is not None and key in self.keys:
+            return self.keys[key]
+        return self.where
 
 
 @dataclass(frozen=True)
