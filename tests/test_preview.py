@@ -1,0 +1,437 @@
+"""In-process tests of the viser preview: drive the controls from Python, check the scene.
+
+The synthetic show (``make_show``) is built here so the tests need no pipeline: a few
+hundred drones take off from a home grid, form a vertical ring seen from the audience,
+hold it, morph into a square and land. Colours are distinctive: the left half of the
+fleet magenta, the right half green, then all cyan in the square. ``near_miss=True``
+plants two drones converging during the ring hold so the safety overlay has work to do.
+``tests/test_preview_browser.py`` reuses ``make_show``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import threading
+import time
+import urllib.request
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.distance import pdist, squareform
+
+from showc.preview import (
+    Preview,
+    PreviewSettings,
+    formation_label,
+    frame_at,
+    led_rgb,
+    near_misses,
+    serve,
+)
+from showc.show import Finding, FlightPlan, HomeGrid, InputError, Limits
+
+MAGENTA = (255, 0, 255)
+GREEN = (0, 255, 90)
+CYAN = (0, 220, 255)
+
+
+@dataclass(frozen=True)
+class FakeReport:
+    ok: bool
+    findings: tuple[Finding, ...] = ()
+
+
+@dataclass(frozen=True)
+class FakeShow:
+    """The CompiledShow attributes the preview uses."""
+
+    name: str
+    limits: Limits
+    plan: FlightPlan
+    times: np.ndarray
+    positions: np.ndarray
+    colors: np.ndarray
+    report: Any
+
+
+def make_show(n: int = 300, *, rate: float = 10.0, near_miss: bool = False) -> FakeShow:
+    """A ring-then-square show of ``n`` drones sampled at ``rate`` Hz (vectorised)."""
+    home = HomeGrid(spacing=3.0).positions(n)
+    ang = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    radius = 2.2 * n / (2 * np.pi)  # 2.2 m between neighbours: outside the amber margin
+    ring = np.stack([radius * np.cos(ang), np.zeros(n), radius + 12 + radius * np.sin(ang)], 1)
+    side = int(np.ceil(np.sqrt(n)))
+    r, c = np.divmod(np.arange(n), side)
+    square = np.stack([(c - side / 2) * 2.5, np.full(n, 5.0), 15 + r * 2.5], 1)
+    key_t = np.array([0.0, 12.0, 18.0, 26.0, 30.0, 40.0])
+    key_p = np.stack([home, ring, ring, square, square, home])
+    labels = ("home", "ring", "ring", "square", "square", "land")
+    left = ring[:, 0] < 0
+    key_c = np.zeros((len(key_t), n, 4), dtype=np.uint8)
+    key_c[..., 3] = 255
+    key_c[:3, left, :3] = MAGENTA
+    key_c[:3, ~left, :3] = GREEN
+    key_c[3:, :, :3] = CYAN
+    plan = FlightPlan(key_t, key_p, key_c, labels)
+
+    times = np.round(np.arange(0.0, key_t[-1] + 1e-9, 1.0 / rate), 9)
+    k = np.clip(np.searchsorted(key_t, times, side="right") - 1, 0, len(key_t) - 2)
+    w = ((times - key_t[k]) / (key_t[k + 1] - key_t[k]))[:, None, None]
+    positions = (key_p[k] + w * (key_p[k + 1] - key_p[k])).astype(np.float32)
+    colors = key_c[k].copy()
+    findings: tuple[Finding, ...] = ()
+    if near_miss:
+        # Drones 0 and 1 (neighbours on the ring) close to 1.0 m at t = 15 s and back.
+        hold = (times >= 12.0) & (times <= 18.0)
+        squeeze = np.clip(1.0 - np.abs(times - 15.0) / 3.0, 0.0, 1.0)[hold]
+        mid = (positions[hold, 0] + positions[hold, 1]) / 2
+        half = (positions[hold, 1] - positions[hold, 0]) / 2
+        gap = np.linalg.norm(half, axis=1, keepdims=True)
+        target = (gap - squeeze[:, None] * (gap - 0.5)) / gap  # half-gap shrinks to 0.5 m
+        positions[hold, 0] = mid - half * target
+        positions[hold, 1] = mid + half * target
+        findings = (
+            Finding(
+                "min_separation",
+                "drones 0 and 1 are 1.00 m apart (limit 1.5 m)",
+                time=15.0,
+                drones=(0, 1),
+                value=1.0,
+                limit=1.5,
+                end=15.5,
+                where="ring",
+            ),
+            Finding("max_speed_xy", "drone 7 reaches 8.4 m/s", time=20.0, drones=(7,)),
+        )
+    report = FakeReport(ok=not findings, findings=findings)
+    return FakeShow("synthetic ring", Limits(), plan, times, positions, colors, report)
+
+
+# --------------------------------------------------------------------------- fixtures
+@contextlib.contextmanager
+def viser_server():
+    import viser
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        yield server
+    finally:
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
+
+
+@pytest.fixture(scope="module")
+def server():
+    with viser_server() as s:
+        yield s
+
+
+@pytest.fixture(scope="module")
+def show() -> FakeShow:
+    return make_show(300, near_miss=True)
+
+
+@pytest.fixture
+def preview(server, show) -> Preview:
+    server.scene.reset()
+    server.gui.reset()
+    return Preview(show, server, settings=PreviewSettings(stars=50))
+
+
+def brute_pairs(points: np.ndarray, below: float) -> set[tuple[int, int]]:
+    d = squareform(pdist(points.astype(np.float64)))
+    i, j = np.nonzero(np.triu(d < below, k=1))
+    return set(zip(i.tolist(), j.tolist(), strict=True))
+
+
+# --------------------------------------------------------------------------- scene == frame
+def test_slider_at_a_frame_shows_that_frame(preview, show):
+    for k in (0, 57, 150, 251, len(show.times) - 1):
+        preview.time_slider.value = float(show.times[k])
+        assert preview.frame == k
+        np.testing.assert_array_equal(preview.scene_points(), show.positions[k])
+        np.testing.assert_array_equal(preview.scene_colors(), show.colors[k, :, :3])
+        assert preview.scene_points().dtype == np.float32
+
+
+def test_slider_between_frames_is_the_straight_segment(preview, show):
+    t = 7.25  # between frames 72 and 73 at 10 Hz
+    preview.time_slider.value = t
+    w = (t - show.times[72]) / (show.times[73] - show.times[72])
+    expected = show.positions[72] + np.float32(w) * (show.positions[73] - show.positions[72])
+    np.testing.assert_allclose(preview.scene_points(), expected, atol=1e-4)
+    np.testing.assert_array_equal(preview.scene_colors(), show.colors[72, :, :3])
+    assert preview.time == pytest.approx(t)
+
+
+def test_distinctive_colours_reach_the_scene(preview):
+    preview.set_time(15.0)
+    rgb = {tuple(c) for c in preview.scene_colors().tolist()}
+    assert rgb == {MAGENTA, GREEN}
+    preview.jump_to_formation("square")
+    assert {tuple(c) for c in preview.scene_colors().tolist()} == {CYAN}
+
+
+# --------------------------------------------------------------------------- safety overlay
+@pytest.mark.parametrize("t", [0.0, 13.7, 14.4, 15.0, 16.2, 21.3])
+def test_highlighted_drones_are_the_close_pairs(preview, show, t):
+    preview.set_time(t)
+    pts = preview.scene_points()
+    danger = brute_pairs(pts, show.limits.min_separation)
+    near = brute_pairs(pts, show.limits.min_separation * 1.25)
+    got = preview.near
+    assert set(map(tuple, got.pairs[got.danger].tolist())) == danger
+    assert set(map(tuple, got.pairs.tolist())) == near
+    red = sorted({d for p in danger for d in p})
+    np.testing.assert_array_equal(got.danger_drones, red)
+    amber = sorted({d for p in near for d in p} - set(red))
+    np.testing.assert_array_equal(got.warning_drones, amber)
+    # What is drawn: halos on exactly those drones, one line per pair.
+    assert preview.danger_cloud.visible == bool(red)
+    if red:
+        np.testing.assert_array_equal(preview.danger_cloud.points, pts[red])
+    assert preview.warning_cloud.visible == bool(amber)
+    if amber:
+        np.testing.assert_array_equal(preview.warning_cloud.points, pts[amber])
+    assert preview.pair_lines.visible == bool(near)
+    if near:
+        assert len(preview.pair_lines.points) == len(near)
+
+
+def test_planted_near_miss_is_red_at_its_time_and_clear_before(preview):
+    preview.set_time(15.0)
+    assert (0, 1) in set(map(tuple, preview.near.pairs[preview.near.danger].tolist()))
+    assert preview.near.distances[0] == pytest.approx(1.0, abs=1e-4)
+    assert "**1** pair(s) < 1.5 m" in preview.near_md.content
+    preview.set_time(11.0)  # before the planted squeeze: only whatever the flight itself has
+    pts = preview.scene_points()
+    assert len(preview.near.pairs) == len(brute_pairs(pts, 1.875))
+
+
+def test_overlay_off_hides_highlights(preview):
+    preview.set_time(15.0)
+    assert preview.danger_cloud.visible
+    preview.overlay_checkbox.value = False
+    assert not preview.danger_cloud.visible and not preview.pair_lines.visible
+    assert len(preview.near.pairs) == 0
+    preview.overlay_checkbox.value = True
+    assert preview.danger_cloud.visible
+
+
+def test_findings_list_jumps_to_each(preview, show):
+    findings = show.report.findings
+    assert preview.findings_dropdown.options[0].startswith("1. 15.00 s min_separation [0,1]")
+    preview.findings_dropdown.value = preview.findings_dropdown.options[1]
+    assert preview.time == pytest.approx(findings[1].time)
+    np.testing.assert_array_equal(preview.focus_cloud.points, preview.scene_points()[[7]])
+    preview.play()
+    preview.findings_dropdown.value = preview.findings_dropdown.options[0]
+    assert not preview.playing
+    assert preview.time == pytest.approx(15.0)
+    np.testing.assert_array_equal(preview.focus_cloud.points, preview.scene_points()[[0, 1]])
+    assert "FAILED" in preview.safety_md.content and "2 finding" in preview.safety_md.content
+
+
+# --------------------------------------------------------------------------- timeline
+def test_play_advance_speed_and_loop(preview, show):
+    preview.set_time(1.0)
+    preview.play_button.value = True  # click
+    assert preview.playing and preview.play_button.label == "Pause"
+    preview.advance(0.5)
+    assert preview.time == pytest.approx(1.5)
+    preview.speed_dropdown.value = "4x"
+    preview.advance(0.5)
+    assert preview.time == pytest.approx(3.5)
+    np.testing.assert_allclose(
+        preview.scene_points(), frame_at(show.times, show.positions, show.colors, 3.5)[0]
+    )
+    assert preview.time_slider.value == pytest.approx(3.5)
+    preview.set_speed(8.0)
+    preview.set_time(39.0)
+    preview.advance(0.5)  # 4 s past 39 s wraps to 3 s of a 40 s show
+    assert preview.playing and preview.time == pytest.approx(3.0)
+    preview.loop_checkbox.value = False
+    preview.set_time(39.0)
+    preview.advance(0.5)
+    assert not preview.playing and preview.time == pytest.approx(40.0)
+    assert preview.play_button.label == "Play"
+    preview.play()  # at the end: restarts
+    assert preview.playing and preview.time == pytest.approx(0.0)
+    preview.play_button.value = True
+    assert not preview.playing
+    preview.advance(1.0)
+    assert preview.time == pytest.approx(0.0)
+
+
+def test_speed_is_clamped_to_the_supported_range(preview):
+    preview.set_speed(100.0)
+    assert preview.speed == 8.0 and preview.speed_dropdown.value == "8x"
+    preview.set_speed(0.01)
+    assert preview.speed == 0.25 and preview.speed_dropdown.value == "0.25x"
+
+
+def test_step_frames(preview, show):
+    preview.set_time(7.25)
+    preview.step_buttons.value = preview.step_buttons.options[1]  # "frame >"
+    assert preview.frame == 73 and preview.time == pytest.approx(show.times[73])
+    preview.step_buttons.value = preview.step_buttons.options[0]  # "< frame"
+    assert preview.frame == 72
+    preview.set_time(7.25)
+    preview.step(-1)  # between frames: back to the frame just before
+    assert preview.time == pytest.approx(show.times[72])
+    preview.set_time(0.0)
+    preview.step(-1)
+    assert preview.frame == 0
+    preview.set_time(40.0)
+    preview.step(+3)
+    assert preview.frame == len(show.times) - 1
+
+
+def test_jump_to_formation_by_name(preview, show):
+    assert preview.formation_names == ("home", "ring", "square", "land")
+    preview.formation_dropdown.value = "square"
+    assert preview.time == pytest.approx(26.0)
+    np.testing.assert_array_equal(preview.scene_points(), show.positions[260])
+    assert "`square`" in preview.status_md.content and "26.00 s" in preview.status_md.content
+    preview.set_time(20.0)
+    preview.formation_button.value = True  # "Go to formation" re-jumps to the selection
+    assert preview.time == pytest.approx(26.0)
+    preview.set_time(5.0)
+    assert preview.formation == "home -> ring"
+    assert "`home -> ring`" in preview.status_md.content
+
+
+def test_trails_follow_the_last_seconds(preview, show):
+    preview.set_time(10.0)
+    preview.trails_checkbox.value = True
+    seg = preview.trail_lines.points
+    k = preview.settings.trail_samples
+    assert preview.trail_lines.visible and seg.shape == (k * show.positions.shape[1], 2, 3)
+    # The newest segment of each drone starts at its current position.
+    np.testing.assert_allclose(seg[: show.positions.shape[1], 0], preview.scene_points(), atol=1e-5)
+    preview.trail_slider.value = 1.0
+    np.testing.assert_allclose(
+        preview.trail_lines.points[-show.positions.shape[1] :, 1],
+        frame_at(show.times, show.positions, show.colors, 9.0)[0],
+        atol=1e-4,
+    )
+    preview.trails_checkbox.value = False
+    assert not preview.trail_lines.visible
+
+
+def test_playback_thread_follows_the_wall_clock(preview):
+    preview.set_speed(2.0)
+    preview.set_time(0.0)
+    preview.play()
+    rendered = preview.frames_rendered
+    t0 = time.monotonic()
+    preview.start()
+    time.sleep(0.6)
+    preview.close()
+    elapsed = time.monotonic() - t0
+    assert 0.0 < preview.time <= 2.0 * elapsed + 1e-6
+    frames = preview.frames_rendered - rendered
+    assert 1 <= frames <= preview.settings.fps * elapsed + 2  # capped, never queued up
+
+
+def test_camera_starts_on_the_audience_side(preview, show):
+    cam = preview.server.initial_camera
+    lo = show.positions.reshape(-1, 3).min(axis=0)
+    hi = show.positions.reshape(-1, 3).max(axis=0)
+    assert cam.position[1] < lo[1]  # south of everything
+    view = np.asarray(cam.look_at) - np.asarray(cam.position)
+    assert view[1] > 0 and abs(view[0]) < 1e-6  # looking north, straight on
+    assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
+
+
+def test_bad_arrays_are_input_errors(server, show):
+    from dataclasses import replace
+
+    with pytest.raises(InputError, match="positions must be"):
+        Preview(replace(show, positions=show.positions[:, :, :2]), server)
+    with pytest.raises(InputError, match="colors must be"):
+        Preview(replace(show, colors=show.colors[:-1]), server)
+    with pytest.raises(InputError, match="strictly increasing"):
+        Preview(replace(show, times=show.times[::-1].copy()), server)
+
+
+# --------------------------------------------------------------------------- serve
+def test_serve_reports_its_url_serves_the_client_and_stops(show):
+    urls: list[str] = []
+    stop = threading.Event()
+    thread = threading.Thread(
+        target=serve, args=(show,), kwargs={"port": 0, "on_ready": urls.append, "stop": stop}
+    )
+    thread.start()
+    try:
+        deadline = time.monotonic() + 30
+        while not urls and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert urls and urls[0].startswith("http://127.0.0.1:")
+        with urllib.request.urlopen(urls[0], timeout=10) as resp:
+            assert resp.status == 200 and b"<html" in resp.read(2000).lower()
+    finally:
+        stop.set()
+        thread.join(timeout=20)
+    assert not thread.is_alive()
+
+
+# --------------------------------------------------------------------------- pure helpers
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(0, 60),
+    seed=st.integers(0, 2**31 - 1),
+    box=st.floats(1.0, 20.0),
+    dmin=st.floats(0.1, 3.0),
+)
+def test_near_misses_equal_brute_force(n, seed, box, dmin):
+    pts = np.random.default_rng(seed).uniform(0, box, (n, 3)).astype(np.float32)
+    got = near_misses(pts, dmin, dmin * 1.25)
+    if n < 2:
+        assert len(got.pairs) == 0
+        return
+    assert set(map(tuple, got.pairs.tolist())) == brute_pairs(pts, dmin * 1.25)
+    assert set(map(tuple, got.pairs[got.danger].tolist())) == brute_pairs(pts, dmin)
+    assert np.all(np.diff(got.distances) >= 0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(t=st.floats(-5.0, 50.0))
+def test_frame_at_lies_on_the_segment_and_hits_frames(t):
+    show = SMALL
+    pos, rgb, k = frame_at(show.times, show.positions, show.colors, t)
+    tc = min(max(t, 0.0), 40.0)
+    assert show.times[k] <= tc + 1e-12
+    assert k == len(show.times) - 1 or tc < show.times[k + 1]
+    lo = np.minimum(show.positions[k], show.positions[min(k + 1, len(show.times) - 1)])
+    hi = np.maximum(show.positions[k], show.positions[min(k + 1, len(show.times) - 1)])
+    assert np.all(pos >= lo - 1e-4) and np.all(pos <= hi + 1e-4)
+    np.testing.assert_array_equal(rgb, show.colors[k, :, :3])
+    pk, _, kk = frame_at(show.times, show.positions, show.colors, float(show.times[k]))
+    assert kk == k
+    np.testing.assert_array_equal(pk, show.positions[k])
+
+
+SMALL = make_show(12)
+
+
+def test_alpha_is_brightness():
+    rgba = np.array([[255, 100, 0, 255], [255, 100, 0, 0], [200, 100, 50, 128]], dtype=np.uint8)
+    np.testing.assert_array_equal(led_rgb(rgba), [[255, 100, 0], [0, 0, 0], [100, 50, 25]])
+
+
+def test_formation_label_in_holds_and_transitions():
+    plan = SMALL.plan
+    assert formation_label(plan, 0.0) == "home"
+    assert formation_label(plan, 6.0) == "home -> ring"
+    assert formation_label(plan, 12.0) == "ring"
+    assert formation_label(plan, 15.0) == "ring"
+    assert formation_label(plan, 20.0) == "ring -> square"
+    assert formation_label(plan, 40.0) == "land"
+    assert formation_label(None, 3.0) == ""
