@@ -1,0 +1,184 @@
+"""The CLI end to end: exit codes, messages, and an MCAP the official reader reads back."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+ROOT = Path(__file__).resolve().parents[1]
+SHOWS = ROOT / "shows"
+
+
+def showc(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "showc.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def read_points(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """times (T,), positions (T, N, 3), colours (T, N, 4) from /drones via the official reader."""
+    times, frames, colours = [], [], []
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, cloud in reader.iter_decoded_messages(topics=["/drones"]):
+            assert channel.topic == "/drones"
+            assert cloud.frame_id == "world"
+            kinds = {7: "<f4", 1: "u1"}  # foxglove NumericType FLOAT32 = 7, UINT8 = 1
+            dtype = np.dtype(
+                {
+                    "names": [fl.name for fl in cloud.fields],
+                    "formats": [kinds[fl.type] for fl in cloud.fields],
+                    "offsets": [fl.offset for fl in cloud.fields],
+                    "itemsize": cloud.point_stride,
+                }
+            )
+            pts = np.frombuffer(cloud.data, dtype=dtype)
+            times.append(message.log_time / 1e9)
+            frames.append(np.stack([pts["x"], pts["y"], pts["z"]], axis=1))
+            colours.append(np.stack([pts[c] for c in ("red", "green", "blue", "alpha")], axis=1))
+    return np.array(times), np.stack(frames), np.stack(colours)
+
+
+@pytest.fixture(scope="module")
+def hello_mcap(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    out = tmp_path_factory.mktemp("hello") / "hello.mcap"
+    return out, showc("compile", SHOWS / "hello.yaml", "-o", out)
+
+
+def test_compile_hello_writes_readable_mcap(hello_mcap):
+    out, proc = hello_mcap
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "hello: 64 drones" in proc.stdout
+    assert f"wrote {out}" in proc.stdout
+    times, pos, col = read_points(out)
+    assert pos.shape == (len(times), 64, 3)
+    assert col.shape == (len(times), 64, 4)
+    assert times[0] == 0.0 and times[-1] == pytest.approx(75.0)
+    assert np.all(np.diff(times) > 0)
+    # On the ground at both ends, airborne in between, within the altitude limit.
+    assert np.allclose(pos[0, :, 2], 0.0, atol=1e-6)
+    assert np.allclose(pos[-1, :, 2], 0.0, atol=0.1)
+    assert pos[:, :, 2].max() > 20 and pos[:, :, 2].max() <= 120
+
+
+def test_check_mcap_passes(hello_mcap):
+    out, _ = hello_mcap
+    proc = showc("check", out)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    proc = showc("check", out, "--json")
+    assert proc.returncode == 0
+    doc = json.loads(proc.stdout)
+    assert doc["ok"] is True
+
+
+def test_version_and_help():
+    assert showc("--version").stdout.startswith("showc ")
+    proc = showc("--help")
+    assert proc.returncode == 0 and "compile" in proc.stdout and "check" in proc.stdout
+    assert showc("frobnicate").returncode == 2
+    assert showc("compile").returncode == 2
+
+
+BASE = """\
+show: t
+drones: 16
+home: {spacing: 3.0}
+formations:
+  - name: ring
+    at: 20
+    hold: 2
+    shape: {circle: {radius: 12}}
+    center: [0, 0, 25]
+land: 45
+"""
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "show.yaml"
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "expect"),
+    [
+        (
+            "    hold: 2",
+            "    hlod: 2",
+            r"show\.yaml:7:5: formations\[0\]\.hlod: unknown key 'hlod'",
+        ),
+        (
+            "drones: 16",
+            "drones: -4",
+            r"show\.yaml:2:9: drones: should be greater than or equal to 1",
+        ),
+        (
+            "{circle: {radius: 12}}",
+            "{svg: missing.svg}\n    size: 10",
+            r"show\.yaml:8:\d+: formations\[0\]\.shape\.svg: asset 'missing.svg' not found",
+        ),
+    ],
+)
+def test_invalid_input_exits_2_with_position_and_no_output(tmp_path, old, new, expect):
+    show = _write(tmp_path, BASE.replace(old, new))
+    proc = showc("compile", show)
+    assert proc.returncode == 2
+    assert re.search(expect, proc.stderr), proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not list(tmp_path.glob("*.mcap")), "no output file on invalid input"
+    assert showc("check", show).returncode == 2
+
+
+def test_unreadable_mcap_exits_2(tmp_path):
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"not an mcap file at all")
+    proc = showc("check", bad)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "bad.mcap" in proc.stderr
+
+
+def test_crowded_formation_exits_1_naming_formation_pair_time_amount(tmp_path):
+    show = _write(
+        tmp_path,
+        BASE.replace("drones: 16", "drones: 100")
+        .replace("radius: 12", "radius: 2")
+        .replace("spacing: 3.0", "spacing: 2.0")
+        .replace("at: 20", "at: 25"),
+    )
+    out = tmp_path / "show.mcap"
+    proc = showc("compile", show, "-o", out)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert out.exists(), "an unsafe show is still written so it can be inspected"
+    text = proc.stdout
+    assert "FAIL" in text and "min_separation" in text
+    assert "'ring'" in text  # the formation
+    assert re.search(r"0\.\d+ m apart", text)  # the amount reached (2 pi 2 / 100 = 0.13 m)
+    assert re.search(r"drones? \(?\d+, \d+\)?|\b\d+\s*[-&,]\s*\d+\b", text)  # a pair
+    assert showc("check", out).returncode == 1
+
+
+def test_too_short_transition_exits_1_naming_the_limit(tmp_path):
+    # 30 m to fly in 4 s needs 7.5+ m/s average, far above max_speed_xy 2.
+    show = _write(
+        tmp_path,
+        BASE.replace("at: 20", "at: 4").replace("land: 45", "land: 60")
+        + "limits: {max_speed_xy: 2.0}\n",
+    )
+    proc = showc("compile", show, "-o", tmp_path / "o.mcap")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "FAIL" in proc.stdout
+    assert re.search(r"max_speed_xy|max_speed_up|max_acceleration", proc.stdout)
+    assert "home -> ring" in proc.stdout or "ring" in proc.stdout
