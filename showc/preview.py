@@ -317,6 +317,8 @@ class Preview:
             raise InputError(
                 None, f"preview: positions must be (T, N, 3) with T={len(t)}, got {p.shape}"
             )
+        if p.shape[1] == 0:
+            raise InputError(None, "preview: the show has no drones")
         if c.ndim != 3 or c.shape[:2] != p.shape[:2] or c.shape[2] not in (3, 4):
             raise InputError(
                 None, f"preview: colors must be (T, N, 4) matching positions, got {c.shape}"

@@ -12,10 +12,15 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import signal
+import subprocess
+import sys
 import threading
 import time
 import urllib.request
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -360,6 +365,8 @@ def test_bad_arrays_are_input_errors(server, show):
         Preview(replace(show, positions=show.positions[:, :, :2]), server)
     with pytest.raises(InputError, match="colors must be"):
         Preview(replace(show, colors=show.colors[:-1]), server)
+    with pytest.raises(InputError, match="no drones"):
+        Preview(replace(show, positions=show.positions[:, :0], colors=show.colors[:, :0]), server)
     with pytest.raises(InputError, match="strictly increasing"):
         Preview(replace(show, times=show.times[::-1].copy()), server)
 
@@ -383,6 +390,39 @@ def test_serve_reports_its_url_serves_the_client_and_stops(show):
         stop.set()
         thread.join(timeout=20)
     assert not thread.is_alive()
+
+
+def test_ctrl_c_shuts_down_cleanly_and_quietly(tmp_path):
+    """A real process: serve() prints nothing itself, and SIGINT ends it with exit code 0."""
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "from tests.test_preview import make_show\n"
+        "from showc.preview import serve\n"
+        "serve(make_show(40), port=0, on_ready=lambda url: print('READY', url, flush=True))\n"
+        "print('RETURNED', flush=True)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        cwd=root,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith("READY http://127.0.0.1:"), line + proc.stderr.read()
+        url = line.split()[1]
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert resp.status == 200
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert out == "RETURNED\n"  # viser's own banner and "Server stopped" are swallowed
+    assert "Traceback" not in err
 
 
 # --------------------------------------------------------------------------- pure helpers
