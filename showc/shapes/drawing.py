@@ -1,0 +1,163 @@
+"""2D drawings (from SVG or text): items with subpaths, fill and stroke -> targets.
+
+Coordinates are the drawing's local ``(u, v)`` with ``v`` up (callers flip SVG's y).
+``outline`` spreads drones by arc length along every visible stroke and outline
+(overlapping curves merged first, so duplicated geometry does not double up drones);
+``fill`` puts them on a hexagonal lattice inside the filled regions, honouring each
+item's fill rule (``nonzero`` or ``evenodd``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from showc.shapes import planar
+from showc.shapes.sampling import Polyline, nearest_owner, sample_curves
+
+WHITE = (255, 255, 255, 255)
+
+
+@dataclass(frozen=True)
+class Item:
+    """One drawn element: ``subpaths`` [(points (M, 2), closed)], colours as RGBA tuples
+    (None when not painted), ``stroke_width`` in drawing units, ``fill_rule``."""
+
+    subpaths: tuple[tuple[np.ndarray, bool], ...]
+    fill: tuple[int, int, int, int] | None
+    stroke: tuple[int, int, int, int] | None
+    stroke_width: float = 1.0
+    fill_rule: str = "nonzero"
+
+
+class DrawingError(ValueError):
+    """The drawing has nothing to sample in the asked mode (message is user-facing)."""
+
+
+def outline_lines(items: list[Item]) -> list[Polyline]:
+    """Every visible outline as polylines; ``owner`` = item index (draw order)."""
+    out = []
+    for k, it in enumerate(items):
+        if it.fill is None and it.stroke is None:
+            continue
+        for pts, closed in it.subpaths:
+            if len(pts) < 2:
+                continue
+            is_closed = closed or (it.fill is not None and it.stroke is None)
+            out.append(Polyline(np.asarray(pts, dtype=float), is_closed, k))
+    return out
+
+
+def _merge(lines: list[Polyline]) -> list[Polyline]:
+    """Union the curves (dissolving overlaps, noding crossings), then merge chains."""
+    geoms = []
+    for ln in lines:
+        p = ln.points
+        if ln.closed:
+            p = np.vstack([p, p[:1]])
+        geoms.append(shapely.LineString(p))
+    total_vertices = sum(len(ln.points) for ln in lines)
+    if total_vertices > 400_000:
+        return lines
+    try:
+        merged = shapely.line_merge(shapely.union_all(geoms))
+    except shapely.errors.GEOSException:
+        return lines
+    parts = getattr(merged, "geoms", [merged])
+    out = []
+    for g in parts:
+        c = np.asarray(g.coords)
+        if len(c) < 2:
+            continue
+        closed = bool(g.is_closed) and len(c) >= 4
+        out.append(Polyline(c[:-1] if closed else c, closed, 0))
+    return out or lines
+
+
+def sample_outline(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` points (n, 2) along the visible outlines and their RGBA colours (n, 4) uint8."""
+    lines = outline_lines(items)
+    if not lines:
+        raise DrawingError("no visible strokes or filled shapes to outline")
+    merged = _merge(lines)
+    pts = sample_curves(merged, n)
+    owner = nearest_owner(pts, lines)
+    colors = np.array(
+        [(items[k].stroke or items[k].fill or WHITE) for k in range(len(items))], dtype=np.uint8
+    )
+    return pts, colors[owner]
+
+
+def winding_numbers(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
+    """Winding number (P,) int of each point (P, 2) around the closed ``rings`` [(M, 2)]."""
+    a = np.vstack([r for r in rings])
+    b = np.vstack([np.roll(r, -1, axis=0) for r in rings])
+    w = np.zeros(len(points), dtype=np.int64)
+    chunk = max(1, 4_000_000 // max(len(a), 1))
+    for s in range(0, len(points), chunk):
+        p = points[s : s + chunk]
+        px, py = p[:, :1], p[:, 1:2]
+        ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+        left = (bx - ax) * (py - ay) - (px - ax) * (by - ay)
+        up = (ay <= py) & (by > py) & (left > 0)
+        down = (ay > py) & (by <= py) & (left < 0)
+        w[s : s + chunk] = up.sum(axis=1) - down.sum(axis=1)
+    return w
+
+
+def item_region(it: Item) -> shapely.Geometry:
+    """The filled region of ``it`` under its fill rule (shapely geometry, maybe empty)."""
+    rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
+    if not rings:
+        return shapely.Polygon()
+    lines = shapely.MultiLineString([np.vstack([r, r[:1]]) for r in rings])
+    faces = shapely.polygonize(list(shapely.node(lines).geoms))
+    polys = [g for g in faces.geoms if g.area > 0]
+    if not polys:
+        return shapely.Polygon()
+    reps = np.array([[q.x, q.y] for q in (p.representative_point() for p in polys)])
+    w = winding_numbers(reps, rings)
+    keep = (w % 2 != 0) if it.fill_rule == "evenodd" else (w != 0)
+    chosen = [p for p, k in zip(polys, keep, strict=True) if k]
+    return shapely.union_all(chosen) if chosen else shapely.Polygon()
+
+
+def _stroke_region(it: Item) -> shapely.Geometry:
+    parts = []
+    for p, closed in it.subpaths:
+        if len(p) < 2:
+            continue
+        q = np.vstack([p, p[:1]]) if closed else p
+        parts.append(shapely.LineString(q).buffer(max(it.stroke_width, 1e-9) / 2.0))
+    return shapely.union_all(parts) if parts else shapely.Polygon()
+
+
+def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` lattice points (n, 2) inside the filled regions and their colours (n, 4).
+
+    Items with a fill are used; when none has one, the strokes' painted areas are
+    filled instead. A point takes the colour of the topmost item covering it.
+    """
+    painted = [(it, it.fill) for it in items if it.fill is not None]
+    regions = [item_region(it) for it, _ in painted]
+    if not any(not r.is_empty for r in regions):
+        painted = [(it, it.stroke) for it in items if it.stroke is not None]
+        regions = [_stroke_region(it) for it, _ in painted]
+    pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]
+    if not pairs:
+        raise DrawingError("no filled regions to fill (use mode: outline)")
+    union = shapely.union_all([r for r, _ in pairs])
+    try:
+        pts = planar.fill_region(union, n)
+    except ValueError:
+        raise DrawingError("the filled regions have no area") from None
+    colors = np.tile(np.array(pairs[0][1], dtype=np.uint8), (n, 1))
+    done = np.zeros(n, dtype=bool)
+    for region, c in reversed(pairs):
+        shapely.prepare(region)
+        hit = ~done & shapely.contains_xy(region, pts[:, 0], pts[:, 1])
+        colors[hit] = c
+        done |= hit
+    return pts, colors

@@ -1,0 +1,238 @@
+"""Mesh shapes (trimesh: STL, OBJ, PLY, GLB/GLTF, OFF...): surface or volume targets.
+
+``fill: surface`` spreads drones evenly over the surface (area-weighted dense
+candidates, a stratified start, then repulsion projected onto the surface);
+``fill: volume`` puts them on a face-centred cubic lattice inside a watertight mesh.
+Colours come from the mesh's vertex or face colours or its texture, when present.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from showc.shapes.base import Local, Param, ShapeKind
+from showc.shapes.sampling import fcc_lattice, lattice_fit, relax
+from showc.show import InputError, ShapeSpec
+
+MAX_BYTES = 256 * 1024 * 1024  # refuse larger mesh files
+MAX_FACES = 5_000_000
+FORMATS = ("stl", "obj", "ply", "glb", "gltf", "off", "3mf", "dae")
+
+
+def load_mesh(path: Path, where: Any = None):
+    """Read ``path`` into one ``trimesh.Trimesh`` (scenes are flattened), checked.
+
+    Raises InputError for a file that is too large, unreadable, empty, without faces
+    or with non-finite coordinates.
+    """
+    import trimesh
+
+    path = Path(path)
+    ext = path.suffix.lower().lstrip(".")
+    if ext not in FORMATS:
+        raise InputError(
+            where, f"{path.name}: unsupported mesh format '.{ext}' (use: {', '.join(FORMATS)})"
+        )
+    size = path.stat().st_size
+    if size > MAX_BYTES:
+        raise InputError(
+            where,
+            f"{path.name}: mesh file is {size / 2**20:.0f} MiB, over the {MAX_BYTES // 2**20} MiB limit",
+        )
+    if size == 0:
+        raise InputError(where, f"{path.name}: mesh file is empty")
+    try:
+        loaded = trimesh.load(str(path), force="mesh", process=False)
+        if isinstance(loaded, trimesh.Trimesh):
+            if not np.isfinite(np.asarray(loaded.vertices, dtype=float)).all():
+                raise InputError(
+                    where, f"{path.name}: the mesh has NaN or infinite vertex coordinates"
+                )
+            # no vertex merging here: it would average per-corner colours across faces
+            loaded.remove_unreferenced_vertices()
+    except InputError:
+        raise
+    except Exception as exc:  # trimesh raises many kinds; report them as one line
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(where, f"{path.name}: cannot read mesh: {msg}") from None
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise InputError(where, f"{path.name}: no triangle mesh in the file")
+    if len(loaded.faces) == 0:
+        raise InputError(
+            where, f"{path.name}: the mesh has no faces (a point cloud or empty file?)"
+        )
+    if len(loaded.faces) > MAX_FACES:
+        raise InputError(
+            where, f"{path.name}: {len(loaded.faces)} faces, over the {MAX_FACES} limit"
+        )
+    if not np.isfinite(loaded.vertices).all():
+        raise InputError(where, f"{path.name}: the mesh has NaN or infinite vertex coordinates")
+    if loaded.area <= 0:
+        raise InputError(where, f"{path.name}: the mesh has zero surface area")
+    return loaded
+
+
+def mesh_colors(m) -> tuple[str, np.ndarray | None]:
+    """('vertex', (V, 4)) or ('face', (F, 4)) uint8 colours, or ('none', None)."""
+    vis = m.visual
+    kind = getattr(vis, "kind", None)
+    try:
+        if kind == "texture":
+            vis = vis.to_color()
+            kind = vis.kind
+        if kind == "vertex":
+            c = np.asarray(vis.vertex_colors, dtype=np.uint8)
+            if len(c) == len(m.vertices):
+                return "vertex", c
+        if kind == "face":
+            c = np.asarray(vis.face_colors, dtype=np.uint8)
+            if len(c) == len(m.faces):
+                return "face", c
+    except Exception:  # a broken texture falls back to no colours
+        return "none", None
+    return "none", None
+
+
+def _candidates(
+    m, count: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Area-weighted random surface points: (points (M,3), face (M,), barycentric (M,3))."""
+    areas = m.area_faces
+    cdf = np.cumsum(areas)
+    face = np.searchsorted(cdf, rng.random(count) * cdf[-1], side="right")
+    face = np.minimum(face, len(areas) - 1)
+    r1, r2 = rng.random(count), rng.random(count)
+    s1 = np.sqrt(r1)
+    bary = np.column_stack([1.0 - s1, s1 * (1.0 - r2), s1 * r2])
+    tri = m.triangles[face]
+    pts = np.einsum("mi,mij->mj", bary, tri)
+    return pts, face, bary
+
+
+def surface_points(m, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Exactly ``n`` evenly spread points on the surface of trimesh ``m``.
+
+    Returns ``(points (n, 3), candidate index (n,))`` where the index refers to the
+    dense candidate set used for projection (its face and barycentric coordinates are
+    returned by :func:`surface_sample`).
+    """
+    pts, cand, _ = surface_sample(m, n, rng)
+    return pts, cand
+
+
+def surface_sample(m, n: int, rng: np.random.Generator):
+    """(points (n, 3), nearest-candidate face (n,), barycentric (n, 3))."""
+    area = float(m.area)
+    spacing = float(np.sqrt(2.0 * area / (np.sqrt(3.0) * n)))
+    count = int(np.clip(30 * n, 20_000, 600_000))
+    cand, face, bary = _candidates(m, count, rng)
+    tree = cKDTree(cand)
+    triangles = m.triangles
+    # stratified start: one candidate per occupied voxel, the voxel size chosen so that
+    # at least n voxels are occupied
+    cell = spacing
+    for _ in range(40):
+        key = np.floor(cand / cell).astype(np.int64)
+        _, first = np.unique(key, axis=0, return_index=True)
+        if len(first) >= n:
+            break
+        cell *= 0.85
+    if len(first) >= n:
+        start = cand[np.sort(rng.choice(first, size=n, replace=False))]
+    else:
+        start = cand[rng.choice(count, size=n, replace=False)]
+
+    def project(p: np.ndarray) -> np.ndarray:
+        # exact closest point on the triangle of the nearest dense candidate
+        _, i = tree.query(p)
+        return closest_point_on_triangles(triangles[face[i]], p)
+
+    pts = relax(project(start), project, spacing, iterations=45 if n <= 50_000 else 25)
+    _, i = tree.query(pts)
+    return pts, face[i], bary[i]
+
+
+def closest_point_on_triangles(tri: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Closest point (n, 3) on triangle ``tri[i]`` (n, 3, 3) to ``p[i]`` (n, 3)."""
+    from trimesh.triangles import closest_point
+
+    return np.asarray(closest_point(tri, p), dtype=float)
+
+
+def volume_points(m, n: int, where: Any = None, name: str = "mesh") -> np.ndarray:
+    """Exactly ``n`` points (n, 3) on an FCC lattice inside watertight mesh ``m``."""
+    m = m.copy()
+    m.merge_vertices(merge_tex=True, merge_norm=True)  # close seams split for UVs/colours
+    if not m.is_watertight:
+        raise InputError(
+            where,
+            f"{name}: the mesh is not watertight (has holes or open edges), so it has no inside for "
+            "fill: volume; use fill: surface or close the mesh",
+        )
+    volume = abs(float(m.volume))
+    if volume <= 0:
+        raise InputError(where, f"{name}: the mesh encloses no volume")
+    lo, hi = m.bounds
+    a0 = (volume * np.sqrt(2.0) / n) ** (1.0 / 3.0)
+
+    def inside(p: np.ndarray) -> np.ndarray:
+        return _contains(m, p)
+
+    def rim(p: np.ndarray) -> np.ndarray:
+        from trimesh.proximity import closest_point
+
+        _, d, _ = closest_point(m, p)
+        return d
+
+    try:
+        return lattice_fit(lambda a: fcc_lattice(lo, hi, a), inside, n, a0, boundary_distance=rim)
+    except ValueError:
+        raise InputError(where, f"{name}: cannot fit {n} points inside the mesh") from None
+
+
+def _contains(m, p: np.ndarray) -> np.ndarray:
+    """Inside test by ray parity (robust for watertight meshes), (P,) bool."""
+    return np.asarray(m.contains(p), dtype=bool)
+
+
+def sample_mesh(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Generator) -> Local:
+    path = params["path"]
+    where = spec.loc("path")
+    m = load_mesh(path, where)
+    kind, col = mesh_colors(m)
+    if spec.fill == "volume":
+        pts = volume_points(m, n, where, path.name)
+        colors = None
+        if kind != "none":
+            from trimesh.proximity import closest_point
+
+            _, _, tri = closest_point(m, pts)
+            colors = _color_at(m, kind, col, tri, None)
+    else:
+        pts, face, bary = surface_sample(m, n, rng)
+        colors = _color_at(m, kind, col, face, bary) if kind != "none" else None
+    return Local(pts, colors, np.asarray(m.vertices, dtype=float))
+
+
+def _color_at(
+    m, kind: str, col: np.ndarray, face: np.ndarray, bary: np.ndarray | None
+) -> np.ndarray:
+    if kind == "face":
+        return col[face]
+    corners = col[m.faces[face]].astype(float)  # (n, 3, 4)
+    if bary is None:
+        bary = np.full((len(face), 3), 1.0 / 3.0)
+    return np.clip(np.rint(np.einsum("ni,nic->nc", bary, corners)), 0, 255).astype(np.uint8)
+
+
+KIND = ShapeKind(
+    sample_mesh,
+    {"path": Param("path")},
+    fills=("surface", "volume"),
+    needs_size=True,
+    doc="mesh file: STL, OBJ, PLY, GLB/GLTF, OFF",
+)

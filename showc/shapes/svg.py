@@ -1,0 +1,341 @@
+"""SVG shapes: real drawings (Inkscape, Illustrator, Figma exports) -> drone targets.
+
+The file is size-capped, checked to be text, and parsed first with ``defusedxml``
+(no entity declarations, no external references, so no XML bomb or XXE); ``<use>``
+expansion is bounded before ``svgelements`` reads it (nested transforms, ``<use>``,
+CSS classes and ``style`` fills, ``<defs>`` skipped, arcs, Béziers, units,
+``viewBox``). Gradient fills fall back to the mean of their stop colours.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from pathlib import Path
+from typing import Any
+from xml.etree import ElementTree
+
+import numpy as np
+
+from showc.shapes import drawing
+from showc.shapes.base import Local, Param, ShapeKind
+from showc.show import InputError, ShapeSpec
+
+MAX_BYTES = 16 * 1024 * 1024
+MAX_ELEMENTS = 200_000  # after <use> expansion
+MAX_VERTICES = 2_000_000  # after flattening curves
+FLATTEN_STEPS = 2000  # a curve is flattened to ~1/FLATTEN_STEPS of the drawing's diagonal
+
+_XLINK = "{http://www.w3.org/1999/xlink}href"
+
+
+def read_svg(path: Path, where: Any = None) -> bytes:
+    """The SVG file's bytes after the size, binary and XML-safety checks (InputError)."""
+    path = Path(path)
+    name = path.name
+    size = path.stat().st_size
+    if size > MAX_BYTES:
+        raise InputError(
+            where,
+            f"{name}: SVG file is {size / 2**20:.0f} MiB, over the {MAX_BYTES // 2**20} MiB limit",
+        )
+    with path.open("rb") as fh:
+        data = fh.read(MAX_BYTES + 1)
+    if data[:2] == b"\x1f\x8b":
+        raise InputError(
+            where, f"{name}: compressed SVG (.svgz) is not supported; save it uncompressed"
+        )
+    if b"\x00" in data[:65536] and not data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise InputError(where, f"{name}: not an SVG file (binary data)")
+    import defusedxml
+    import defusedxml.ElementTree as SafeET
+
+    try:
+        root = SafeET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
+    except defusedxml.ExternalReferenceForbidden:
+        raise InputError(
+            where, f"{name}: SVG refers to an external entity; refused for safety"
+        ) from None
+    except defusedxml.EntitiesForbidden as exc:
+        if getattr(exc, "sysid", None) or getattr(exc, "pubid", None):
+            raise InputError(
+                where, f"{name}: SVG declares an external entity (XXE); refused for safety"
+            ) from None
+        raise InputError(
+            where, f"{name}: SVG declares XML entities (possible XML bomb); refused for safety"
+        ) from None
+    except defusedxml.DefusedXmlException as exc:
+        raise InputError(where, f"{name}: unsafe XML refused: {exc}") from None
+    except (ElementTree.ParseError, ValueError, UnicodeError) as exc:
+        raise InputError(where, f"{name}: not a valid SVG file (XML error: {exc})") from None
+    if _local(root.tag) != "svg":
+        raise InputError(where, f"{name}: not an SVG file (root element is <{_local(root.tag)}>)")
+    _check_expansion(root, where, name)
+    _check_numbers(root, where, name)
+    return data
+
+
+_GEOMETRY_ATTRS = (
+    "d",
+    "points",
+    "x",
+    "y",
+    "x1",
+    "y1",
+    "x2",
+    "y2",
+    "cx",
+    "cy",
+    "r",
+    "rx",
+    "ry",
+    "width",
+    "height",
+    "transform",
+    "viewBox",
+)
+_NAN = re.compile(r"(?i)\b(nan|inf|infinity)\b")
+
+
+def _check_numbers(root: ElementTree.Element, where: Any, name: str) -> None:
+    """Refuse NaN/inf written into geometry attributes (svgelements would drop them silently)."""
+    for el in root.iter():
+        for attr in _GEOMETRY_ATTRS:
+            value = el.get(attr)
+            if value and _NAN.search(value):
+                ident = el.get("id")
+                label = f"<{_local(el.tag)} id={ident}>" if ident else f"<{_local(el.tag)}>"
+                raise InputError(where, f"{name}: NaN or infinite coordinates in {label} {attr}")
+
+
+def _local(tag: Any) -> str:
+    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+
+
+def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
+    """Refuse files whose ``<use>`` references expand beyond MAX_ELEMENTS or loop."""
+    ids = {el.get("id"): el for el in root.iter() if el.get("id")}
+    memo: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(el: ElementTree.Element, depth: int) -> int:
+        key = id(el)
+        if key in memo:
+            return memo[key]
+        if key in active:
+            raise InputError(where, f"{name}: <use> references form a cycle")
+        if depth > 200:
+            raise InputError(where, f"{name}: elements nested more than 200 deep")
+        active.add(key)
+        total = 1
+        for child in el:
+            total += size(child, depth + 1)
+            if total > MAX_ELEMENTS:
+                break
+        if _local(el.tag) == "use":
+            ref = (el.get(_XLINK) or el.get("href") or "").lstrip("#")
+            if ref in ids:
+                total += size(ids[ref], depth + 1)
+        active.discard(key)
+        memo[key] = total
+        if total > MAX_ELEMENTS:
+            raise InputError(
+                where, f"{name}: over {MAX_ELEMENTS} elements once <use> is expanded; refused"
+            )
+        return total
+
+    size(root, 0)
+
+
+def _gradients(root: ElementTree.Element) -> dict[str, tuple[int, int, int, int]]:
+    """Mean stop colour of every linear/radial gradient by id (following href chains)."""
+    from svgelements import Color
+
+    els = {el.get("id"): el for el in root.iter() if el.get("id")}
+
+    def stops(el: ElementTree.Element, depth: int = 0) -> list[tuple[int, int, int]]:
+        out = []
+        for st in el:
+            if _local(st.tag) != "stop":
+                continue
+            value = st.get("stop-color")
+            style = st.get("style") or ""
+            m = re.search(r"stop-color\s*:\s*([^;]+)", style)
+            if m:
+                value = m.group(1).strip()
+            c = Color(value or "black")
+            if c.value is not None:
+                out.append((c.red, c.green, c.blue))
+        if not out and depth < 10:
+            ref = (el.get(_XLINK) or el.get("href") or "").lstrip("#")
+            if ref in els:
+                return stops(els[ref], depth + 1)
+        return out
+
+    result = {}
+    for gid, el in els.items():
+        if _local(el.tag) in ("linearGradient", "radialGradient"):
+            s = stops(el)
+            if s:
+                m = np.rint(np.mean(np.array(s, dtype=float), axis=0)).astype(int)
+                result[gid] = (int(m[0]), int(m[1]), int(m[2]), 255)
+    return result
+
+
+def _paint(element: Any, attr: str, gradients: dict) -> tuple[int, int, int, int] | None:
+    raw = element.values.get(attr)
+    if isinstance(raw, str) and raw.strip().startswith("url("):
+        m = re.match(r"url\(\s*['\"]?#([^)'\"]+)", raw.strip())
+        if m and m.group(1) in gradients:
+            return gradients[m.group(1)]
+        return (128, 128, 128, 255)  # a pattern or unknown paint server
+    c = getattr(element, attr, None)
+    if c is None or c.value is None:
+        return None
+    opacity = element.values.get(f"{attr}-opacity", element.values.get("opacity", 1))
+    try:
+        if float(opacity) <= 0:
+            return None
+    except (TypeError, ValueError):
+        pass
+    if c.alpha == 0:
+        return None
+    return (int(c.red), int(c.green), int(c.blue), 255)
+
+
+def _flatten(path: Any, tol: float) -> list[tuple[np.ndarray, bool]]:
+    """Subpaths of an svgelements Path as polylines [(M, 2) in SVG coordinates, closed]."""
+    import svgelements as se
+
+    subpaths: list[tuple[list[np.ndarray], bool]] = []
+    current: list[np.ndarray] = []
+    closed = False
+    for seg in path:
+        if isinstance(seg, se.Move):
+            if current:
+                subpaths.append((current, closed))
+            current, closed = [np.array([[seg.end.x, seg.end.y]], dtype=float)], False
+            continue
+        if seg.start is None or seg.end is None:
+            continue
+        if not current:
+            current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
+        if isinstance(seg, se.Close):
+            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+            closed = True
+            continue
+        if isinstance(seg, se.Line):
+            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+            continue
+        probe = np.asarray(seg.npoint(np.linspace(0.0, 1.0, 17)), dtype=float)
+        length = float(np.linalg.norm(np.diff(probe, axis=0), axis=1).sum())
+        k = int(np.clip(np.ceil(length / tol), 8, 4000)) if np.isfinite(length) else 8
+        current.append(np.asarray(seg.npoint(np.linspace(0.0, 1.0, k + 1)[1:]), dtype=float))
+    if current:
+        subpaths.append((current, closed))
+    return [(np.vstack(parts), c) for parts, c in subpaths]
+
+
+def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
+    """The drawing's visible items in draw order, coordinates flipped to y-up (InputError)."""
+    import svgelements as se
+
+    name = Path(path).name
+    data = read_svg(path, where)
+    root = ElementTree.fromstring(data)  # already proven safe by defusedxml
+    gradients = _gradients(root)
+    try:
+        svg = se.SVG.parse(io.BytesIO(data), reify=True)
+        elements = list(svg.elements())
+    except Exception as exc:  # svgelements raises assorted errors on malformed input
+        raise InputError(where, f"{name}: cannot read SVG: {exc}") from None
+    shapes = []
+    texts = 0
+    for el in elements:
+        if isinstance(el, se.Text):
+            texts += 1
+            continue
+        if not isinstance(el, se.Shape) or isinstance(el, se.SVG | se.Group | se.Use):
+            continue
+        if str(el.values.get("visibility", "visible")).strip() in ("hidden", "collapse"):
+            continue
+        fill = _paint(el, "fill", gradients)
+        stroke = _paint(el, "stroke", gradients)
+        if fill is None and stroke is None:
+            continue
+        shapes.append((el, fill, stroke))
+    raw = []
+    for el, fill, stroke in shapes:
+        try:
+            p = se.Path(el)
+            p.reify()  # apply the element's full transform to its segments
+            bb = p.bbox()
+        except Exception as exc:
+            raise InputError(where, f"{name}: bad geometry in <{_tag(el)}>: {exc}") from None
+        if bb is None:
+            continue
+        if not np.isfinite(np.array(bb, dtype=float)).all():
+            raise InputError(where, f"{name}: NaN or infinite coordinates in <{_tag(el)}>")
+        raw.append((el, p, bb, fill, stroke))
+    if not raw:
+        hint = " (text must be converted to paths)" if texts else ""
+        raise InputError(where, f"{name}: no drawable geometry in the SVG{hint}")
+    boxes = np.array([r[2] for r in raw], dtype=float)
+    lo, hi = boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)
+    diag = float(np.linalg.norm(hi - lo))
+    if diag <= 0:
+        raise InputError(where, f"{name}: the drawing has zero size")
+    tol = diag / FLATTEN_STEPS
+    items = []
+    vertices = 0
+    for el, p, _, fill, stroke in raw:
+        subs = _flatten(p, tol)
+        flipped = []
+        for pts, closed in subs:
+            if not np.isfinite(pts).all():
+                raise InputError(where, f"{name}: NaN or infinite coordinates in <{_tag(el)}>")
+            vertices += len(pts)
+            flipped.append((pts * [1.0, -1.0], closed))
+        if vertices > MAX_VERTICES:
+            raise InputError(
+                where, f"{name}: over {MAX_VERTICES} vertices once curves are flattened"
+            )
+        sw = float(getattr(el, "implicit_stroke_width", None) or el.stroke_width or 1.0)
+        rule = str(el.values.get("fill-rule", "nonzero")).strip()
+        items.append(
+            drawing.Item(
+                tuple(flipped), fill, stroke, sw, "evenodd" if rule == "evenodd" else "nonzero"
+            )
+        )
+    return items
+
+
+def _tag(el: Any) -> str:
+    ident = getattr(el, "id", None)
+    tag = type(el).__name__.lower()
+    return f"{tag} id={ident}" if ident else tag
+
+
+def sample_svg(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Generator) -> Local:
+    path = params["path"]
+    where = spec.loc("path")
+    items = load_items(path, where)
+    try:
+        if spec.mode == "fill":
+            pts, colors = drawing.sample_fill(items, n)
+        else:
+            pts, colors = drawing.sample_outline(items, n)
+    except drawing.DrawingError as exc:
+        raise InputError(where, f"{Path(path).name}: {exc}") from None
+    extent = np.vstack([np.asarray(p) for it in items for p, _ in it.subpaths])
+    pad = np.zeros((len(extent), 1))
+    return Local(np.column_stack([pts, np.zeros(n)]), colors, np.hstack([extent, pad]))
+
+
+KIND = ShapeKind(
+    sample_svg,
+    {"path": Param("path")},
+    modes=("outline", "fill"),
+    needs_size=True,
+    doc="SVG drawing; mode: outline (along strokes) or fill (lattice inside filled areas)",
+)
