@@ -1,0 +1,355 @@
+"""Timed references: one shared time-scaling profile s(t) per transition.
+
+Every drone flies the straight line from its keyframe position ``x_i`` to the next one
+``g_i`` with the same profile: ``r_i(t) = x_i + (g_i - x_i) s(t)``, ``s(t0) = 0``,
+``s(t1) = 1``, ``s'`` and ``s''`` zero at both ends. Sharing ``s`` is what lets the
+squared-distance assignment guarantee separation (the lines are synchronised).
+
+Drone i's speed along the line is ``|g_i - x_i| s'(t)`` and its acceleration
+``|g_i - x_i| s''(t)``, so each limit bounds ``s'`` or ``|s''|`` by the drone with the
+largest (horizontal, up, down, total) displacement. The profile is the minimum-jerk quintic
+when that fits (it is the unconstrained optimum), otherwise a minimum-jerk profile with
+piecewise-constant jerk designed by a small NLP (casadi Opti + ipopt) subject to the bounds.
+When no profile fits the window the transition is reported with the shortest feasible
+duration and flown with the quintic (the verifier then flags what is violated).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from showc.show import Finding, FlightPlan, Limits
+
+# Peak |s'| and |s''| of the quintic 10t^3 - 15t^4 + 6t^5 on t in [0, 1].
+QUINTIC_PEAK_RATE = 1.875
+QUINTIC_PEAK_ACCEL = 10.0 / math.sqrt(3.0)
+
+
+@dataclass(frozen=True)
+class ReferenceSettings:
+    """How much of each limit the reference may use (the rest is feedback headroom).
+
+    ``margins`` are (speed, acceleration) fractions of the limits tried in turn; a
+    transition that fits none of them is reported (the last keeps a little headroom for
+    the feedback and the profile's sub-percent overshoot between NLP knots).
+    ``intervals`` is the number of constant-jerk pieces of an NLP profile.
+    """
+
+    margins: tuple[tuple[float, float], ...] = ((0.95, 0.8), (0.98, 0.9), (0.995, 0.97))
+    intervals: int = 48
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A time-scaling s(t) on [t0, t1] (s).
+
+    ``kind`` is ``"quintic"`` (closed form) or ``"nlp"`` (piecewise-constant jerk in
+    normalised time tau = (t - t0) / (t1 - t0): ``knots`` (M+1,) tau, ``state`` (M+1, 3)
+    holding s, ds/dtau, d2s/dtau2 at the knots, ``jerk`` (M,) d3s/dtau3 per piece).
+    """
+
+    t0: float
+    t1: float
+    kind: str = "quintic"
+    knots: np.ndarray | None = None
+    state: np.ndarray | None = None
+    jerk: np.ndarray | None = None
+
+    @property
+    def duration(self) -> float:
+        return self.t1 - self.t0
+
+    def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """s, s' (1/s), s'' (1/s^2) at show time(s) ``t``; clamped outside [t0, t1]."""
+        T = self.duration
+        t = np.asarray(t, dtype=float)
+        if T <= 0.0:
+            one = np.ones_like(t)
+            return np.where(t >= self.t0, one, 0.0 * one), 0.0 * one, 0.0 * one
+        tau = np.clip((t - self.t0) / T, 0.0, 1.0)
+        if self.kind == "quintic":
+            s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+            ds = 30.0 * tau**2 * (1.0 - tau) ** 2
+            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+        else:
+            assert self.knots is not None and self.state is not None and self.jerk is not None
+            m = np.clip(np.searchsorted(self.knots, tau, side="right") - 1, 0, len(self.jerk) - 1)
+            h = tau - self.knots[m]
+            s0, v0, a0 = self.state[m, 0], self.state[m, 1], self.state[m, 2]
+            j = self.jerk[m]
+            s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
+            ds = v0 + h * (a0 + h * j / 2.0)
+            dds = a0 + h * j
+        return s, ds / T, dds / (T * T)
+
+
+@dataclass(frozen=True)
+class RateBounds:
+    """Bounds on the shared profile from every drone's limits (``inf`` when unbounded).
+
+    ``rate`` bounds s' (1/s) per speed limit name; ``accel`` bounds |s''| (1/s^2).
+    """
+
+    rate: dict[str, float]
+    accel: float
+
+    def scaled(self, speed: float, accel: float) -> RateBounds:
+        return RateBounds({k: v * speed for k, v in self.rate.items()}, self.accel * accel)
+
+    @property
+    def max_rate(self) -> float:
+        return min(self.rate.values())
+
+
+def rate_bounds(start: np.ndarray, goal: np.ndarray, limits: Limits) -> RateBounds:
+    """Bounds on s' and |s''| for straight lines start (N, 3) -> goal (N, 3), m."""
+    disp = np.asarray(goal, float) - np.asarray(start, float)
+    if disp.size == 0:
+        return RateBounds({"max_speed_xy": math.inf}, math.inf)
+    xy = float(np.max(np.hypot(disp[:, 0], disp[:, 1])))
+    up = float(np.max(disp[:, 2], initial=0.0))
+    down = float(np.max(-disp[:, 2], initial=0.0))
+    total = float(np.max(np.linalg.norm(disp, axis=1)))
+
+    def bound(limit: float, dist: float) -> float:
+        return limit / dist if dist > 0.0 else math.inf
+
+    return RateBounds(
+        {
+            "max_speed_xy": bound(limits.max_speed_xy, xy),
+            "max_speed_up": bound(limits.max_speed_up, up),
+            "max_speed_down": bound(limits.max_speed_down, down),
+        },
+        bound(limits.max_acceleration, total),
+    )
+
+
+def bang_bang_duration(rate: float, accel: float) -> float:
+    """Shortest time (s) to go from s = 0 to 1 at rest with s' <= rate, |s''| <= accel.
+
+    The acceleration-limited trapezoid; a smooth profile needs slightly longer.
+    """
+    if math.isinf(rate) and math.isinf(accel):
+        return 0.0
+    if math.isinf(accel):
+        return 1.0 / rate
+    if rate * rate >= accel:  # triangle: the speed bound is never reached
+        return 2.0 / math.sqrt(accel)
+    return 1.0 / rate + rate / accel
+
+
+def _quintic_fits(T: float, bounds: RateBounds) -> bool:
+    return QUINTIC_PEAK_RATE / T <= bounds.max_rate * (1 + 1e-12) and QUINTIC_PEAK_ACCEL / (
+        T * T
+    ) <= bounds.accel * (1 + 1e-12)
+
+
+def _solve_nlp(
+    T: float, bounds: RateBounds, intervals: int
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Minimum-jerk piecewise-constant-jerk profile on [0, 1] in tau; None if infeasible.
+
+    Returns (state (M+1, 3), jerk (M,)) in normalised time. Limits in real time become
+    ds/dtau <= rate * T and |d2s/dtau2| <= accel * T^2.
+    """
+    import casadi as ca  # deferred: only transitions whose limits bind pay the import
+
+    M = intervals
+    h = 1.0 / M
+    vmax = bounds.max_rate * T
+    amax = bounds.accel * T * T
+    opti = ca.Opti()
+    X = opti.variable(3, M + 1)  # s, v, a at knots
+    J = opti.variable(1, M)
+    opti.minimize(ca.sumsqr(J) * h)
+    s, v, a = X[0, :], X[1, :], X[2, :]
+    opti.subject_to(s[:-1] + v[:-1] * h + a[:-1] * h**2 / 2 + J * h**3 / 6 == s[1:])
+    opti.subject_to(v[:-1] + a[:-1] * h + J * h**2 / 2 == v[1:])
+    opti.subject_to(a[:-1] + J * h == a[1:])
+    opti.subject_to(X[:, 0] == ca.DM([0.0, 0.0, 0.0]))
+    opti.subject_to(X[:, M] == ca.DM([1.0, 0.0, 0.0]))
+    vmid = v[:-1] + a[:-1] * h / 2 + J * h**2 / 8
+    opti.subject_to(opti.bounded(0.0, v, vmax) if math.isfinite(vmax) else v >= 0.0)
+    if math.isfinite(vmax):
+        opti.subject_to(vmid <= vmax)
+    if math.isfinite(amax):
+        opti.subject_to(opti.bounded(-amax, a, amax))
+    # Warm start: the quintic.
+    tau = np.linspace(0.0, 1.0, M + 1)
+    opti.set_initial(X[0, :], tau**3 * (10 - 15 * tau + 6 * tau**2))
+    opti.set_initial(X[1, :], 30 * tau**2 * (1 - tau) ** 2)
+    opti.set_initial(X[2, :], 60 * tau * (1 - tau) * (1 - 2 * tau))
+    opti.solver(
+        "ipopt",
+        {"print_time": False},
+        {"print_level": 0, "sb": "yes", "max_iter": 200, "tol": 1e-10},
+    )
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        return None
+    state = np.asarray(sol.value(X), dtype=float).T.reshape(M + 1, 3)
+    jerk = np.asarray(sol.value(J), dtype=float).reshape(M)
+    # Rebuild the states from the jerk exactly so evaluation is self-consistent.
+    state = _integrate_jerk(jerk, h)
+    if abs(state[-1, 0] - 1.0) > 1e-6 or abs(state[-1, 1]) > 1e-6:
+        return None
+    ok_rate = np.max(state[:, 1]) <= vmax * (1 + 1e-4) + 1e-9
+    ok_acc = np.max(np.abs(state[:, 2])) <= amax * (1 + 1e-4) + 1e-9
+    if not (ok_rate and ok_acc):
+        return None
+    return state, jerk
+
+
+def _integrate_jerk(jerk: np.ndarray, h: float) -> np.ndarray:
+    state = np.zeros((len(jerk) + 1, 3))
+    for m, j in enumerate(jerk):  # loop over profile pieces (~50), not drones
+        s, v, a = state[m]
+        state[m + 1] = (
+            s + v * h + a * h * h / 2 + j * h**3 / 6,
+            v + a * h + j * h * h / 2,
+            a + j * h,
+        )
+    return state
+
+
+def design_profile(
+    t0: float, t1: float, bounds: RateBounds, *, intervals: int = 48
+) -> Profile | None:
+    """The minimum-jerk profile on [t0, t1] within ``bounds``, or None if none fits."""
+    T = t1 - t0
+    if T <= 0.0:
+        return None
+    if _quintic_fits(T, bounds):
+        return Profile(t0, t1, "quintic")
+    if T < bang_bang_duration(bounds.max_rate, bounds.accel):
+        return None
+    res = _solve_nlp(T, bounds, intervals)
+    if res is None:
+        return None
+    state, jerk = res
+    return Profile(t0, t1, "nlp", np.linspace(0.0, 1.0, intervals + 1), state, jerk)
+
+
+def shortest_duration(bounds: RateBounds, *, intervals: int = 48) -> float:
+    """Shortest window (s) in which ``design_profile`` succeeds (within ~1 %)."""
+    lo = bang_bang_duration(bounds.max_rate, bounds.accel)
+    if lo <= 0.0:
+        return 0.0
+    hi = lo * 1.02
+    while design_profile(0.0, hi, bounds, intervals=intervals) is None:
+        hi *= 1.05
+        if hi > lo * 2.5:  # the quintic always fits by then
+            break
+    return hi
+
+
+@dataclass(frozen=True)
+class TransitionReference:
+    """The reference for plan segment ``k``: straight lines with profile ``profile``."""
+
+    k: int
+    profile: Profile
+    feasible: bool
+    min_duration: float  # s, shortest feasible window (a lower bound when feasible)
+
+
+def plan_references(
+    plan: FlightPlan, limits: Limits, settings: ReferenceSettings = ReferenceSettings()
+) -> tuple[list[TransitionReference], list[Finding]]:
+    """One profile per moving segment of ``plan`` (holds are skipped) and timing findings.
+
+    A segment whose window fits no profile within the limits yields one Finding per
+    violated limit (``check`` the limit name, ``where`` ``"A -> B"``), and is flown with
+    the quintic in its window.
+    """
+    refs: list[TransitionReference] = []
+    findings: list[Finding] = []
+    for k, t0, t1, hold in plan.segments():
+        if hold:
+            continue
+        x, g = plan.positions[k], plan.positions[k + 1]
+        full = rate_bounds(x, g, limits)
+        prof = None
+        for ms, ma in settings.margins:
+            prof = design_profile(t0, t1, full.scaled(ms, ma), intervals=settings.intervals)
+            if prof is not None:
+                break
+        last = full.scaled(*settings.margins[-1])
+        if prof is not None:
+            refs.append(
+                TransitionReference(k, prof, True, bang_bang_duration(last.max_rate, last.accel))
+            )
+            continue
+        tmin = shortest_duration(last, intervals=settings.intervals)
+        prof = Profile(t0, t1, "quintic")
+        refs.append(TransitionReference(k, prof, False, tmin))
+        findings.extend(_timing_findings(plan, k, t0, t1, x, g, limits, tmin))
+    return refs, findings
+
+
+def _timing_findings(
+    plan: FlightPlan,
+    k: int,
+    t0: float,
+    t1: float,
+    x: np.ndarray,
+    g: np.ndarray,
+    limits: Limits,
+    tmin: float,
+) -> list[Finding]:
+    T = t1 - t0
+    where = f"{plan.labels[k]} -> {plan.labels[k + 1]}"
+    disp = g - x
+    rate = QUINTIC_PEAK_RATE / T
+    accel = QUINTIC_PEAK_ACCEL / (T * T)
+    xy = np.hypot(disp[:, 0], disp[:, 1])
+    peaks = {
+        "max_speed_xy": (xy * rate, limits.max_speed_xy, "horizontal speed", "m/s"),
+        "max_speed_up": (np.maximum(disp[:, 2], 0) * rate, limits.max_speed_up, "climb", "m/s"),
+        "max_speed_down": (
+            np.maximum(-disp[:, 2], 0) * rate,
+            limits.max_speed_down,
+            "descent",
+            "m/s",
+        ),
+        "max_acceleration": (
+            np.linalg.norm(disp, axis=1) * accel,
+            limits.max_acceleration,
+            "acceleration",
+            "m/s^2",
+        ),
+    }
+    out = []
+    for check, (vals, lim, what, unit) in peaks.items():
+        worst = int(np.argmax(vals))
+        if vals[worst] > lim:
+            out.append(
+                Finding(
+                    check=check,
+                    message=(
+                        f"transition {where} has {T:.2f} s but needs at least {tmin:.2f} s "
+                        f"within the limits: peak {what} {vals[worst]:.2f} {unit} > {lim:g}"
+                    ),
+                    time=t0,
+                    end=t1,
+                    drones=(worst,),
+                    value=float(vals[worst]),
+                    limit=float(lim),
+                    where=where,
+                )
+            )
+    if not out:  # the quintic fits only just outside; still say why
+        out.append(
+            Finding(
+                check="max_acceleration",
+                message=f"transition {where} has {T:.2f} s but needs at least {tmin:.2f} s",
+                time=t0,
+                end=t1,
+                where=where,
+            )
+        )
+    return out

@@ -1,0 +1,644 @@
+"""Fly a FlightPlan with the switched consensus + avoidance controller.
+
+Every transition gets one shared time-scaling profile (``showc.references``); each drone
+tracks its timed straight-line reference through a virtual leader (pinning) while the
+consensus term couples the formation errors over a directed ring, and the avoidance term
+switches on for pairs nearer than ``d`` (``showc.control``). Integration is exact for a
+piecewise-constant command (q += v h + u h^2 / 2, v += u h).
+
+The only Python loop is over time steps. Neighbours come from a Verlet list: pairs within
+``d + skin`` found with a cKDTree, rebuilt only when some drone has moved more than half
+the skin since the last build, so every pair nearer than ``d`` is always in the list.
+A step is split into sub-steps whenever a listed pair could close more than half of its
+remaining gap to ``rho_min`` within it, so the integrator does not step through the
+barrier singularity; if a pair still reaches ``rho_min`` it is reported as a Finding.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from showc.control import (
+    Gains,
+    Graph,
+    PairState,
+    closed_loop_margin,
+    control,
+    design_gains,
+    directed_ring,
+    pair_state,
+)
+from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
+from showc.show import ControllerParams, Finding, FlightPlan, Limits
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A simulated show.
+
+    ``times`` (T,) float64 s: exported frames 0, 1/export_rate, ..., plus ``land`` when it
+    is not on that grid. ``positions`` (T, N, 3) float64 m at those times (straight lines
+    in between). ``findings``: infeasible timing, unreached targets, barrier crossings,
+    controller settings that cannot work. ``stats``: resolved gains (k1, k2, b, rho_min,
+    d, delta, ...) and run figures (steps, substeps, avoidance fractions, min distance).
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    findings: tuple[Finding, ...]
+    stats: dict[str, float]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Simulator settings beyond the show's ``controller:`` block.
+
+    ``pinning`` virtual-leader gain g (1/1 of the consensus gains); ``ring_weight`` a_ij
+    of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
+    error terms; ``skin`` (m) Verlet skin; ``max_substeps`` per step; ``gap_fraction``
+    the share of a pair's gap to rho_min it may close in one sub-step.
+    """
+
+    pinning: float = 1.0
+    ring_weight: float = 1.0
+    sat_position: float = 2.0
+    sat_velocity: float = 2.0
+    skin: float = 2.0
+    max_substeps: int = 64
+    gap_fraction: float = 0.5
+    reference: ReferenceSettings = field(default_factory=ReferenceSettings)
+
+
+# --------------------------------------------------------------------------- time grid
+def export_times(land: float, export_rate: float) -> np.ndarray:
+    """Frames k / export_rate for k = 0..floor(land * rate), plus ``land`` if off-grid (s)."""
+    if not export_rate > 0:
+        raise ValueError("export_rate must be positive")
+    n = int(math.floor(land * export_rate + 1e-9))
+    t = np.arange(n + 1, dtype=float) / export_rate
+    t = t[t <= land + 1e-9]
+    t[-1] = min(t[-1], land)
+    if land - t[-1] > 1e-9:
+        t = np.append(t, land)
+    return t
+
+
+def step_grid(breakpoints: np.ndarray, timestep: float) -> np.ndarray:
+    """Step end times (S,) s: each interval between sorted breakpoints cut into equal steps
+    no longer than ``timestep``, so every breakpoint is hit exactly."""
+    bp = np.unique(np.asarray(breakpoints, dtype=float))
+    if bp.size:
+        bp = bp[np.concatenate([[True], np.diff(bp) > 1e-9])]
+    ends = []
+    for a, b in zip(bp[:-1], bp[1:], strict=True):  # loop over intervals (frames), not drones
+        n = max(1, math.ceil((b - a) / timestep - 1e-9))
+        ends.append(a + (b - a) * np.arange(1, n + 1) / n)
+        ends[-1][-1] = b
+    return np.concatenate(ends) if ends else np.zeros(0)
+
+
+# --------------------------------------------------------------------------- spacing, gains
+def keyframe_spacings(plan: FlightPlan) -> list[tuple[str, float]]:
+    """(label, minimum pairwise distance in m) of every distinct keyframe of ``plan``."""
+    out: list[tuple[str, float]] = []
+    prev = None
+    for k in range(len(plan.times)):
+        p = plan.positions[k]
+        if prev is not None and np.array_equal(prev, p):
+            continue
+        prev = p
+        if len(p) < 2:
+            out.append((plan.labels[k], math.inf))
+            continue
+        dist, _ = cKDTree(p).query(p, k=2)
+        out.append((plan.labels[k], float(np.min(dist[:, 1]))))
+    return out
+
+
+def resolve_gains(
+    plan: FlightPlan,
+    limits: Limits,
+    params: ControllerParams,
+    settings: SimSettings = SimSettings(),
+    graph: Graph | None = None,
+) -> tuple[Gains, list[Finding], dict[str, float]]:
+    """Gains for flying ``plan``: defaults derived, settings that cannot work reported.
+
+    ``rho_min`` defaults to ``limits.min_separation``. ``d`` defaults to the midpoint
+    between rho_min and spacing / sqrt(2) (the nominal separation the squared-distance
+    assignment guarantees during synchronised straight-line transitions), or between
+    rho_min and the spacing when that is too tight. A ``d`` set by the show at or above a
+    keyframe's spacing would keep drones in a permanent push: reported, and flown with
+    the derived ``d``. Auto ``k1``/``k2`` come from the Riccati design for the pinned ring.
+    """
+    findings: list[Finding] = []
+    n = plan.n_drones
+    graph = graph or directed_ring(max(n, 1), settings.ring_weight)
+    rho_min = float(params.rho_min) if params.rho_min is not None else limits.min_separation
+    spacings = keyframe_spacings(plan)
+    worst_label, spacing = min(spacings, key=lambda s: s[1]) if spacings else ("", math.inf)
+    if math.isinf(spacing):
+        d_auto = rho_min * 2.0
+    else:
+        upper = spacing / math.sqrt(2.0)
+        if upper <= rho_min * 1.02:
+            upper = spacing
+        d_auto = 0.5 * (rho_min + upper) if upper > rho_min else rho_min
+    if spacing <= rho_min:
+        findings.append(
+            Finding(
+                check="min_separation",
+                message=(
+                    f"keyframe '{worst_label}' has spacing {spacing:.2f} m, not above "
+                    f"rho_min = {rho_min:.2f} m: collision avoidance is switched off"
+                ),
+                value=spacing,
+                limit=rho_min,
+                where=worst_label,
+            )
+        )
+    d = d_auto
+    if params.d is not None:
+        if params.d <= rho_min:
+            findings.append(
+                Finding(
+                    check="controller",
+                    message=(
+                        f"controller d = {params.d:g} m is not above rho_min = {rho_min:g} m: "
+                        f"flying with d = {d_auto:.2f} m"
+                    ),
+                    value=float(params.d),
+                    limit=rho_min,
+                )
+            )
+        elif params.d >= spacing:
+            bad = [lab for lab, s in spacings if s <= params.d]
+            findings.append(
+                Finding(
+                    check="controller",
+                    message=(
+                        f"controller d = {params.d:g} m is not below the spacing of "
+                        f"{', '.join(repr(b) for b in bad)} (min {spacing:.2f} m): drones would "
+                        f"hold in a permanent push; flying with d = {d_auto:.2f} m"
+                    ),
+                    value=float(params.d),
+                    limit=spacing,
+                    where=worst_label,
+                )
+            )
+        else:
+            d = float(params.d)
+    alpha = settings.pinning + (0.0 if settings.pinning > 0 else graph.alpha)
+    if params.k1 is None or params.k2 is None:
+        k1, k2, _ = design_gains(alpha)
+        auto = 1.0
+    else:
+        k1, k2 = float(params.k1), float(params.k2)
+        auto = 0.0
+    margin = closed_loop_margin(k1, k2, graph.eigenvalues + settings.pinning)
+    if margin >= 0.0:
+        findings.append(
+            Finding(
+                check="controller",
+                message=(
+                    f"gains k1 = {k1:g}, k2 = {k2:g} do not stabilise the formation "
+                    f"(closed-loop pole real part {margin:.3g} >= 0)"
+                ),
+                value=margin,
+                limit=0.0,
+            )
+        )
+    gains = Gains(
+        k1=k1,
+        k2=k2,
+        b=float(params.b),
+        rho_min=rho_min,
+        d=d,
+        delta=float(params.delta),
+        pinning=settings.pinning,
+        sat_position=settings.sat_position,
+        sat_velocity=settings.sat_velocity,
+        max_acceleration=limits.max_acceleration,
+        avoidance=d > rho_min,
+    )
+    info = {
+        "alpha": alpha,
+        "auto_gains": auto,
+        "stability_margin": margin,
+        "spacing": spacing,
+        "d_requested": float(params.d) if params.d is not None else math.nan,
+    }
+    return gains, findings, info
+
+
+# --------------------------------------------------------------------------- stepping
+class _Stepper:
+    """Mutable integration state for one run (internal; arrays are (N, 3))."""
+
+    def __init__(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        graph: Graph,
+        gains: Gains,
+        skin: float,
+        max_substeps: int,
+        gap_fraction: float,
+    ) -> None:
+        self.q = np.array(q, dtype=float)
+        self.v = np.array(v, dtype=float)
+        self.n = len(self.q)
+        self.graph = graph
+        self.gains = gains
+        self.skin = skin
+        self.max_substeps = max_substeps
+        self.gap_fraction = gap_fraction
+        self.radius = gains.d + skin
+        self.rebuilds = 0
+        self.steps = 0
+        self.substeps = 0
+        self.active_steps = 0
+        self.active_drone_steps = 0
+        self.min_distance = math.inf
+        self.crossings: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.a_bound = gains.max_acceleration if math.isfinite(gains.max_acceleration) else 0.0
+        self._rebuild()
+        self.ps = self._pairs_now()
+
+    def set_gains(self, gains: Gains) -> None:
+        """Switch gains between steps (same d and rho_min: the neighbour list stays valid)."""
+        self.gains = gains
+        if math.isfinite(gains.max_acceleration):
+            self.a_bound = gains.max_acceleration
+
+    def _rebuild(self) -> None:
+        if self.n < 2 or not self.gains.avoidance:
+            self.pairs = np.zeros((0, 2), dtype=np.int64)
+        else:
+            tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
+            self.pairs = tree.query_pairs(self.radius, output_type="ndarray").astype(np.int64)
+        self.q_build = self.q.copy()
+        self.rebuilds += 1
+
+    def _pairs_now(self) -> PairState | None:
+        if self.pairs.size == 0:
+            return None
+        ps = pair_state(self.q, self.pairs)
+        if ps.rho.size:
+            self.min_distance = min(self.min_distance, float(ps.rho.min()))
+        return ps
+
+    def _check_list(self) -> None:
+        if not self.gains.avoidance or self.n < 2:
+            return
+        dq = self.q - self.q_build
+        if float(np.max(np.einsum("ij,ij->i", dq, dq))) > (0.5 * self.skin) ** 2:
+            self._rebuild()
+            self.ps = self._pairs_now()
+
+    def _substeps(self, h: float) -> int:
+        ps = self.ps
+        if ps is None or ps.rho.size == 0:
+            return 1
+        gap = ps.rho - self.gains.rho_min
+        ok = gap > 0
+        if not np.any(ok):
+            return 1
+        dv = self.v[ps.i[ok]] - self.v[ps.j[ok]]
+        closing = -np.einsum("ij,ij->i", ps.dq[ok], dv) / np.maximum(ps.rho[ok], 1e-12)
+        worst = np.maximum(closing, 0.0) + 2.0 * self.a_bound * h
+        need = float(np.max(worst * h / (self.gap_fraction * gap[ok])))
+        return int(min(self.max_substeps, max(1, math.ceil(need))))
+
+    def step(
+        self,
+        t: float,
+        h: float,
+        reference: Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray | None]],
+    ) -> None:
+        """Advance from t by h (s). ``reference(t, h)`` -> r, rv at t and ra over [t, t+h]."""
+        self._check_list()
+        nsub = self._substeps(h)
+        hs = h / nsub
+        self.steps += 1
+        self.substeps += nsub - 1
+        any_active = False
+        for m in range(nsub):  # sub-steps of one time step (usually one)
+            if m:
+                self._check_list()
+            r, rv, ra = reference(t, hs)
+            u, active = control(self.q, self.v, r, rv, ra, self.graph, self.gains, self.ps)
+            if not math.isfinite(self.gains.max_acceleration):
+                self.a_bound = float(np.sqrt(np.max(np.einsum("ij,ij->i", u, u), initial=0.0)))
+            self.q += self.v * hs + 0.5 * hs * hs * u
+            self.v += u * hs
+            t += hs
+            na = int(np.count_nonzero(active))
+            any_active |= na > 0
+            self.active_drone_steps += na
+            self.ps = self._pairs_now()
+            if self.ps is not None:
+                hit = self.ps.rho <= self.gains.rho_min
+                if np.any(hit):
+                    self.crossings.append(
+                        (t, self.ps.i[hit].copy(), self.ps.j[hit].copy(), self.ps.rho[hit].copy())
+                    )
+        self.active_steps += int(any_active)
+
+
+# --------------------------------------------------------------------------- references
+class _PlanReference:
+    """r_i(t), r_i'(t), r_i''(t) for a plan: lines with one profile per moving segment."""
+
+    def __init__(self, plan: FlightPlan, profiles: dict[int, Profile]) -> None:
+        self.plan = plan
+        self.profiles = profiles
+        self.seg_t0 = np.asarray(plan.times[:-1], dtype=float)
+        self._k = -1
+        self._D: np.ndarray | None = None
+        self._zero = np.zeros((plan.n_drones, 3))
+
+    def segment(self, t: float) -> int:
+        k = int(np.searchsorted(self.plan.times, t, side="right")) - 1
+        return min(max(k, 0), len(self.plan.times) - 2) if len(self.plan.times) > 1 else 0
+
+    def __call__(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        plan = self.plan
+        if len(plan.times) < 2:
+            return plan.positions[0], self._zero, None
+        k = self.segment(t)
+        prof = self.profiles.get(k)
+        if prof is None:  # hold (or a zero-length segment): sit on the later keyframe
+            kk = k if t < plan.times[k + 1] else k + 1
+            return plan.positions[kk], self._zero, None
+        if k != self._k:
+            self._k = k
+            self._D = plan.positions[k + 1] - plan.positions[k]
+        D = self._D
+        assert D is not None
+        s, sd, _ = prof(t)
+        _, _, sdd = prof(t + 0.5 * h)
+        return plan.positions[k] + D * float(s), D * float(sd), D * float(sdd)
+
+
+def _label(plan: FlightPlan, t: float) -> str:
+    k = int(np.searchsorted(plan.times, t, side="left"))
+    k = min(max(k, 1), len(plan.times) - 1)
+    a, b = plan.labels[k - 1], plan.labels[k]
+    return a if a == b else f"{a} -> {b}"
+
+
+# --------------------------------------------------------------------------- simulate
+def simulate(
+    plan: FlightPlan,
+    *,
+    limits: Limits,
+    params: ControllerParams,
+    timestep: float,
+    export_rate: float,
+    progress: Callable[[float], None] | None = None,
+    settings: SimSettings = SimSettings(),
+) -> Flight:
+    """Fly ``plan`` (K keyframes, N drones) and export positions at ``export_rate`` Hz.
+
+    ``timestep`` (s) is the longest control step; steps are cut so that every exported
+    frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
+    1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float64 m.
+    """
+    if not timestep > 0:
+        raise ValueError("timestep must be positive")
+    wall0 = _time.perf_counter()
+    n = plan.n_drones
+    land = float(plan.times[-1])
+    times = export_times(land, export_rate)
+    graph = directed_ring(max(n, 1), settings.ring_weight)
+    gains, findings, info = resolve_gains(plan, limits, params, settings, graph)
+    refs, ref_findings = plan_references(plan, limits, settings.reference)
+    findings.extend(ref_findings)
+    profiles = {r.k: r.profile for r in refs}
+    reference = _PlanReference(plan, profiles)
+    # An infeasible transition is flown as designed (the verifier flags its speeds and
+    # accelerations) rather than clipped into lagging drones that leave their
+    # synchronised lines: its acceleration clip is raised above the reference's peak.
+    seg_gains: dict[int, Gains] = {}
+    for r in refs:
+        if not r.feasible:
+            x, g = plan.positions[r.k], plan.positions[r.k + 1]
+            need = float(np.max(np.linalg.norm(g - x, axis=1))) * QUINTIC_PEAK_ACCEL
+            need /= r.profile.duration**2
+            seg_gains[r.k] = replace(
+                gains, max_acceleration=max(gains.max_acceleration, 1.5 * need)
+            )
+
+    positions = np.empty((len(times), n, 3))
+    positions[0] = plan.positions[0]
+    kf_times = np.asarray(plan.times, dtype=float)
+    ends = step_grid(
+        np.concatenate([times, kf_times[(kf_times > 0) & (kf_times <= land)]]), timestep
+    )
+    stepper = _Stepper(
+        plan.positions[0],
+        np.zeros((n, 3)),
+        graph,
+        gains,
+        settings.skin,
+        settings.max_substeps,
+        settings.gap_fraction,
+    )
+    # Frame / keyframe lookup by step index (both are breakpoints of the step grid).
+    frame_of = dict(zip(_nearest(ends, times[1:]).tolist(), range(1, len(times)), strict=True))
+    arrivals: dict[int, list[int]] = {}
+    for k, si in zip(range(1, len(kf_times)), _nearest(ends, kf_times[1:]).tolist(), strict=True):
+        arrivals.setdefault(si, []).append(k)
+    arrival_findings: list[Finding] = []
+    tol = limits.arrival_tolerance
+    every = max(1, len(ends) // 100)
+    t = 0.0
+    for s_idx, t_end in enumerate(ends):  # the only loop: over time steps
+        if seg_gains:
+            stepper.set_gains(seg_gains.get(reference.segment(t), gains))
+        stepper.step(t, float(t_end) - t, reference)
+        t = float(t_end)
+        fi = frame_of.get(s_idx)
+        if fi is not None:
+            positions[fi] = stepper.q
+        for k in arrivals.get(s_idx, ()):
+            arrival_findings.extend(_arrival(plan, k, stepper.q, tol))
+        if progress is not None and (s_idx % every == 0 or s_idx == len(ends) - 1):
+            progress((s_idx + 1) / len(ends))
+    findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
+    findings.extend(arrival_findings)
+    wall = _time.perf_counter() - wall0
+    steps = max(stepper.steps, 1)
+    stats: dict[str, float] = {
+        "k1": gains.k1,
+        "k2": gains.k2,
+        "b": gains.b,
+        "rho_min": gains.rho_min,
+        "d": gains.d,
+        "delta": gains.delta,
+        "pinning": gains.pinning,
+        "ring_weight": settings.ring_weight,
+        "sat_position": gains.sat_position,
+        "sat_velocity": gains.sat_velocity,
+        **info,
+        "timestep": float(timestep),
+        "steps": float(stepper.steps),
+        "substeps": float(stepper.substeps),
+        "neighbour_rebuilds": float(stepper.rebuilds),
+        "skin": settings.skin,
+        "avoidance_active_fraction": stepper.active_steps / steps,
+        "avoidance_drone_fraction": stepper.active_drone_steps / (steps * max(n, 1)),
+        "min_distance": stepper.min_distance if math.isfinite(stepper.min_distance) else math.nan,
+        "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
+        "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
+        "wall_time": wall,
+    }
+    return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
+
+
+def _nearest(grid: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Index of the entry of sorted ``grid`` nearest to each of ``t``."""
+    i = np.clip(np.searchsorted(grid, t), 1, max(len(grid) - 1, 1))
+    left = grid[i - 1]
+    right = grid[np.minimum(i, len(grid) - 1)]
+    return np.where(np.abs(t - left) <= np.abs(right - t), i - 1, i)
+
+
+def _arrival(plan: FlightPlan, k: int, q: np.ndarray, tol: float, cap: int = 10) -> list[Finding]:
+    """'arrival' findings for drones farther than ``tol`` from keyframe k at its time."""
+    left = np.linalg.norm(q - plan.positions[k], axis=1)
+    bad = np.flatnonzero(left > tol)
+    if bad.size == 0:
+        return []
+    t = float(plan.times[k])
+    where = plan.labels[k]
+    if k > 0 and not np.array_equal(plan.positions[k - 1], plan.positions[k]):
+        where = f"{plan.labels[k - 1]} -> {plan.labels[k]}"
+    order = bad[np.argsort(-left[bad], kind="stable")]
+    out = [
+        Finding(
+            check="arrival",
+            message=(
+                f"drone {int(i)} is {left[i]:.2f} m from its target in '{plan.labels[k]}' "
+                f"at t = {t:.2f} s (tolerance {tol:g} m)"
+            ),
+            time=t,
+            drones=(int(i),),
+            value=float(left[i]),
+            limit=tol,
+            where=where,
+        )
+        for i in order[:cap]
+    ]
+    if order.size > cap:
+        rest = order[cap:]
+        out.append(
+            Finding(
+                check="arrival",
+                message=(
+                    f"{rest.size} more drones miss their targets in '{plan.labels[k]}' at "
+                    f"t = {t:.2f} s by up to {left[rest[0]]:.2f} m"
+                ),
+                time=t,
+                drones=tuple(int(i) for i in np.sort(rest)),
+                value=float(left[rest[0]]),
+                limit=tol,
+                where=where,
+            )
+        )
+    return out
+
+
+def _crossing_findings(plan: FlightPlan, crossings: list, rho_min: float) -> list[Finding]:
+    """One 'barrier' finding per plan segment in which some pair reached rho_min."""
+    by_where: dict[str, list] = {}
+    for t, i, j, rho in crossings:
+        by_where.setdefault(_label(plan, t), []).append((t, i, j, rho))
+    out = []
+    for where, items in by_where.items():
+        t0 = items[0][0]
+        t1 = items[-1][0]
+        ids = np.unique(np.concatenate([np.concatenate([it[1], it[2]]) for it in items]))
+        worst = float(min(float(it[3].min()) for it in items))
+        out.append(
+            Finding(
+                check="barrier",
+                message=(
+                    f"{ids.size} drones reached the avoidance barrier rho_min = {rho_min:g} m "
+                    f"in {where} (closest {worst:.3f} m) between t = {t0:.2f} and {t1:.2f} s"
+                ),
+                time=t0,
+                end=t1,
+                drones=tuple(int(x) for x in ids),
+                value=worst,
+                limit=rho_min,
+                where=where,
+            )
+        )
+    return out
+
+
+# --------------------------------------------------------------------------- design setting
+@dataclass(frozen=True)
+class ConsensusRun:
+    """Result of ``simulate_consensus``: ``times`` (S+1,) s, ``positions`` (S+1, N, 3) m,
+    ``min_distance`` (S+1,) m (nearest pair at each time; inf for one drone),
+    ``formation_error`` (S+1,) m (mean |(q_i - h_i) - mean_j (q_j - h_j)|), run stats."""
+
+    times: np.ndarray
+    positions: np.ndarray
+    min_distance: np.ndarray
+    formation_error: np.ndarray
+    stats: dict[str, float]
+
+
+def simulate_consensus(
+    q0: np.ndarray,
+    offsets: np.ndarray,
+    graph: Graph,
+    gains: Gains,
+    *,
+    duration: float,
+    timestep: float,
+    v0: np.ndarray | None = None,
+    skin: float = 1.0,
+) -> ConsensusRun:
+    """The design paper's setting: leaderless consensus on constant offsets h (N, 3) from
+    q0 (N, 3), with (``gains.avoidance``) or without the switched avoidance term."""
+    n = len(q0)
+    v0 = np.zeros((n, 3)) if v0 is None else v0
+    h = np.asarray(offsets, dtype=float)
+    zero = np.zeros((n, 3))
+    stepper = _Stepper(q0, v0, graph, gains, skin, 64, 0.5)
+    nsteps = max(1, math.ceil(duration / timestep - 1e-9))
+    times = np.arange(nsteps + 1) * (duration / nsteps)
+    pos = np.empty((nsteps + 1, n, 3))
+    pos[0] = q0
+    ref = lambda t, hs: (h, zero, None)  # noqa: E731
+    wall = 0.0
+    for s in range(nsteps):  # loop over time steps
+        w0 = _time.perf_counter()
+        stepper.step(float(times[s]), float(times[s + 1] - times[s]), ref)
+        wall += _time.perf_counter() - w0
+        pos[s + 1] = stepper.q
+    md = np.full(nsteps + 1, math.inf)
+    if n > 1:
+        iu = np.triu_indices(n, 1)
+        diff = pos[:, iu[0]] - pos[:, iu[1]]
+        md = np.linalg.norm(diff, axis=2).min(axis=1)
+    c = pos - h[None]
+    err = np.linalg.norm(c - c.mean(axis=1, keepdims=True), axis=2).mean(axis=1)
+    stats = {
+        "seconds_per_step": wall / nsteps,
+        "steps": float(nsteps),
+        "substeps": float(stepper.substeps),
+        "min_distance": float(md.min()),
+    }
+    return ConsensusRun(times, pos, md, err, stats)

@@ -1,0 +1,233 @@
+"""Simulator: time grid, limits respected on small plans, findings, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.distance import pdist
+
+from showc.assign import assign
+from showc.references import Profile, RateBounds, design_profile, plan_references
+from showc.show import ControllerParams, FlightPlan, HomeGrid, Limits
+from showc.simulate import export_times, keyframe_spacings, simulate, step_grid
+
+
+def circle(n: int, radius: float, center=(0.0, 0.0, 30.0)) -> np.ndarray:
+    a = np.arange(n) * 2 * np.pi / n
+    c = np.asarray(center)
+    return np.stack([c[0] + radius * np.cos(a), np.full(n, c[1]), c[2] + radius * np.sin(a)], 1)
+
+
+def make_plan(n=16, at=20.0, hold=5.0, back=20.0, radius=None, alt=30.0) -> FlightPlan:
+    home = HomeGrid().positions(n)
+    radius = radius or max(5.0, 3.0 * n / (2 * np.pi))
+    targets = circle(n, radius, (0.0, 0.0, alt))
+    g = targets[assign(home, targets).perm]
+    times = np.array([0.0, at, at + hold, at + hold + back])
+    return FlightPlan(
+        times,
+        np.stack([home, g, g, home]),
+        np.zeros((4, n, 4), np.uint8),
+        ("home", "ring", "ring", "land"),
+    )
+
+
+def fly(plan, limits=None, params=None, dt=0.05, rate=10.0):
+    return simulate(
+        plan,
+        limits=limits or Limits(),
+        params=params or ControllerParams(),
+        timestep=dt,
+        export_rate=rate,
+    )
+
+
+def check_limits(times, pos, limits):
+    """Worst values of each limit measured on the exported straight-segment trajectory."""
+    dt = np.diff(times)[:, None]
+    vel = np.diff(pos, axis=0) / dt[..., None]
+    acc = np.diff(vel, axis=0) / (0.5 * (dt[1:] + dt[:-1]))[..., None]
+    sep = min(pdist(p).min() for p in pos)
+    return {
+        "max_speed_xy": np.hypot(vel[..., 0], vel[..., 1]).max(),
+        "max_speed_up": vel[..., 2].max(),
+        "max_speed_down": (-vel[..., 2]).max(),
+        "max_acceleration": np.linalg.norm(acc, axis=2).max(),
+        "min_separation": sep,
+    }
+
+
+@given(land=st.floats(0.05, 100.0), rate=st.sampled_from([1.0, 7.0, 10.0, 24.0, 30.0]))
+@settings(max_examples=80, deadline=None)
+def test_export_grid_contract(land, rate):
+    t = export_times(land, rate)
+    assert t[0] == 0.0 and t[-1] == land
+    k = math.floor(land * rate + 1e-9)
+    on_grid = t[: k + 1] if t[min(k, len(t) - 1)] == k / rate else t[:k]
+    assert np.array_equal(on_grid, np.arange(len(on_grid)) / rate)
+    assert np.all(np.diff(t) > 0)
+    assert len(t) in (k + 1, k + 2)
+
+
+@given(
+    bps=st.lists(st.floats(0.0, 50.0), min_size=2, max_size=8, unique=True),
+    dt=st.floats(0.01, 1.0),
+)
+@settings(max_examples=60, deadline=None)
+def test_step_grid_hits_breakpoints_with_short_steps(bps, dt):
+    bp = np.sort(np.asarray(bps))
+    if np.min(np.diff(bp)) < 1e-6:
+        return
+    ends = step_grid(bp, dt)
+    steps = np.diff(np.concatenate([[bp[0]], ends]))
+    assert np.all(steps <= dt * (1 + 1e-9)) and np.all(steps > 0)
+    assert all(np.any(ends == b) for b in bp[1:])
+
+
+def test_profiles_within_bounds_and_boundary_conditions():
+    b = RateBounds({"max_speed_xy": 0.2}, 0.2)
+    for T in (7.0, 8.0, 20.0):
+        prof = design_profile(0.0, T, b)
+        assert prof is not None
+        t = np.linspace(0, T, 4001)
+        s, sd, sdd = prof(t)
+        assert s[0] == pytest.approx(0, abs=1e-12) and s[-1] == pytest.approx(1, abs=1e-9)
+        assert sd[0] == pytest.approx(0, abs=1e-9) and sd[-1] == pytest.approx(0, abs=1e-6)
+        assert sd.max() <= 0.2 * 1.001 and np.abs(sdd).max() <= 0.2 * 1.001
+        assert np.all(np.diff(s) >= -1e-12)  # monotone: no drone backs up
+    assert design_profile(0.0, 5.0, b) is None  # faster than the bang-bang bound
+
+
+def test_small_plan_flies_within_limits_and_arrives():
+    plan = make_plan(16)
+    lim = Limits()
+    flight = fly(plan, lim)
+    assert flight.positions.shape == (451, 16, 3)
+    assert np.array_equal(flight.times, np.arange(451) / 10.0)
+    assert flight.findings == ()
+    worst = check_limits(flight.times, flight.positions, lim)
+    assert worst["max_speed_xy"] <= lim.max_speed_xy
+    assert worst["max_speed_up"] <= lim.max_speed_up
+    assert worst["max_speed_down"] <= lim.max_speed_down
+    assert worst["max_acceleration"] <= lim.max_acceleration
+    assert worst["min_separation"] >= lim.min_separation
+    for k in (1, 2, 3):
+        i = int(np.flatnonzero(flight.times == plan.times[k])[0])
+        assert np.linalg.norm(flight.positions[i] - plan.positions[k], axis=1).max() <= 0.1
+    s = flight.stats
+    for key in ("k1", "k2", "b", "rho_min", "d", "delta", "steps", "min_distance"):
+        assert key in s and np.isfinite(s[key])
+    assert s["rho_min"] == lim.min_separation
+    # d sits between rho_min and spacing / sqrt(2) (home grid 3 m, ring spacing ~3 m).
+    spacing = min(sp for _, sp in keyframe_spacings(plan))
+    assert lim.min_separation < s["d"] < spacing / math.sqrt(2)
+
+
+def test_simulation_is_deterministic():
+    plan = make_plan(12, at=12.0, hold=0.0, back=14.0)
+    a, b = fly(plan), fly(plan)
+    assert np.array_equal(a.positions, b.positions)
+    assert a.findings == b.findings
+
+
+def test_auto_gains_come_from_the_riccati_design():
+    flight = fly(
+        make_plan(9, at=15.0, hold=2.0, back=15.0), params=ControllerParams(k1=None, k2=None)
+    )
+    assert flight.stats["k1"] == pytest.approx(1 / math.sqrt(2))
+    assert flight.stats["k2"] == pytest.approx(math.sqrt((math.sqrt(2) + 1) / 2))
+    assert flight.stats["auto_gains"] == 1.0
+
+
+def test_off_grid_landing_gets_a_final_frame_and_odd_timestep():
+    plan = make_plan(9, at=15.03, hold=2.0, back=16.0)
+    flight = fly(plan, dt=0.07, rate=7.0)
+    assert flight.times[-1] == pytest.approx(33.03)
+    assert flight.times[-1] == plan.times[-1]
+    assert np.allclose(flight.times[:-1], np.arange(len(flight.times) - 1) / 7.0, rtol=0, atol=0)
+    assert not [f for f in flight.findings if f.check == "arrival"]
+
+
+def test_too_short_transition_is_reported_with_shortest_duration_and_flown():
+    plan = make_plan(16, at=4.0, hold=2.0, back=20.0)
+    flight = fly(plan)
+    timing = [f for f in flight.findings if f.where == "home -> ring"]
+    assert timing and {f.check for f in timing} <= {
+        "max_speed_xy",
+        "max_speed_up",
+        "max_speed_down",
+        "max_acceleration",
+    }
+    assert "max_speed_up" in {f.check for f in timing}  # 30 m climb in 4 s at 3 m/s
+    refs, _ = plan_references(plan, Limits())
+    first = next(r for r in refs if r.k == 0)
+    assert not first.feasible and first.min_duration > 10.0  # 30 m at 3 m/s takes > 10 s
+    assert f"{first.min_duration:.2f} s" in timing[0].message
+    assert flight.positions.shape[0] == 261  # still flown
+
+
+def swap_plan() -> FlightPlan:
+    """Two drones swapping places head-on (not what the assignment would ever produce)."""
+    a = np.array([[0.0, 0.0, 10.0], [10.0, 0.0, 10.0]])
+    return FlightPlan(
+        np.array([0.0, 8.0, 16.0]),
+        np.stack([a, a[::-1], a]),
+        np.zeros((3, 2, 4), np.uint8),
+        ("a", "b", "c"),
+    )
+
+
+def test_head_on_swap_is_avoided_and_late_arrival_reported():
+    flight = fly(swap_plan())
+    assert flight.stats["min_distance"] > Limits().min_separation
+    assert flight.stats["avoidance_active_fraction"] > 0
+    assert not [f for f in flight.findings if f.check == "barrier"]
+    arrivals = [f for f in flight.findings if f.check == "arrival" and f.time == 8.0]
+    assert {f.drones for f in arrivals} == {(0,), (1,)}
+    f = arrivals[0]
+    assert f.value > 0.1 and f.limit == 0.1 and f.where == "a -> b"
+    left = np.linalg.norm(flight.positions[80] - swap_plan().positions[1], axis=1)
+    assert f.value == pytest.approx(left.max())
+
+
+def test_barrier_crossing_is_reported():
+    # A repulsion far too weak to stop a head-on pair: they reach rho_min, and say so.
+    flight = fly(swap_plan(), params=ControllerParams(b=1e-4, delta=0.0))
+    barrier = [f for f in flight.findings if f.check == "barrier"]
+    assert barrier and barrier[0].drones == (0, 1)
+    assert barrier[0].value <= Limits().min_separation
+    assert flight.stats["barrier_crossings"] > 0
+
+
+def test_d_above_formation_spacing_is_reported_not_flown():
+    plan = make_plan(16)
+    flight = fly(plan, params=ControllerParams(d=5.0))
+    bad = [f for f in flight.findings if f.check == "controller"]
+    assert len(bad) == 1 and "permanent push" in bad[0].message
+    assert flight.stats["d"] < 3.0 and flight.stats["d_requested"] == 5.0
+    assert not [f for f in flight.findings if f.check == "arrival"]
+
+
+def test_single_drone_and_progress_callback():
+    plan = make_plan(1, at=10.0, hold=1.0, back=12.0, alt=10.0)
+    seen = []
+    flight = simulate(
+        plan,
+        limits=Limits(),
+        params=ControllerParams(),
+        timestep=0.05,
+        export_rate=10.0,
+        progress=seen.append,
+    )
+    assert flight.positions.shape[1] == 1 and not flight.findings
+    assert seen[-1] == 1.0 and all(a < b for a, b in zip(seen, seen[1:], strict=False))
+
+
+def test_profile_clamps_outside_window():
+    p = Profile(1.0, 3.0)
+    s, sd, sdd = p(np.array([0.0, 1.0, 3.0, 5.0]))
+    assert np.allclose(s, [0, 0, 1, 1]) and np.allclose(sd, 0) and np.allclose(sdd, 0)
