@@ -1,0 +1,1465 @@
+"""Continuous-time safety verification of exported trajectories (``showc check``).
+
+``verify(times, positions, limits=..., plan=...)`` checks what will actually be flown:
+between two exported frames every drone moves on the straight segment (linear
+interpolation, the promise of the export), and every check below is exact for that
+continuous-time trajectory, not only at the samples.
+
+* ``min_separation``: the exact closest approach of every pair of linearly moving drones
+  inside every interval. A broad phase (a ``cKDTree`` built once per *epoch*) finds the
+  candidate pairs; an epoch lasts as long as no drone moves more than ``skin / 2`` away from
+  where it was when the tree was built (after removing the fleet's common translation), so
+  the pair list stays valid and the tree is rebuilt only every few frames.
+* ``max_speed_xy`` / ``max_speed_up`` / ``max_speed_down``: segment velocities.
+* ``max_acceleration``: second differences at the frames (norm of the 3D vector).
+* ``max_altitude``: height above the home plane (the plan's home grid, else z = 0).
+* ``geofence``: the optional box or polygon prism with floor and ceiling.
+* ``arrival`` / ``hold`` / ``land`` (when a ``FlightPlan`` is given): every formation reached
+  by its keyframe time within ``arrival_tolerance`` and held within it; every drone on a
+  home-grid slot at landing.
+* ``max_flight_time`` (optional): take-off to touch-down per drone.
+
+Findings from earlier stages (simulator, shape spacing) passed as ``findings`` count as
+failures and appear under their own check names.
+
+The result is a ``Report`` that summarises (``summary``), serialises (``to_dict``,
+``to_json``, ``to_junit``) and plots itself (``plot``). The JSON schema is documented in
+``Report.to_dict``.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
+
+SCHEMA = "showc.verify.report"
+SCHEMA_VERSION = 1
+
+# Check names in report order, with their unit and sense ("max": value must stay <= limit,
+# "min": value must stay >= limit).
+_CHECKS: dict[str, tuple[str, str]] = {
+    "finite": ("", "max"),
+    "min_separation": ("m", "min"),
+    "max_speed_xy": ("m/s", "max"),
+    "max_speed_up": ("m/s", "max"),
+    "max_speed_down": ("m/s", "max"),
+    "max_acceleration": ("m/s^2", "max"),
+    "max_altitude": ("m", "max"),
+    "geofence": ("m", "max"),
+    "arrival": ("m", "max"),
+    "hold": ("m", "max"),
+    "land": ("m", "max"),
+    "max_flight_time": ("s", "max"),
+}
+
+
+@dataclass(frozen=True)
+class VerifyOptions:
+    """Tuning of the verifier; none of it changes what is checked, only how fast.
+
+    ``skin`` (m): extra broad-phase radius; candidate pairs are reused across frames until a
+    drone has moved ``skin / 2`` (relative to the fleet's mean motion). ``horizon`` (m, None
+    for ``2 * min_separation``): separations below it are reported exactly in the per-frame
+    series and the closest approach; above it the series is clipped to ``horizon`` (the true
+    value is at least that). ``chunk``: frames processed per vectorised block.
+    ``float32_screen``: run the pair narrow phase in float32 and re-evaluate every pair
+    within ``screen_margin`` of a limit in float64.
+    """
+
+    skin: float = 3.0
+    horizon: float | None = None
+    chunk: int = 128
+    pair_budget: int = 4_000_000
+    max_epoch: int = 600
+    float32_screen: bool = True
+    screen_margin: float = 1e-3
+
+
+@dataclass(frozen=True)
+class Check:
+    """Outcome of one limit.
+
+    ``value`` is the worst value seen over the whole show (smallest separation, largest
+    speed...), at ``time`` (s) for ``drones``; ``count`` the number of violations (merged
+    intervals). ``sense`` is ``"max"`` (value must be <= limit) or ``"min"``. ``exact`` is
+    False when ``value`` is only a bound (separation above the horizon).
+    """
+
+    name: str
+    passed: bool
+    value: float | None
+    limit: float | None
+    unit: str = ""
+    sense: str = "max"
+    drones: tuple[int, ...] = ()
+    time: float | None = None
+    count: int = 0
+    exact: bool = True
+    skipped: bool = False
+
+
+@dataclass(frozen=True)
+class Window:
+    """A formation (hold) or transition window of the plan, ``start``..``end`` s."""
+
+    label: str
+    kind: str  # "formation" | "transition" | "show"
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
+class Series:
+    """Per-frame worst values, every array (T,) aligned with ``times``.
+
+    ``min_separation[k]``: smallest distance between any two drones over the continuous
+    trajectory in [t_{k-1}, t_{k+1}] (clipped at ``horizon``); ``speed_xy``, ``speed_up``,
+    ``speed_down``: largest segment speed of any drone on the segments touching frame k;
+    ``acceleration``: largest acceleration norm at frame k (0 at the first and last frame);
+    ``altitude``: highest drone at frame k above the home plane. ``pairs`` (T, 2) int64 the
+    closest pair per frame (-1 when none within ``horizon``).
+    """
+
+    times: np.ndarray
+    min_separation: np.ndarray
+    pairs: np.ndarray
+    speed_xy: np.ndarray
+    speed_up: np.ndarray
+    speed_down: np.ndarray
+    acceleration: np.ndarray
+    altitude: np.ndarray
+    horizon: float
+
+
+@dataclass(frozen=True)
+class Report:
+    """Result of ``verify``: one ``Check`` per limit, every violation, per-frame series."""
+
+    checks: tuple[Check, ...]
+    findings: tuple[Finding, ...]
+    series: Series
+    windows: tuple[Window, ...]
+    limits: Limits
+    n_drones: int
+    name: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when every check passed and no finding was reported."""
+        return all(c.passed for c in self.checks) and not self.findings
+
+    @property
+    def violations(self) -> tuple[Finding, ...]:
+        """Alias of ``findings``: every violation (merged time interval per drone/pair)."""
+        return self.findings
+
+    def check(self, name: str) -> Check:
+        """The check called ``name`` (KeyError if absent)."""
+        for c in self.checks:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    @property
+    def closest_approach(self) -> dict[str, Any]:
+        """Smallest separation over the show: ``distance`` m, ``time`` s, ``drones`` pair.
+
+        ``exact`` is False when no pair came nearer than the horizon (distance is then a
+        lower bound).
+        """
+        c = self.check("min_separation")
+        return {"distance": c.value, "time": c.time, "drones": list(c.drones), "exact": c.exact}
+
+    @property
+    def peaks(self) -> dict[str, dict[str, Any]]:
+        """Peak speed / acceleration / altitude: ``{name: {value, time, drone}}``."""
+        out = {}
+        for name in (
+            "max_speed_xy",
+            "max_speed_up",
+            "max_speed_down",
+            "max_acceleration",
+            "max_altitude",
+        ):
+            try:
+                c = self.check(name)
+            except KeyError:
+                continue
+            out[name] = {
+                "value": c.value,
+                "time": c.time,
+                "drone": c.drones[0] if c.drones else None,
+            }
+        return out
+
+    # ------------------------------------------------------------------ text
+    def summary(self, *, max_violations: int = 5) -> str:
+        """Human summary: one line per check, then the first few violations and the count."""
+        lines = []
+        title = f"showc check{': ' + self.name if self.name else ''}"
+        t = self.series.times
+        span = f"{t[0]:.1f}-{t[-1]:.1f} s" if len(t) else "no frames"
+        lines.append(f"{title} ({self.n_drones} drones, {len(t)} frames, {span})")
+        width = max((len(c.name) for c in self.checks), default=10)
+        for c in self.checks:
+            lines.append(f"  {_status(c):4} {c.name:<{width}}  {_worst_text(c)}")
+        n = len(self.findings)
+        if n:
+            lines.append(f"{n} violation{'s' if n != 1 else ''}:")
+            for f in self.findings[:max_violations]:
+                lines.append(f"  - {_finding_text(f)}")
+            if n > max_violations:
+                lines.append(f"  ... and {n - max_violations} more")
+        lines.append("PASS" if self.ok else "FAIL")
+        return "\n".join(lines)
+
+    # ------------------------------------------------------------------ json
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict in the stable schema ``showc.verify.report`` version 1.
+
+        Keys: ``schema`` (str), ``version`` (int), ``ok`` (bool), ``name`` (str),
+        ``drones`` (int), ``frames`` (int), ``start``/``end`` (s), ``limits`` (the Limits
+        fields; geofence as a dict or null), ``checks`` (list of {name, passed, skipped,
+        value, limit, unit, sense, drones, time, count, exact}), ``violations`` (list of
+        {check, message, drones, start, end, value, limit, where}: every violation interval),
+        ``windows`` (list of {label, kind, start, end}), ``closest_approach``
+        ({distance, time, drones, exact}), ``peaks`` ({name: {value, time, drone}}).
+        Times in s, lengths in m, speeds in m/s, accelerations in m/s^2; unknown values are
+        null. Fields are only ever added within a version.
+        """
+        t = self.series.times
+        return {
+            "schema": SCHEMA,
+            "version": SCHEMA_VERSION,
+            "ok": self.ok,
+            "name": self.name,
+            "drones": self.n_drones,
+            "frames": int(len(t)),
+            "start": _num(t[0]) if len(t) else None,
+            "end": _num(t[-1]) if len(t) else None,
+            "limits": _limits_dict(self.limits),
+            "checks": [
+                {
+                    "name": c.name,
+                    "passed": c.passed,
+                    "skipped": c.skipped,
+                    "value": _num(c.value),
+                    "limit": _num(c.limit),
+                    "unit": c.unit,
+                    "sense": c.sense,
+                    "drones": [int(d) for d in c.drones],
+                    "time": _num(c.time),
+                    "count": c.count,
+                    "exact": c.exact,
+                }
+                for c in self.checks
+            ],
+            "violations": [_finding_dict(f) for f in self.findings],
+            "windows": [
+                {"label": w.label, "kind": w.kind, "start": _num(w.start), "end": _num(w.end)}
+                for w in self.windows
+            ],
+            "closest_approach": {
+                k: (_num(v) if isinstance(v, float) else v)
+                for k, v in self.closest_approach.items()
+            },
+            "peaks": {
+                k: {kk: _num(vv) if isinstance(vv, float) else vv for kk, vv in v.items()}
+                for k, v in self.peaks.items()
+            },
+        }
+
+    def to_json(self, *, indent: int | None = 2) -> str:
+        """``to_dict`` as JSON text (non-finite numbers become null)."""
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    # ------------------------------------------------------------------ junit
+    def to_junit(self) -> str:
+        """JUnit XML: one testcase per check per formation/transition window.
+
+        A testcase fails when a violation of that check overlaps the window (or names it);
+        findings without a time are reported on a whole-show testcase.
+        """
+        name = self.name or "show"
+        suite = ET.Element("testsuite", name=f"showc check {name}")
+        cases = 0
+        failures = 0
+        windows = self.windows or (Window("show", "show", *_span(self.series.times)),)
+        by_check: dict[str, list[Finding]] = {}
+        for f in self.findings:
+            by_check.setdefault(f.check, []).append(f)
+        for c in self.checks:
+            fs = by_check.get(c.name, [])
+            placed: set[int] = set()
+            per_window = []
+            for w in windows:
+                hit = [f for f in fs if _in_window(f, w, last=w is windows[-1])]
+                placed.update(id(f) for f in hit)
+                per_window.append((w.label, hit))
+            rest = [f for f in fs if id(f) not in placed]
+            if rest or not self.windows:
+                per_window.append(("show", rest))
+            for label, hit in per_window:
+                case = ET.SubElement(
+                    suite,
+                    "testcase",
+                    classname=f"showc.{_xml_name(name)}",
+                    name=f"{c.name} [{label}]",
+                )
+                cases += 1
+                if c.skipped:
+                    ET.SubElement(case, "skipped", message="not configured")
+                elif hit:
+                    failures += 1
+                    worst = _worst_finding(hit, c.sense)
+                    fail = ET.SubElement(
+                        case,
+                        "failure",
+                        message=f"{len(hit)} violation(s); worst: {_finding_text(worst)}",
+                        type=c.name,
+                    )
+                    body = [_finding_text(f) for f in hit[:50]]
+                    if len(hit) > 50:
+                        body.append(f"... and {len(hit) - 50} more")
+                    fail.text = "\n".join(body)
+        suite.set("tests", str(cases))
+        suite.set("failures", str(failures))
+        suite.set("errors", "0")
+        suite.set("skipped", str(sum(1 for e in suite.iter("skipped"))))
+        root = ET.Element("testsuites", tests=str(cases), failures=str(failures))
+        root.append(suite)
+        ET.indent(root)
+        return (
+            '<?xml version="1.0" encoding="UTF-8"?>\n'
+            + ET.tostring(root, encoding="unicode")
+            + "\n"
+        )
+
+    # ------------------------------------------------------------------ plot
+    def plot(self, path: str | Path) -> Path:
+        """Write the time-series plot to ``path``: ``.png`` or self-contained ``.html``.
+
+        Three panels over show time: minimum separation, peak speeds, peak acceleration, with
+        the limits drawn as dashed lines and formation windows shaded.
+        """
+        path = Path(path)
+        ext = path.suffix.lower()
+        if ext not in (".png", ".html", ".htm", ".svg"):
+            raise InputError(str(path), "plot file must end in .png, .svg or .html")
+        fig = self._figure()
+        try:
+            if ext in (".png", ".svg"):
+                fig.savefig(path, format=ext[1:], dpi=110)
+            else:
+                buf = io.StringIO()
+                fig.savefig(buf, format="svg")
+                path.write_text(self._html(buf.getvalue()), encoding="utf-8")
+        finally:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+        return path
+
+    def _figure(self):  # noqa: ANN202 - matplotlib figure
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        s = self.series
+        lim = self.limits
+        fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+        t = s.times
+        ax = axes[0]
+        ax.plot(t, s.min_separation, color="tab:blue", lw=1, label="closest pair")
+        ax.axhline(lim.min_separation, color="tab:red", ls="--", lw=1, label="min_separation")
+        ax.set_ylabel("min separation (m)")
+        ax.set_ylim(0, max(s.horizon * 1.05, lim.min_separation * 1.2))
+        ax = axes[1]
+        ax.plot(t, s.speed_xy, lw=1, color="tab:blue", label="horizontal")
+        ax.plot(t, s.speed_up, lw=1, color="tab:green", label="climb")
+        ax.plot(t, s.speed_down, lw=1, color="tab:orange", label="descent")
+        ax.axhline(lim.max_speed_xy, color="tab:blue", ls="--", lw=0.8)
+        ax.axhline(lim.max_speed_up, color="tab:green", ls="--", lw=0.8)
+        ax.axhline(lim.max_speed_down, color="tab:orange", ls="--", lw=0.8)
+        ax.set_ylabel("peak speed (m/s)")
+        ax = axes[2]
+        ax.plot(t, s.acceleration, lw=1, color="tab:purple", label="acceleration")
+        ax.axhline(lim.max_acceleration, color="tab:purple", ls="--", lw=0.8, label="limit")
+        ax.set_ylabel("peak accel (m/s²)")
+        ax.set_xlabel("show time (s)")
+        for w in self.windows:
+            if w.kind == "formation" and w.end > w.start:
+                for a in axes:
+                    a.axvspan(w.start, w.end, color="0.85", alpha=0.6, lw=0)
+                axes[0].text(
+                    (w.start + w.end) / 2,
+                    0.02,
+                    w.label,
+                    transform=axes[0].get_xaxis_transform(),
+                    ha="center",
+                    va="bottom",
+                    fontsize=7,
+                    color="0.3",
+                )
+        for f in self.findings:
+            if f.time is not None and f.check in ("min_separation",):
+                axes[0].axvline(f.time, color="tab:red", lw=0.5, alpha=0.5)
+        for a in axes:
+            a.legend(loc="upper right", fontsize=7)
+            a.grid(alpha=0.3)
+        fig.suptitle(f"showc check {self.name}: {'PASS' if self.ok else 'FAIL'}")
+        fig.tight_layout()
+        return fig
+
+    def _html(self, svg: str) -> str:
+        rows = "".join(
+            f"<tr class='{'pass' if c.passed else 'fail'}'><td>{_status(c)}</td>"
+            f"<td>{html.escape(c.name)}</td><td>{html.escape(_worst_text(c))}</td></tr>"
+            for c in self.checks
+        )
+        viol = "".join(f"<li>{html.escape(_finding_text(f))}</li>" for f in self.findings[:200])
+        more = f"<p>... and {len(self.findings) - 200} more</p>" if len(self.findings) > 200 else ""
+        data = base64.b64encode(self.to_json(indent=None).encode()).decode()
+        return (
+            "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            f"<title>showc check {html.escape(self.name)}</title><style>"
+            "body{font-family:sans-serif;margin:1em}td{padding:2px 8px}"
+            ".pass td:first-child{color:green}.fail td:first-child{color:#c00;font-weight:bold}"
+            "</style></head><body>"
+            f"<h1>showc check {html.escape(self.name)}: {'PASS' if self.ok else 'FAIL'}</h1>"
+            f"{svg[svg.find('<svg') :]}<table>{rows}</table>"
+            f"<h2>{len(self.findings)} violations</h2><ul>{viol}</ul>{more}"
+            f"<script type='application/json' id='report' data-encoding='base64'>{data}</script>"
+            "</body></html>"
+        )
+
+
+# ====================================================================== entry point
+def verify(
+    times: np.ndarray,
+    positions: np.ndarray,
+    *,
+    limits: Limits,
+    plan: FlightPlan | None,
+    findings: Sequence[Finding] = (),
+    name: str = "",
+    options: VerifyOptions = VerifyOptions(),
+) -> Report:
+    """Check the continuous-time trajectory through ``positions`` against ``limits``.
+
+    ``times`` (T,) float s, strictly increasing; ``positions`` (T, N, 3) float32/float64 m
+    (between frames drones move on straight segments). ``plan`` gives the schedule (None
+    skips arrival/hold/land). ``findings`` from earlier stages count as failures.
+    Raises ``InputError`` on malformed arrays.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    positions = np.asarray(positions)
+    if positions.dtype not in (np.float32, np.float64):
+        positions = positions.astype(np.float64)
+    if positions.ndim != 3 or positions.shape[2] != 3:
+        raise InputError(None, f"positions must have shape (T, N, 3), got {positions.shape}")
+    if times.ndim != 1 or len(times) != positions.shape[0]:
+        raise InputError(None, f"times must have shape ({positions.shape[0]},), got {times.shape}")
+    if len(times) < 1 or positions.shape[1] < 1:
+        raise InputError(None, "nothing to check: no frames or no drones")
+    if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+        raise InputError(None, "times must be finite and strictly increasing")
+    if plan is not None and plan.positions.shape[1] != positions.shape[1]:
+        raise InputError(
+            None, f"plan has {plan.positions.shape[1]} drones, trajectory has {positions.shape[1]}"
+        )
+
+    windows = _windows(plan, times)
+    home_z = float(np.min(plan.positions[0, :, 2])) if plan is not None else 0.0
+    T, N = positions.shape[:2]
+    horizon = options.horizon if options.horizon is not None else 2.0 * limits.min_separation
+    horizon = max(horizon, limits.min_separation)
+
+    out: list[Finding] = []
+    checks: dict[str, Check] = {}
+
+    finite = np.isfinite(positions).all(axis=(0, 2))
+    bad = np.flatnonzero(~finite)
+    checks["finite"] = Check(
+        "finite",
+        bad.size == 0,
+        float(bad.size),
+        0.0,
+        "drones",
+        "max",
+        tuple(int(i) for i in bad[:10]),
+        None,
+        int(bad.size),
+    )
+    if bad.size:
+        out.append(
+            Finding(
+                "finite",
+                f"{bad.size} drone(s) have NaN/inf positions",
+                drones=tuple(int(i) for i in bad),
+                value=float(bad.size),
+                limit=0.0,
+            )
+        )
+    # Non-finite positions fail above; replace them so the remaining checks still run.
+    if bad.size:
+        positions = np.nan_to_num(positions, nan=0.0, posinf=1e9, neginf=-1e9)
+
+    sep = _separation(times, positions, limits.min_separation, horizon, options)
+    checks["min_separation"] = sep.check
+    out += sep.findings
+
+    kin = _kinematics(times, positions, limits, home_z, options)
+    for c in kin.checks:
+        checks[c.name] = c
+    out += kin.findings
+
+    if limits.geofence is not None:
+        c, fs = _geofence(times, positions, limits.geofence, home_z, options)
+        checks["geofence"] = c
+        out += fs
+    else:
+        checks["geofence"] = Check("geofence", True, None, None, "m", "max", skipped=True)
+
+    if plan is not None:
+        for c, fs in _schedule(times, positions, plan, limits.arrival_tolerance):
+            checks[c.name] = c
+            out += fs
+    else:
+        for nm in ("arrival", "hold", "land"):
+            checks[nm] = Check(nm, True, None, limits.arrival_tolerance, "m", "max", skipped=True)
+
+    if limits.max_flight_time is not None:
+        c, fs = _flight_time(
+            times, positions, limits.max_flight_time, home_z, limits.arrival_tolerance
+        )
+        checks["max_flight_time"] = c
+        out += fs
+    else:
+        checks["max_flight_time"] = Check(
+            "max_flight_time", True, None, None, "s", "max", skipped=True
+        )
+
+    # Place our findings in their formation/transition window.
+    out = [_with_where(f, windows) for f in out]
+    # Findings from earlier stages: failures under their own names.
+    extra = list(findings)
+    for f in extra:
+        c = checks.get(f.check)
+        if c is None:
+            unit, sense = _CHECKS.get(f.check, ("", "max"))
+            checks[f.check] = Check(
+                f.check, False, f.value, f.limit, unit, sense, tuple(f.drones), f.time, 1
+            )
+        else:
+            checks[f.check] = Check(
+                c.name,
+                False,
+                c.value if c.value is not None else f.value,
+                c.limit if c.limit is not None else f.limit,
+                c.unit,
+                c.sense,
+                c.drones or tuple(f.drones),
+                c.time if c.time is not None else f.time,
+                c.count + 1,
+                c.exact,
+                False,
+            )
+    order = list(_CHECKS) + [k for k in checks if k not in _CHECKS]
+    all_findings = tuple(sorted(out, key=_finding_key)) + tuple(extra)
+
+    series = Series(
+        times=times,
+        min_separation=sep.series,
+        pairs=sep.pairs,
+        speed_xy=kin.series["speed_xy"],
+        speed_up=kin.series["speed_up"],
+        speed_down=kin.series["speed_down"],
+        acceleration=kin.series["acceleration"],
+        altitude=kin.series["altitude"],
+        horizon=horizon,
+    )
+    return Report(
+        checks=tuple(checks[k] for k in order if k in checks),
+        findings=all_findings,
+        series=series,
+        windows=windows,
+        limits=limits,
+        n_drones=N,
+        name=name,
+        extra={"separation_stats": sep.stats},
+    )
+
+
+# ====================================================================== geometry
+def closest_approach(
+    p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact closest approach of two points moving linearly over one interval.
+
+    ``p0, p1`` (..., 3) start/end of the first, ``q0, q1`` of the second (m). Returns
+    ``(distance (...,) m, s (...,))`` with ``s`` in [0, 1] the fraction of the interval at
+    which the minimum distance is reached (the earliest one when the distance is constant).
+    """
+    r0 = np.asarray(p0, dtype=np.float64) - np.asarray(q0, dtype=np.float64)
+    r1 = np.asarray(p1, dtype=np.float64) - np.asarray(q1, dtype=np.float64)
+    return _closest(r0, r1)
+
+
+def _closest(r0: np.ndarray, r1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(distance, s) of the segment r0 -> r1 (relative positions, (..., 3)) from the origin."""
+    dr = r1 - r0
+    a = np.einsum("...i,...i->...", dr, dr)
+    b = np.einsum("...i,...i->...", r0, dr)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(a > 0, -b / np.where(a > 0, a, 1), 0)
+    s = np.clip(s, 0, 1).astype(r0.dtype, copy=False)
+    c = r0 + s[..., None] * dr
+    return np.sqrt(np.einsum("...i,...i->...", c, c)), s
+
+
+def _below_interval(r0: np.ndarray, r1: np.ndarray, m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-interval [s_in, s_out] of [0, 1] where |r0 + s (r1 - r0)| < m (float64 (M, 3)).
+
+    Only meaningful for segments whose closest approach is below ``m``.
+    """
+    dr = r1 - r0
+    a = np.einsum("ij,ij->i", dr, dr)
+    b = np.einsum("ij,ij->i", r0, dr)
+    c = np.einsum("ij,ij->i", r0, r0) - m * m
+    disc = np.maximum(b * b - a * c, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sq = np.sqrt(disc)
+        lo = np.where(a > 0, (-b - sq) / np.where(a > 0, a, 1), 0.0)
+        hi = np.where(a > 0, (-b + sq) / np.where(a > 0, a, 1), 1.0)
+    return np.clip(lo, 0, 1), np.clip(hi, 0, 1)
+
+
+# ====================================================================== separation
+@dataclass(frozen=True)
+class _Sep:
+    check: Check
+    findings: list[Finding]
+    series: np.ndarray
+    pairs: np.ndarray
+    stats: dict[str, float]
+
+
+def _epoch_end(P: np.ndarray, a: int, skin: float, max_epoch: int, chunk: int):
+    """Last frame b > a of the epoch starting at frame a, and each drone's displacement bound.
+
+    Returns ``(b, D)`` with ``D`` (N,) the largest distance of each drone from its position at
+    frame a after removing the fleet's mean displacement, over frames a..b. Frames are added
+    while max(D) <= skin / 2; the first interval is always included.
+    """
+    T = P.shape[0]
+    Pa = P[a].astype(np.float64)
+    D = np.zeros(P.shape[1])
+    b = a
+    step = 4
+    while b < T - 1 and b - a < max_epoch:
+        c = min(step, T - 1 - b, max_epoch - (b - a))
+        U = P[b + 1 : b + 1 + c].astype(np.float64) - Pa
+        U -= U.mean(axis=1, keepdims=True)
+        disp = np.sqrt(np.einsum("fni,fni->fn", U, U))
+        fmax = disp.max(axis=1)
+        over = np.flatnonzero(fmax > skin / 2)
+        if over.size:
+            first = int(over[0])
+            if first == 0 and b == a:
+                first = 1  # always progress by one interval, with whatever radius it needs
+            if first:
+                D = np.maximum(D, disp[:first].max(axis=0))
+            return b + first, D
+        D = np.maximum(D, disp.max(axis=0))
+        b += c
+        step = min(step * 2, chunk)
+    return b, D
+
+
+def _separation(
+    times: np.ndarray, P: np.ndarray, min_sep: float, horizon: float, opt: VerifyOptions
+) -> _Sep:
+    """Exact continuous-time minimum separation over every interval (see module docstring).
+
+    Soundness: a pair (i, j) left out of an epoch's candidate list has
+    |x_i(a) - x_j(a)| - D_i - D_j >= horizon, and for any common vector c(t),
+    |x_i(t) - x_j(t)| >= |x_i(a) - x_j(a)| - |u_i(t)| - |u_j(t)| with u = x(t) - x(a) - c(t);
+    u is linear on each interval so |u| is bounded by its values at the frames (D).
+    """
+    T, N = P.shape[:2]
+    n_int = max(T - 1, 0)
+    imin = np.full(n_int, np.inf)
+    ipair = np.full((n_int, 2), -1, dtype=np.int64)
+    itime = np.full(n_int, np.nan)
+    hits: list[tuple[np.ndarray, ...]] = []
+    builds = 0
+    pair_frames = 0
+    dt = np.diff(times)
+    work = np.float32 if (opt.float32_screen and P.dtype == np.float32) else np.float64
+    a = 0
+    while a < n_int:
+        b, D = _epoch_end(P, a, opt.skin, opt.max_epoch, opt.chunk)
+        Pa = P[a].astype(np.float64)
+        R = horizon + 2.0 * float(D.max())
+        tree = cKDTree(Pa)
+        pairs = tree.query_pairs(R, output_type="ndarray")
+        builds += 1
+        if len(pairs):
+            pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+            da = np.linalg.norm(Pa[pi_] - Pa[pj_], axis=1)
+            keep = da - D[pi_] - D[pj_] < horizon
+            pi_, pj_ = pi_[keep], pj_[keep]
+        else:
+            pi_ = pj_ = np.zeros(0, dtype=np.int64)
+        M = len(pi_)
+        if M:
+            per = max(1, opt.pair_budget // M)
+            for f0 in range(a, b, per):
+                f1 = min(b, f0 + per)
+                block = P[f0 : f1 + 1]
+                Rel = (block[:, pi_] - block[:, pj_]).astype(work, copy=False)  # (F+1, M, 3)
+                d, s = _closest(Rel[:-1], Rel[1:])  # (F, M)
+                pair_frames += d.size
+                k = np.argmin(d, axis=1)
+                rows = np.arange(d.shape[0])
+                dk = d[rows, k].astype(np.float64)
+                sl = slice(f0, f1)
+                better = dk < imin[sl]
+                imin[sl] = np.where(better, dk, imin[sl])
+                ipair[sl] = np.where(better[:, None], np.stack([pi_[k], pj_[k]], axis=1), ipair[sl])
+                itime[sl] = np.where(better, times[f0:f1] + s[rows, k] * dt[sl], itime[sl])
+                lim = min_sep + (opt.screen_margin if work == np.float32 else 0.0)
+                fk, mk = np.nonzero(d < lim)
+                if fk.size:
+                    kk = fk + f0
+                    ii, jj = pi_[mk], pj_[mk]
+                    r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
+                    r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
+                    d64, s64 = _closest(r0, r1)
+                    v = d64 < min_sep
+                    if v.any():
+                        lo, hi = _below_interval(r0[v], r1[v], min_sep)
+                        kv = kk[v]
+                        hits.append(
+                            (
+                                ii[v],
+                                jj[v],
+                                kv,
+                                d64[v],
+                                times[kv] + s64[v] * dt[kv],
+                                times[kv] + lo * dt[kv],
+                                times[kv] + hi * dt[kv],
+                            )
+                        )
+        a = b
+
+    # Per-frame series: frame k touches intervals k-1 and k.
+    ser = np.full(T, np.inf)
+    pr = np.full((T, 2), -1, dtype=np.int64)
+    if n_int:
+        ser[:-1] = imin
+        pr[:-1] = ipair
+        left = np.concatenate([[np.inf], imin])
+        lpair = np.concatenate([[[-1, -1]], ipair])
+        use = left < ser
+        ser = np.where(use, left, ser)
+        pr = np.where(use[:, None], lpair, pr)
+    else:  # single frame: plain pair distances
+        d0, pairs0 = _frame_pairs(P[0], horizon)
+        if d0.size:
+            k = int(np.argmin(d0))
+            ser[0], pr[0] = d0[k], pairs0[k]
+            if d0[k] < min_sep:
+                sel = d0 < min_sep
+                z = np.zeros(int(sel.sum()), dtype=np.int64)
+                hits.append(
+                    (
+                        pairs0[sel, 0],
+                        pairs0[sel, 1],
+                        z,
+                        d0[sel],
+                        z + times[0],
+                        z + times[0],
+                        z + times[0],
+                    )
+                )
+    clipped = ser >= horizon
+    pr[clipped] = -1
+    ser = np.minimum(ser, horizon)
+
+    findings: list[Finding] = []
+    if hits:
+        ii, jj, kk, dd, tc, t0, t1 = (np.concatenate(x) for x in zip(*hits, strict=True))
+        order, runs = _sorted_runs(ii * N + jj, kk)
+        ii, jj, kk, dd, tc, t0, t1 = (x[order] for x in (ii, jj, kk, dd, tc, t0, t1))
+        for s0, s1 in runs:
+            m = s0 + int(np.argmin(dd[s0:s1]))
+            i, j = int(ii[m]), int(jj[m])
+            findings.append(
+                Finding(
+                    "min_separation",
+                    f"drones {i} and {j} {dd[m]:.3f} m apart at t={tc[m]:.3f} s "
+                    f"(limit {min_sep:g} m), too close {t0[s0]:.3f}-{t1[s1 - 1]:.3f} s",
+                    time=float(t0[s0]),
+                    end=float(t1[s1 - 1]),
+                    drones=(i, j),
+                    value=float(dd[m]),
+                    limit=min_sep,
+                )
+            )
+    if n_int and np.isfinite(imin).any():
+        k = int(np.argmin(imin))
+        best, bt, bp = float(imin[k]), float(itime[k]), tuple(int(x) for x in ipair[k])
+    elif not n_int and np.isfinite(ser[0]) and pr[0, 0] >= 0:
+        best, bt, bp = float(ser[0]), float(times[0]), tuple(int(x) for x in pr[0])
+    else:
+        best, bt, bp = math.inf, None, ()
+    exact = best < horizon
+    check = Check(
+        "min_separation",
+        not findings,
+        best if exact else horizon,
+        min_sep,
+        "m",
+        "min",
+        bp if exact else (),
+        bt if exact else None,
+        len(findings),
+        exact,
+    )
+    stats = {"tree_builds": float(builds), "pair_intervals": float(pair_frames)}
+    return _Sep(check, findings, ser, pr, stats)
+
+
+def _frame_pairs(X: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
+    X = np.asarray(X, dtype=np.float64)
+    pairs = cKDTree(X).query_pairs(r, output_type="ndarray").astype(np.int64)
+    if not len(pairs):
+        return np.zeros(0), np.zeros((0, 2), dtype=np.int64)
+    return np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1), pairs
+
+
+def _sorted_runs(key: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Order (M,) sorting hits by (key, k), and [start, stop) slices of that order for each
+    run of consecutive interval indices ``k`` with the same ``key``."""
+    order = np.lexsort((k, key))
+    ks, kk = key[order], k[order]
+    brk = np.flatnonzero((ks[1:] != ks[:-1]) | (kk[1:] != kk[:-1] + 1)) + 1
+    starts = np.concatenate([[0], brk])
+    stops = np.concatenate([brk, [len(order)]])
+    return order, list(zip(starts.tolist(), stops.tolist(), strict=True))
+
+
+# ====================================================================== kinematics
+@dataclass(frozen=True)
+class _Kin:
+    checks: list[Check]
+    findings: list[Finding]
+    series: dict[str, np.ndarray]
+
+
+class _Tracker:
+    """Worst value and per-(drone, index) hits of one "max" check, fed block by block."""
+
+    def __init__(self, name: str, limit: float, unit: str, n_index: int, max_hits: int) -> None:
+        self.name, self.limit, self.unit = name, float(limit), unit
+        self.peak = np.full(n_index, -np.inf)
+        self.arg = np.full(n_index, -1, dtype=np.int64)
+        self.hits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.n_hits = 0
+        self.max_hits = max_hits
+        self.dropped = 0
+
+    def feed(self, vals: np.ndarray, k0: int) -> None:
+        """``vals`` (F, N): values at indices k0..k0+F-1 for every drone."""
+        if vals.size == 0:
+            return
+        arg = np.argmax(vals, axis=1)
+        rows = np.arange(vals.shape[0])
+        self.peak[k0 : k0 + len(rows)] = vals[rows, arg]
+        self.arg[k0 : k0 + len(rows)] = arg
+        f, n = np.nonzero(vals > self.limit)
+        if f.size:
+            room = self.max_hits - self.n_hits
+            if f.size > room:
+                self.dropped += f.size - max(room, 0)
+                f, n = f[: max(room, 0)], n[: max(room, 0)]
+            self.hits.append((n.astype(np.int64), f + k0, vals[f, n].astype(np.float64)))
+            self.n_hits += f.size
+
+    def result(self, times: np.ndarray, span: int, what: str) -> tuple[Check, list[Finding]]:
+        """``span`` 1 for segment quantities (index k covers t_k..t_{k+1}), 0 for frames."""
+        findings: list[Finding] = []
+        if self.hits:
+            n, k, v = (np.concatenate(x) for x in zip(*self.hits, strict=True))
+            order, runs = _sorted_runs(n, k)
+            n, k, v = n[order], k[order], v[order]
+            for s0, s1 in runs:
+                m = s0 + int(np.argmax(v[s0:s1]))
+                t0, t1 = float(times[k[s0]]), float(times[k[s1 - 1] + span])
+                findings.append(
+                    Finding(
+                        self.name,
+                        f"drone {int(n[m])} {what} {v[m]:.3f} {self.unit} at t={times[k[m]]:.2f} s "
+                        f"(limit {self.limit:g} {self.unit}) during {t0:.2f}-{t1:.2f} s",
+                        time=t0,
+                        end=t1,
+                        drones=(int(n[m]),),
+                        value=float(v[m]),
+                        limit=self.limit,
+                    )
+                )
+        if self.dropped:
+            findings.append(
+                Finding(
+                    self.name,
+                    f"{self.dropped} further {self.name} violations not itemised",
+                    value=None,
+                    limit=self.limit,
+                )
+            )
+        if len(self.peak) and np.isfinite(self.peak).any():
+            k = int(np.argmax(self.peak))
+            worst, drone, t = float(self.peak[k]), (int(self.arg[k]),), float(times[k])
+        else:
+            worst, drone, t = None, (), None
+        check = Check(
+            self.name, not findings, worst, self.limit, self.unit, "max", drone, t, len(findings)
+        )
+        return check, findings
+
+
+def _kinematics(
+    times: np.ndarray,
+    P: np.ndarray,
+    limits: Limits,
+    home_z: float,
+    opt: VerifyOptions,
+    max_hits: int = 2_000_000,
+) -> _Kin:
+    """Segment speeds, frame accelerations and altitudes, block by block over frames."""
+    T, N = P.shape[:2]
+    nseg = max(T - 1, 0)
+    dt = np.diff(times)
+    sxy = _Tracker("max_speed_xy", limits.max_speed_xy, "m/s", nseg, max_hits)
+    sup = _Tracker("max_speed_up", limits.max_speed_up, "m/s", nseg, max_hits)
+    sdn = _Tracker("max_speed_down", limits.max_speed_down, "m/s", nseg, max_hits)
+    acc = _Tracker("max_acceleration", limits.max_acceleration, "m/s^2", T, max_hits)
+    alt = _Tracker("max_altitude", limits.max_altitude, "m", T, max_hits)
+    prev_v = None
+    for f0 in range(0, max(nseg, 1), opt.chunk):
+        f1 = min(nseg, f0 + opt.chunk)
+        X = P[f0 : f1 + 1].astype(np.float64)  # frames f0..f1
+        alt.feed(X[: max(f1 - f0, 1), :, 2] - home_z, f0)
+        if nseg == 0:
+            break
+        V = np.diff(X, axis=0) / dt[f0:f1, None, None]  # segments f0..f1-1
+        sxy.feed(np.hypot(V[..., 0], V[..., 1]), f0)
+        sup.feed(V[..., 2], f0)
+        sdn.feed(-V[..., 2], f0)
+        # accelerations at frames max(f0, 1)..f1-1
+        Vx = V if prev_v is None else np.concatenate([prev_v[None], V])
+        k0 = f0 if prev_v is None else f0 - 1  # segment index of Vx[0]
+        if len(Vx) >= 2:
+            kf = np.arange(k0 + 1, k0 + len(Vx))  # frames between consecutive segments
+            h = 0.5 * (times[kf + 1] - times[kf - 1])
+            A = np.diff(Vx, axis=0) / h[:, None, None]
+            acc.feed(np.sqrt(np.einsum("fni,fni->fn", A, A)), int(kf[0]))
+        prev_v = V[-1]
+    if nseg:
+        alt.feed(P[T - 1 : T, :, 2].astype(np.float64) - home_z, T - 1)
+    checks, findings = [], []
+    for tr, span, what in (
+        (sxy, 1, "horizontal speed"),
+        (sup, 1, "climb speed"),
+        (sdn, 1, "descent speed"),
+        (acc, 0, "acceleration"),
+        (alt, 0, "altitude"),
+    ):
+        c, fs = tr.result(times, span, what)
+        if tr is acc and T < 3:
+            c = Check(c.name, True, None, c.limit, c.unit, skipped=True)
+        checks.append(c)
+        findings += fs
+
+    def frame_series(seg: np.ndarray) -> np.ndarray:
+        out = np.zeros(T)
+        if len(seg):
+            s = np.where(np.isfinite(seg), seg, 0.0)
+            out[:-1] = s
+            out[1:] = np.maximum(out[1:], s)
+        return out
+
+    acc_s = np.where(np.isfinite(acc.peak), acc.peak, 0.0)
+    series = {
+        "speed_xy": frame_series(sxy.peak),
+        "speed_up": np.maximum(frame_series(sup.peak), 0.0),
+        "speed_down": np.maximum(frame_series(sdn.peak), 0.0),
+        "acceleration": acc_s,
+        "altitude": np.where(np.isfinite(alt.peak), alt.peak, 0.0),
+    }
+    return _Kin(checks, findings, series)
+
+
+# ====================================================================== geofence
+def _box_excess(X: np.ndarray, g: Geofence) -> np.ndarray:
+    """Distance outside the box/floor/ceiling per point: X (..., 3) -> (...,) m, 0 inside."""
+    x, y, z = X[..., 0], X[..., 1], X[..., 2]
+    e = np.maximum.reduce(
+        [
+            g.xmin - x,
+            x - g.xmax,
+            g.ymin - y,
+            y - g.ymax,
+            g.floor - z,
+            z - g.ceiling,
+            np.zeros_like(x),
+        ]
+    )
+    return e
+
+
+def _point_seg_dist(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from points xy (M, 2) to every edge a->b (E, 2): (M, E)."""
+    ab = b - a
+    L = np.einsum("ei,ei->e", ab, ab)
+    w = xy[:, None, :] - a[None]
+    t = np.clip(np.einsum("mei,ei->me", w, ab) / np.where(L > 0, L, 1), 0, 1)
+    c = w - t[..., None] * ab[None]
+    return np.sqrt(np.einsum("mei,mei->me", c, c))
+
+
+def _inside_poly(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Crossing-number point-in-polygon for xy (M, 2), edges a->b (E, 2): (M,) bool."""
+    x, y = xy[:, 0:1], xy[:, 1:2]
+    ay, by = a[None, :, 1], b[None, :, 1]
+    straddle = (ay > y) != (by > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a[None, :, 0] + (y - ay) * (b[None, :, 0] - a[None, :, 0]) / (by - ay)
+    return (np.count_nonzero(straddle & (x < xc), axis=1) % 2) == 1
+
+
+def _poly_excess(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance outside the polygon per point (M,), 0 inside or on the boundary."""
+    if len(xy) == 0:
+        return np.zeros(0)
+    d = _point_seg_dist(xy, a, b).min(axis=1)
+    return np.where(_inside_poly(xy, a, b), 0.0, d)
+
+
+def _crosses(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Whether segment p->q (M, 2) properly crosses any edge a->b (E, 2): (M,) bool."""
+
+    def orient(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - (v[..., 1] - u[..., 1]) * (
+            w[..., 0] - u[..., 0]
+        )
+
+    P_, Q_ = p[:, None], q[:, None]
+    A_, B_ = a[None], b[None]
+    o1, o2 = orient(P_, Q_, A_), orient(P_, Q_, B_)
+    o3, o4 = orient(A_, B_, P_), orient(A_, B_, Q_)
+    return np.any((o1 * o2 < 0) & (o3 * o4 < 0), axis=1)
+
+
+def _geofence(
+    times: np.ndarray, P: np.ndarray, g: Geofence, home_z: float, opt: VerifyOptions
+) -> tuple[Check, list[Finding]]:
+    """Box/floor/ceiling on frames (convex: frames suffice); polygon on segments.
+
+    For a polygon, drones whose bounding box over a block of frames is farther inside than
+    its half diagonal are cleared at once; the others are checked frame by frame and segment
+    by segment (a segment between two inside points can still leave a non-convex polygon).
+    """
+    T, N = P.shape[:2]
+    tr = _Tracker("geofence", 0.0, "m", T, 2_000_000)
+    if g.polygon is not None:
+        poly = np.asarray(g.polygon, dtype=np.float64)
+        ea, eb = poly, np.roll(poly, -1, axis=0)
+    for f0 in range(0, T, opt.chunk):
+        f1 = min(T, f0 + opt.chunk)  # frames f0..f1-1 (+ segment to f1 if any)
+        X = P[f0:f1].astype(np.float64)
+        ex = _box_excess(X, g)
+        if g.polygon is not None:
+            Xs = P[f0 : min(T, f1 + 1)].astype(np.float64)  # include next frame for segments
+            lo, hi = Xs[..., :2].min(axis=0), Xs[..., :2].max(axis=0)
+            c = 0.5 * (lo + hi)
+            h = 0.5 * np.linalg.norm(hi - lo, axis=1)
+            clear = _inside_poly(c, ea, eb) & (_point_seg_dist(c, ea, eb).min(axis=1) > h)
+            sus = np.flatnonzero(~clear)
+            if sus.size:
+                pts = X[:, sus, :2].reshape(-1, 2)
+                pe = _poly_excess(pts, ea, eb).reshape(len(X), sus.size)
+                if len(Xs) > 1:
+                    p, q = Xs[:-1, sus, :2].reshape(-1, 2), Xs[1:, sus, :2].reshape(-1, 2)
+                    cr = _crosses(p, q, ea, eb).reshape(len(Xs) - 1, sus.size)
+                    fi, mi = np.nonzero(cr)
+                    if fi.size:
+                        # amount: farthest of 17 points along the segment outside the polygon
+                        s = np.linspace(0, 1, 17)
+                        seg = (
+                            Xs[fi, sus[mi], None, :2] * (1 - s[None, :, None])
+                            + Xs[fi + 1, sus[mi], None, :2] * s[None, :, None]
+                        )
+                        amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
+                        amt = np.maximum(amt.max(axis=1), 1e-9)
+                        pe[fi, mi] = np.maximum(pe[fi, mi], amt)
+                ex[:, sus] = np.maximum(ex[:, sus], pe)
+        tr.feed(ex, f0)
+    c, fs = tr.result(times, 0, "outside the geofence by")
+    return c, fs
+
+
+# ====================================================================== schedule
+def _interp(times: np.ndarray, P: np.ndarray, t: float) -> np.ndarray:
+    """Positions (N, 3) float64 at time t (linear between frames, clamped at the ends)."""
+    k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1))
+    if k >= len(times) - 1:
+        return P[-1].astype(np.float64)
+    w = (t - times[k]) / (times[k + 1] - times[k])
+    return (1 - w) * P[k].astype(np.float64) + w * P[k + 1].astype(np.float64)
+
+
+def _schedule(
+    times: np.ndarray, P: np.ndarray, plan: FlightPlan, tol: float
+) -> list[tuple[Check, list[Finding]]]:
+    """Arrival at each formation keyframe, hold through each hold, home slot at landing."""
+    kt = np.asarray(plan.times, dtype=np.float64)
+    kp = np.asarray(plan.positions, dtype=np.float64)
+    labels = list(plan.labels)
+    K = len(kt)
+    eps = 1e-9 * max(1.0, abs(times[-1]))
+    t_lo, t_hi = times[0] - eps, times[-1] + eps
+
+    def not_covered(name: str, t: float, label: str) -> Finding:
+        return Finding(
+            name,
+            f"keyframe '{label}' at t={t:.2f} s is outside the recording "
+            f"({times[0]:.2f}-{times[-1]:.2f} s)",
+            time=float(t),
+            where=label,
+        )
+
+    # ---- arrival
+    arr_f: list[Finding] = []
+    worst = (-np.inf, None, ())
+    hold_seg = {k for k, _, _, h in plan.segments() if h}
+    for k in range(1, K - 1):
+        if (k - 1) in hold_seg:  # the end of a hold: covered by the hold check
+            continue
+        t = float(kt[k])
+        if not t_lo <= t <= t_hi:
+            arr_f.append(not_covered("arrival", t, labels[k]))
+            continue
+        d = np.linalg.norm(_interp(times, P, t) - kp[k], axis=1)
+        m = int(np.argmax(d))
+        if d[m] > worst[0]:
+            worst = (float(d[m]), t, (m,))
+        for i in np.flatnonzero(d > tol):
+            arr_f.append(
+                Finding(
+                    "arrival",
+                    f"drone {i} is {d[i]:.3f} m from its '{labels[k]}' "
+                    f"target at t={t:.2f} s (tolerance {tol:g} m)",
+                    time=t,
+                    end=t,
+                    drones=(int(i),),
+                    value=float(d[i]),
+                    limit=tol,
+                    where=labels[k],
+                )
+            )
+    arrival = _sched_check("arrival", worst, tol, arr_f)
+
+    # ---- hold
+    hold_f: list[Finding] = []
+    hworst = (-np.inf, None, ())
+    for k, t0, t1, is_hold in plan.segments():
+        if not is_hold:
+            continue
+        if not (t_lo <= t0 and t1 <= t_hi):
+            hold_f.append(not_covered("hold", t1 if t1 > t_hi else t0, labels[k]))
+            continue
+        inner = np.flatnonzero((times > t0) & (times < t1))
+        tt = np.concatenate([[t0], times[inner], [t1]])
+        N = P.shape[1]
+        dmax = np.zeros(N)
+        first = np.full(N, np.inf)
+        last = np.full(N, -np.inf)
+        tw = np.zeros(N)
+        blocks = [(_interp(times, P, t0)[None], tt[:1])]
+        for b0 in range(0, inner.size, 128):
+            idx = inner[b0 : b0 + 128]
+            blocks.append((P[idx].astype(np.float64), times[idx]))
+        blocks.append((_interp(times, P, t1)[None], tt[-1:]))
+        for X, tb in blocks:
+            d = np.linalg.norm(X - kp[k][None], axis=2)  # (F, N)
+            arg = np.argmax(d, axis=0)
+            dm = d[arg, np.arange(N)]
+            upd = dm > dmax
+            dmax = np.where(upd, dm, dmax)
+            tw = np.where(upd, tb[arg], tw)
+            out = d > tol
+            anyo = out.any(axis=0)
+            if anyo.any():
+                fo = tb[np.argmax(out, axis=0)]
+                lo = tb[len(tb) - 1 - np.argmax(out[::-1], axis=0)]
+                first = np.where(anyo, np.minimum(first, fo), first)
+                last = np.where(anyo, np.maximum(last, lo), last)
+        m = int(np.argmax(dmax))
+        if dmax[m] > hworst[0]:
+            hworst = (float(dmax[m]), float(tw[m]), (m,))
+        for i in np.flatnonzero(dmax > tol):
+            hold_f.append(
+                Finding(
+                    "hold",
+                    f"drone {i} drifts {dmax[i]:.3f} m from its "
+                    f"'{labels[k]}' target during the hold {first[i]:.2f}-"
+                    f"{last[i]:.2f} s (tolerance {tol:g} m)",
+                    time=float(first[i]),
+                    end=float(last[i]),
+                    drones=(int(i),),
+                    value=float(dmax[i]),
+                    limit=tol,
+                    where=labels[k],
+                )
+            )
+    hold = _sched_check("hold", hworst, tol, hold_f, skipped=not hold_seg)
+
+    # ---- land
+    land_f: list[Finding] = []
+    t = float(kt[-1])
+    lworst = (-np.inf, None, ())
+    if not t_lo <= t <= t_hi:
+        land_f.append(not_covered("land", t, labels[-1]))
+    else:
+        X = _interp(times, P, t)
+        d, slot = cKDTree(kp[-1]).query(X)
+        m = int(np.argmax(d))
+        lworst = (float(d[m]), t, (m,))
+        for i in np.flatnonzero(d > tol):
+            land_f.append(
+                Finding(
+                    "land",
+                    f"drone {i} is {d[i]:.3f} m from the nearest home "
+                    f"slot at landing t={t:.2f} s (tolerance {tol:g} m)",
+                    time=t,
+                    end=t,
+                    drones=(int(i),),
+                    value=float(d[i]),
+                    limit=tol,
+                    where=labels[-1],
+                )
+            )
+    land = _sched_check("land", lworst, tol, land_f)
+    return [arrival, hold, land]
+
+
+def _sched_check(
+    name: str, worst: tuple, tol: float, fs: list[Finding], skipped: bool = False
+) -> tuple[Check, list[Finding]]:
+    v, t, drones = worst
+    value = None if not np.isfinite(v) else v
+    return Check(
+        name, not fs, value, tol, "m", "max", tuple(drones), t, len(fs), skipped=skipped and not fs
+    ), fs
+
+
+def _flight_time(
+    times: np.ndarray, P: np.ndarray, limit: float, home_z: float, tol: float
+) -> tuple[Check, list[Finding]]:
+    """Per drone: from the frame before it first rises above ``home_z + tol`` to the frame
+    after it last is above it (a bound at most two frames longer than the true time)."""
+    T, N = P.shape[:2]
+    first = np.full(N, T, dtype=np.int64)
+    last = np.full(N, -1, dtype=np.int64)
+    for f0 in range(0, T, 256):
+        air = P[f0 : f0 + 256, :, 2].astype(np.float64) - home_z > tol
+        anya = air.any(axis=0)
+        fa = f0 + np.argmax(air, axis=0)
+        la = f0 + len(air) - 1 - np.argmax(air[::-1], axis=0)
+        first = np.where(anya, np.minimum(first, fa), first)
+        last = np.where(anya, np.maximum(last, la), last)
+    flew = last >= 0
+    t_off = times[np.clip(first - 1, 0, T - 1)]
+    t_down = times[np.clip(last + 1, 0, T - 1)]
+    ft = np.where(flew, t_down - t_off, 0.0)
+    m = int(np.argmax(ft))
+    fs = [
+        Finding(
+            "max_flight_time",
+            f"drone {i} flies {ft[i]:.1f} s ({t_off[i]:.1f}-{t_down[i]:.1f} s), limit {limit:g} s",
+            time=float(t_off[i]),
+            end=float(t_down[i]),
+            drones=(int(i),),
+            value=float(ft[i]),
+            limit=limit,
+        )
+        for i in np.flatnonzero(ft > limit)
+    ]
+    return Check(
+        "max_flight_time", not fs, float(ft[m]), limit, "s", "max", (m,), float(t_off[m]), len(fs)
+    ), fs
+
+
+# ====================================================================== windows & text
+def _windows(plan: FlightPlan | None, times: np.ndarray) -> tuple[Window, ...]:
+    """Formation windows (label, at..at+hold) and transitions ("a -> b") of the plan."""
+    if plan is None:
+        return (Window("show", "show", float(times[0]), float(times[-1])),)
+    kt = [float(t) for t in plan.times]
+    labels = list(plan.labels)
+    groups: list[list] = []  # [label, t_first, t_last]
+    for lab, t in zip(labels, kt, strict=True):
+        if groups and groups[-1][0] == lab:
+            groups[-1][2] = t
+        else:
+            groups.append([lab, t, t])
+    out: list[Window] = []
+    for gi, (lab, t0, t1) in enumerate(groups):
+        edge = gi == 0 or gi == len(groups) - 1
+        if not edge or t1 > t0:
+            out.append(Window(lab, "formation", t0, t1))
+        if gi + 1 < len(groups):
+            nxt = groups[gi + 1]
+            out.append(Window(f"{lab} -> {nxt[0]}", "transition", t1, nxt[1]))
+    return tuple(out)
+
+
+def _span(times: np.ndarray) -> tuple[float, float]:
+    return (float(times[0]), float(times[-1])) if len(times) else (0.0, 0.0)
+
+
+def _in_window(f: Finding, w: Window, *, last: bool) -> bool:
+    if f.time is None:
+        return False
+    s = float(f.time)
+    e = float(f.end) if f.end is not None else s
+    if w.end <= w.start:
+        return s <= w.start <= e
+    if e > s:
+        return s < w.end and e > w.start
+    return w.start <= s < w.end or (last and s == w.end)
+
+
+def _with_where(f: Finding, windows: tuple[Window, ...]) -> Finding:
+    if f.where or f.time is None:
+        return f
+    for i, w in enumerate(windows):
+        if _in_window(f, w, last=i == len(windows) - 1):
+            return Finding(f.check, f.message, f.time, f.drones, f.value, f.limit, f.end, w.label)
+    return f
+
+
+def _status(c: Check) -> str:
+    return "SKIP" if c.skipped else ("PASS" if c.passed else "FAIL")
+
+
+def _fmt(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3f}"
+
+
+def _worst_text(c: Check) -> str:
+    if c.skipped:
+        return "not configured"
+    if c.value is None:
+        return "no data" + (f"; {c.count} violation(s)" if c.count else "")
+    op = ">=" if c.sense == "min" else "<="
+    lim = f"{c.limit:g}" if c.limit is not None else "-"
+    worst = "worst" if c.exact else "all above"
+    txt = f"{worst} {_fmt(c.value)} {c.unit} (limit {op} {lim} {c.unit})"
+    if c.drones:
+        who = "drones " + ",".join(str(d) for d in c.drones[:6])
+        txt += f" {who}"
+    if c.time is not None:
+        txt += f" at t={c.time:.2f} s"
+    if c.count:
+        txt += f"; {c.count} violation{'s' if c.count != 1 else ''}"
+    return txt
+
+
+def _finding_text(f: Finding) -> str:
+    where = f" [{f.where}]" if f.where else ""
+    return f"{f.check}{where}: {f.message}"
+
+
+def _finding_key(f: Finding) -> tuple:
+    order = list(_CHECKS)
+    return (
+        order.index(f.check) if f.check in order else len(order),
+        f.time if f.time is not None else -math.inf,
+        f.drones,
+    )
+
+
+def _worst_finding(fs: list[Finding], sense: str) -> Finding:
+    vals = [f for f in fs if f.value is not None]
+    if not vals:
+        return fs[0]
+    return min(vals, key=lambda f: f.value) if sense == "min" else max(vals, key=lambda f: f.value)
+
+
+def _num(v: Any) -> Any:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _finding_dict(f: Finding) -> dict[str, Any]:
+    return {
+        "check": f.check,
+        "message": f.message,
+        "drones": [int(d) for d in f.drones],
+        "start": _num(f.time),
+        "end": _num(f.end if f.end is not None else f.time),
+        "value": _num(f.value),
+        "limit": _num(f.limit),
+        "where": f.where,
+    }
+
+
+def _limits_dict(lim: Limits) -> dict[str, Any]:
+    g = lim.geofence
+    gd = None
+    if g is not None:
+        gd = {
+            "floor": _num(g.floor),
+            "ceiling": _num(g.ceiling),
+            "xmin": _num(g.xmin),
+            "xmax": _num(g.xmax),
+            "ymin": _num(g.ymin),
+            "ymax": _num(g.ymax),
+            "polygon": [list(map(float, p)) for p in g.polygon] if g.polygon else None,
+        }
+    return {
+        "min_separation": lim.min_separation,
+        "max_speed_xy": lim.max_speed_xy,
+        "max_speed_up": lim.max_speed_up,
+        "max_speed_down": lim.max_speed_down,
+        "max_acceleration": lim.max_acceleration,
+        "max_altitude": lim.max_altitude,
+        "arrival_tolerance": lim.arrival_tolerance,
+        "max_flight_time": lim.max_flight_time,
+        "geofence": gd,
+    }
+
+
+def _xml_name(s: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in s) or "show"
