@@ -1,0 +1,683 @@
+"""Export a compiled show: MCAP for Foxglove and flight tools, CSV per drone, NPZ.
+
+The MCAP file is showc's product. Its layout (format version ``FORMAT_VERSION``):
+
+- topic ``/drones``: one ``foxglove.PointCloud`` (protobuf, schema from ``foxglove-sdk``)
+  per exported frame; point i is drone i in every frame; fields ``x, y, z`` float32 at byte
+  offsets 0, 4, 8 and ``red, green, blue, alpha`` uint8 at 12..15 (stride 16);
+  ``frame_id`` ``world``; log time = publish time = message timestamp = show time in ns from 0.
+- topic ``/showc/scene`` (small, for Foxglove users): one ``foxglove.SceneUpdate`` at t = 0
+  with the home-grid ground pad and one text label per formation.
+- metadata record ``showc``: every value a string (JSON for numbers, lists and objects):
+  format and showc versions, show name, drone count, frame rate, every limit
+  (``limits.<name>``), the resolved controller gains (``controller.<name>``), the formation
+  schedule, the sha256 of the show file, and the verification verdict with the minimum
+  separation.
+- attachments: the show file and every asset it uses, named relative to the show's folder,
+  plus ``showc/flightplan.npz`` (media type ``FLIGHTPLAN_MEDIA_TYPE``), the keyframes of the
+  flight plan as a deterministic NPZ.
+
+Chunks are zstd-compressed; nothing in the file depends on the wall clock, so the same
+compiled show gives a byte-identical file. Every writer here is atomic: it writes a
+temporary file in the target folder and renames it over the target at the end.
+
+This is the only module of showc that imports ``mcap`` / ``foxglove``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import json
+import os
+import secrets
+import struct
+import zipfile
+import zlib
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import numpy as np
+
+import showc
+from showc.show import FlightPlan, Geofence, InputError, Limits
+
+FORMAT_VERSION = 1
+TOPIC = "/drones"
+SCENE_TOPIC = "/showc/scene"
+FRAME_ID = "world"
+METADATA_NAME = "showc"
+PLAN_ATTACHMENT = "showc/flightplan.npz"
+FLIGHTPLAN_MEDIA_TYPE = "application/vnd.showc.flightplan+npz"
+POINT_STRIDE = 16  # bytes per drone: 3 x float32 + 4 x uint8
+CHUNK_SIZE = 8 * 1024 * 1024  # uncompressed bytes per chunk: room for long zstd matches
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_OP_FOOTER, _FOOTER_LEN = 0x02, 29  # opcode, u64 length, u64 x 2, u32 crc
+_OP_DATA_END, _DATA_END_LEN = 0x0F, 13  # opcode, u64 length, u32 crc
+_NPZ_DATE = (1980, 1, 1, 0, 0, 0)  # fixed zip member date: deterministic NPZ files
+_MEDIA_TYPES = {
+    ".yaml": "application/yaml",
+    ".yml": "application/yaml",
+    ".svg": "image/svg+xml",
+    ".stl": "model/stl",
+    ".obj": "model/obj",
+    ".ply": "application/ply",
+    ".glb": "model/gltf-binary",
+    ".gltf": "model/gltf+json",
+    ".png": "image/png",
+    ".json": "application/json",
+    ".txt": "text/plain",
+    ".csv": "text/csv",
+}
+_POINT_DTYPE = np.dtype({"names": ["p", "c"], "formats": [("<f4", (3,)), ("u1", (4,))]})
+assert _POINT_DTYPE.itemsize == POINT_STRIDE
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A show read back from a showc MCAP file.
+
+    ``times`` (T,) float64 s (from the log times, exact to 1 ns); ``positions`` (T, N, 3)
+    float32 m; ``colors`` (T, N, 4) uint8 RGBA; ``metadata`` the ``showc`` metadata record
+    (strings, JSON-encoded values); ``attachments`` the show file and its assets by name
+    relative to the show's folder. ``report`` is None until someone verifies it.
+    """
+
+    name: str
+    limits: Limits
+    plan: FlightPlan
+    times: np.ndarray
+    positions: np.ndarray
+    colors: np.ndarray
+    metadata: dict[str, str] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+    report: Any = None
+
+    @property
+    def n_drones(self) -> int:
+        return int(self.positions.shape[1])
+
+    @property
+    def source_name(self) -> str | None:
+        """Attachment name of the show file, if the file carries it."""
+        name = self.metadata.get("source_file", "")
+        return name or None
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+@contextlib.contextmanager
+def _atomic_path(path: Path) -> Iterator[Path]:
+    """Yield a fresh temporary path beside ``path``; rename it over ``path`` on success.
+
+    On any exception (KeyboardInterrupt included) the temporary file is removed and an
+    existing ``path`` is left untouched. The file gets the usual umask-derived mode.
+    """
+    path = Path(path)
+    folder = path.parent
+    try:
+        for _ in range(100):
+            tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"
+            try:
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                continue
+            os.close(fd)
+            break
+        else:  # pragma: no cover - 100 collisions of 32 random bits
+            raise FileExistsError(f"cannot create a temporary file in {folder}")
+    except OSError as exc:
+        raise InputError(str(path), f"cannot write here: {exc.strerror or exc}") from None
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    """A deterministic NPZ (deflated, fixed member dates, no pickles) as bytes."""
+    buf = io.BytesIO()
+    _write_npz_stream(buf, arrays)
+    return buf.getvalue()
+
+
+def _write_npz_stream(stream: BinaryIO, arrays: Mapping[str, np.ndarray]) -> None:
+    with zipfile.ZipFile(stream, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for key, value in arrays.items():
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=_NPZ_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            with zf.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+
+
+def _check_frames(data: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validate ``data.times/positions/colors``; return them as (T,) f8, (T,N,3) f4, (T,N,4) u1."""
+    times = np.asarray(data.times, dtype=np.float64)
+    positions = np.asarray(data.positions)
+    colors = np.asarray(data.colors)
+    if times.ndim != 1 or times.size == 0:
+        raise ValueError(f"times must have shape (T,) with T >= 1, got {times.shape}")
+    t = times.shape[0]
+    if positions.ndim != 3 or positions.shape[0] != t or positions.shape[2] != 3:
+        raise ValueError(f"positions must have shape ({t}, N, 3), got {positions.shape}")
+    n = positions.shape[1]
+    if colors.shape != (t, n, 4) or colors.dtype != np.uint8:
+        raise ValueError(
+            f"colors must be uint8 of shape ({t}, {n}, 4), got {colors.dtype} {colors.shape}"
+        )
+    if not np.all(np.isfinite(times)) or times[0] < 0:
+        raise ValueError("times must be finite and start at or after 0")
+    return times, positions.astype(np.float32, copy=False), colors
+
+
+def _time_ns(times: np.ndarray) -> np.ndarray:
+    """Show times (T,) s -> (T,) int64 ns, strictly increasing."""
+    ns = np.rint(times * 1e9).astype(np.int64)
+    if ns.size > 1 and not np.all(np.diff(ns) > 0):
+        raise ValueError("frame times must be strictly increasing (at 1 ns resolution)")
+    return ns
+
+
+def _json(value: Any) -> str:
+    """Compact, key-sorted JSON (inf/nan as JSON's Infinity/NaN extensions)."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"))
+
+
+def _limit_value(value: Any) -> Any:
+    if isinstance(value, Geofence):
+        d = {f.name: getattr(value, f.name) for f in fields(Geofence)}
+        if d["polygon"] is not None:
+            d["polygon"] = [list(map(float, v)) for v in d["polygon"]]
+        return d
+    return value
+
+
+def _limits_from_metadata(meta: Mapping[str, str]) -> Limits:
+    kwargs: dict[str, Any] = {}
+    for f in fields(Limits):
+        key = f"limits.{f.name}"
+        if key not in meta:
+            continue
+        value = json.loads(meta[key])
+        if f.name == "geofence" and value is not None:
+            poly = value.get("polygon")
+            if poly is not None:
+                value["polygon"] = tuple((float(x), float(y)) for x, y in poly)
+            known = {g.name for g in fields(Geofence)}
+            value = Geofence(**{k: v for k, v in value.items() if k in known})
+        kwargs[f.name] = value
+    return Limits(**kwargs)
+
+
+def _report_min_separation(report: Any) -> Any:
+    """The report's minimum separation (m), read defensively; None when it has none."""
+    if report is None:
+        return None
+    value = getattr(report, "min_separation", None)
+    if value is None:
+        try:
+            d = json.loads(report.to_json())
+        except Exception:  # noqa: BLE001 - any report shape is acceptable here
+            return None
+        value = d.get("min_separation") if isinstance(d, dict) else None
+        if value is None and isinstance(d, dict):
+            checks = d.get("checks")
+            items = checks.values() if isinstance(checks, dict) else checks or []
+            for c in items:
+                if isinstance(c, dict) and c.get("name", c.get("check")) == "min_separation":
+                    value = c.get("worst", c.get("value"))
+                    break
+    if isinstance(value, dict):  # e.g. {"distance": 1.7, "time": ..., "drones": ...}
+        value = value.get("distance", value.get("value"))
+    try:
+        return float(value) if value is not None else None
+    except (TypeError, ValueError):
+        return None
+
+
+def _attachments(compiled: Any) -> tuple[str | None, list[tuple[str, bytes]]]:
+    """(show-file attachment name or None, [(name, bytes)]) for the show file and its assets."""
+    show = getattr(compiled, "show", None)
+    if show is None:
+        return None, []
+    base = Path(show.path).resolve().parent if show.path else Path.cwd()
+    out: dict[str, bytes] = {}
+    source_name = None
+    if show.path is not None:
+        source_name = Path(show.path).name
+        out[source_name] = Path(show.path).read_bytes()
+    for asset in show.assets:
+        asset = Path(asset).resolve()
+        try:
+            name = asset.relative_to(base).as_posix()
+        except ValueError:
+            name = asset.name
+        out[name] = asset.read_bytes()
+    return source_name, sorted(out.items())
+
+
+def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) -> dict[str, str]:
+    show = getattr(compiled, "show", None)
+    limits: Limits = compiled.limits
+    report = getattr(compiled, "report", None)
+    meta: dict[str, str] = {
+        "format": "showc-mcap",
+        "format_version": str(FORMAT_VERSION),
+        "showc_version": showc.__version__,
+        "name": str(compiled.name),
+        "drones": str(n),
+        "frames": str(times.shape[0]),
+        "duration": _json(float(times[-1])),
+        "topic": TOPIC,
+    }
+    rate = getattr(show, "export_rate", None)
+    if rate is None and times.shape[0] > 1:
+        rate = 1.0 / float(np.median(np.diff(times)))
+    meta["frame_rate"] = _json(float(rate) if rate is not None else None)
+    for f in fields(Limits):
+        meta[f"limits.{f.name}"] = _json(_limit_value(getattr(limits, f.name)))
+    # Controller: the resolved gains of the simulation, else what the show asked for.
+    requested = getattr(show, "controller", None)
+    stats = getattr(getattr(compiled, "flight", None), "stats", None) or {}
+    for key in ("k1", "k2", "b", "rho_min", "d", "delta"):
+        value = stats.get(key, getattr(requested, key, None))
+        meta[f"controller.{key}"] = _json(None if value is None else float(value))
+    if requested is not None:
+        meta["controller.requested"] = _json(
+            {f.name: getattr(requested, f.name) for f in fields(requested)}
+        )
+    if show is not None:
+        meta["formations"] = _json(
+            [{"name": f.name, "at": float(f.at), "hold": float(f.hold)} for f in show.formations]
+        )
+        meta["land"] = _json(float(show.land))
+        meta["seed"] = _json(int(show.seed))
+        meta["timestep"] = _json(float(show.timestep))
+    meta["source_sha256"] = hashlib.sha256(source).hexdigest() if source is not None else ""
+    ok = getattr(report, "ok", None)
+    meta["verdict"] = "unknown" if ok is None else ("pass" if ok else "fail")
+    meta["min_separation"] = _json(_report_min_separation(report))
+    return meta
+
+
+def _plan_arrays(plan: FlightPlan) -> dict[str, np.ndarray]:
+    labels = [str(s) for s in plan.labels]
+    return {
+        "times": np.asarray(plan.times, dtype=np.float64),
+        "positions": np.asarray(plan.positions, dtype=np.float64),
+        "colors": np.asarray(plan.colors, dtype=np.uint8),
+        "labels": np.array(labels, dtype=f"<U{max([1, *map(len, labels)])}"),
+    }
+
+
+# --------------------------------------------------------------------------- MCAP writer
+
+
+def _point_fields() -> list[Any]:
+    from foxglove.messages import PackedElementField
+    from foxglove.messages import PackedElementFieldNumericType as T
+
+    spec = [("x", 0, T.Float32), ("y", 4, T.Float32), ("z", 8, T.Float32)]
+    spec += [("red", 12, T.Uint8), ("green", 13, T.Uint8), ("blue", 14, T.Uint8)]
+    spec += [("alpha", 15, T.Uint8)]
+    return [PackedElementField(name=n, offset=o, type=t) for n, o, t in spec]
+
+
+def _timestamp(ns: int) -> Any:
+    from foxglove.messages import Timestamp
+
+    return Timestamp(sec=int(ns // 1_000_000_000), nsec=int(ns % 1_000_000_000))
+
+
+def _scene_update(compiled: Any) -> Any | None:
+    """The small `/showc/scene` message: home-grid pad and formation labels (None if no show)."""
+    from foxglove import messages as m
+
+    show = getattr(compiled, "show", None)
+    if show is None:
+        return None
+    plan: FlightPlan = compiled.plan
+    home = np.asarray(plan.positions[0], dtype=np.float64)  # (N, 3) home slots, m
+    lo, hi = home.min(axis=0), home.max(axis=0)
+    margin = float(show.home.spacing)
+    mid = (lo + hi) / 2.0
+    ground = m.CubePrimitive(  # one flat pad under the whole home grid
+        pose=m.Pose(position=m.Vector3(x=float(mid[0]), y=float(mid[1]), z=float(lo[2]) - 0.05)),
+        size=m.Vector3(x=float(hi[0] - lo[0]) + margin, y=float(hi[1] - lo[1]) + margin, z=0.05),
+        color=m.Color(r=0.35, g=0.35, b=0.4, a=0.5),
+    )
+    texts = []
+    for f in show.formations:
+        cx, cy, cz = (float(c) for c in f.center)
+        texts.append(
+            m.TextPrimitive(
+                pose=m.Pose(position=m.Vector3(x=cx, y=cy, z=cz)),
+                billboard=True,
+                font_size=14.0,
+                scale_invariant=True,
+                color=m.Color(r=1.0, g=1.0, b=1.0, a=0.8),
+                text=f"{f.name} @ {f.at:g} s",
+            )
+        )
+    ts = _timestamp(0)
+    entities = [
+        m.SceneEntity(timestamp=ts, frame_id=FRAME_ID, id="home", cubes=[ground]),
+        m.SceneEntity(timestamp=ts, frame_id=FRAME_ID, id="formations", texts=texts),
+    ]
+    return m.SceneUpdate(entities=entities)
+
+
+def write_mcap(
+    path: str | os.PathLike[str],
+    compiled: Any,
+    *,
+    scene: bool = True,
+    compression_level: int = 0,
+) -> None:
+    """Write ``compiled`` (a CompiledShow, or anything with its attributes) to MCAP, atomically.
+
+    Uses ``compiled.name, .limits, .plan, .times (T,) s, .positions (T, N, 3) m,
+    .colors (T, N, 4) uint8``, and when present ``.show`` (schedule, controller, the show
+    file and its assets to attach), ``.flight.stats`` (resolved controller gains) and
+    ``.report`` (``.ok`` and the minimum separation). ``scene`` adds the small
+    ``/showc/scene`` topic; ``compression_level`` is zstd's (0 = its default).
+
+    Raises ``InputError`` when the target folder cannot be written; on any error or
+    KeyboardInterrupt no partial file is left and an existing ``path`` is untouched.
+    """
+    import foxglove
+    from foxglove.channels import PointCloudChannel, SceneUpdateChannel
+    from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+    from foxglove.messages import PointCloud
+
+    path = Path(path)
+    times, positions, colors = _check_frames(compiled)
+    ns = _time_ns(times)
+    n = positions.shape[1]
+    source_name, attachments = _attachments(compiled)
+    source = dict(attachments).get(source_name) if source_name else None
+    meta = _metadata(compiled, times, n, source)
+    meta["source_file"] = source_name or ""
+    meta["attachments"] = _json([name for name, _ in attachments])
+    plan_npz = _npz_bytes(_plan_arrays(compiled.plan))
+    scene_msg = _scene_update(compiled) if scene else None
+    options = MCAPWriteOptions(
+        compression=MCAPCompression.Zstd,
+        chunk_size=CHUNK_SIZE,
+        compression_level=compression_level,
+        compression_threads=0,  # single-threaded zstd: the same bytes on every machine
+    )
+    point_fields = _point_fields()
+    frame = np.zeros(n, dtype=_POINT_DTYPE)
+
+    with _atomic_path(path) as tmp:
+        ctx = foxglove.Context()
+        writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx, writer_options=options)
+        try:
+            drones = PointCloudChannel(TOPIC, context=ctx)
+            if scene_msg is not None:
+                SceneUpdateChannel(SCENE_TOPIC, context=ctx).log(scene_msg, log_time=0)
+            for k in range(times.shape[0]):
+                frame["p"] = positions[k]
+                frame["c"] = colors[k]
+                t = int(ns[k])
+                msg = PointCloud(
+                    timestamp=_timestamp(t),
+                    frame_id=FRAME_ID,
+                    point_stride=POINT_STRIDE,
+                    fields=point_fields,
+                    data=frame.tobytes(),
+                )
+                drones.log(msg, log_time=t)
+            writer.write_metadata(METADATA_NAME, meta)
+            for name, data in attachments:
+                media = _MEDIA_TYPES.get(Path(name).suffix.lower(), "application/octet-stream")
+                writer.attach(log_time=0, create_time=0, name=name, media_type=media, data=data)
+            writer.attach(
+                log_time=0,
+                create_time=0,
+                name=PLAN_ATTACHMENT,
+                media_type=FLIGHTPLAN_MEDIA_TYPE,
+                data=plan_npz,
+            )
+        finally:
+            writer.close()
+
+
+# --------------------------------------------------------------------------- MCAP reader
+
+
+def read_mcap(path: str | os.PathLike[str]) -> Recording:
+    """Read a showc MCAP file back into a :class:`Recording`.
+
+    Raises ``InputError(path, message)`` with a one-line reason for a missing, empty,
+    truncated, corrupted or non-showc file.
+    """
+    p = Path(path)
+    where = str(p)
+    try:
+        with open(p, "rb") as f:
+            return _read(f, where)
+    except InputError:
+        raise
+    except FileNotFoundError:
+        raise InputError(where, "no such file") from None
+    except IsADirectoryError:
+        raise InputError(where, "is a directory, not an MCAP file") from None
+    except OSError as exc:
+        raise InputError(where, f"cannot read: {exc.strerror or exc}") from None
+    except Exception as exc:  # noqa: BLE001 - damaged files make the readers raise anything
+        reason = str(exc).splitlines()[0] if str(exc) else ""
+        raise InputError(
+            where,
+            f"corrupted MCAP file ({type(exc).__name__}{': ' + reason if reason else ''})",
+        ) from None
+
+
+def _crc32(f: BinaryIO, start: int, stop: int) -> int:
+    """CRC-32 of bytes [start, stop) of ``f``, read in 4 MiB blocks."""
+    f.seek(start)
+    crc, left = 0, stop - start
+    while left > 0:
+        block = f.read(min(left, 4 << 20))
+        if not block:
+            break
+        crc = zlib.crc32(block, crc)
+        left -= len(block)
+    return crc
+
+
+def _check_crcs(f: BinaryIO, size: int, where: str) -> None:
+    """Check the footer's summary CRC and the DataEnd data-section CRC (when written).
+
+    Together with the chunk CRCs the reader checks, they cover every byte of the file,
+    so any damage (a flipped bit in a header, attachment or index) is reported.
+    """
+    footer_at = size - len(MCAP_MAGIC) - _FOOTER_LEN
+    if footer_at < len(MCAP_MAGIC):
+        raise InputError(where, "truncated MCAP file (too short for a footer)")
+    f.seek(footer_at)
+    footer = f.read(_FOOTER_LEN)
+    opcode, length, summary_start, _offsets_start, summary_crc = struct.unpack("<BQQQI", footer)
+    if opcode != _OP_FOOTER or length != _FOOTER_LEN - 9 or summary_start > footer_at:
+        raise InputError(where, "corrupted MCAP file (bad footer record)")
+    if summary_start and summary_crc and _crc32(f, summary_start, size - 12) != summary_crc:
+        raise InputError(where, "corrupted MCAP file (summary section CRC mismatch)")
+    data_end_at = (summary_start or footer_at) - _DATA_END_LEN
+    if data_end_at < len(MCAP_MAGIC):
+        raise InputError(where, "corrupted MCAP file (no data section end)")
+    f.seek(data_end_at)
+    opcode, length, data_crc = struct.unpack("<BQI", f.read(_DATA_END_LEN))
+    if opcode != _OP_DATA_END or length != 4:
+        raise InputError(where, "corrupted MCAP file (no data section end record)")
+    if data_crc and _crc32(f, 0, data_end_at) != data_crc:
+        raise InputError(where, "corrupted MCAP file (data section CRC mismatch)")
+
+
+def _read(f: BinaryIO, where: str) -> Recording:
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    head = f.read(len(MCAP_MAGIC))
+    if not head:
+        raise InputError(where, "empty file, not an MCAP file")
+    if head != MCAP_MAGIC:
+        raise InputError(where, "not an MCAP file (bad magic bytes)")
+    size = f.seek(0, os.SEEK_END)
+    f.seek(size - len(MCAP_MAGIC))
+    if size < 2 * len(MCAP_MAGIC) or f.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        raise InputError(where, "truncated MCAP file (no footer: the write did not finish)")
+    _check_crcs(f, size, where)
+    f.seek(0)
+
+    reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
+    summary = reader.get_summary()
+    if summary is None:
+        raise InputError(where, "MCAP file has no summary section")
+    meta = next((m.metadata for m in reader.iter_metadata() if m.name == METADATA_NAME), None)
+    if meta is None or meta.get("format") != "showc-mcap":
+        raise InputError(where, f"not a showc MCAP file (no '{METADATA_NAME}' metadata record)")
+    version = int(meta.get("format_version", "0"))
+    if version > FORMAT_VERSION:
+        raise InputError(
+            where,
+            f"written by a newer showc (format {version}; this showc reads up to {FORMAT_VERSION})",
+        )
+    n = int(meta["drones"])
+    frames = int(meta["frames"])
+
+    attachments: dict[str, bytes] = {}
+    plan_npz = None
+    for a in reader.iter_attachments():
+        if a.media_type == FLIGHTPLAN_MEDIA_TYPE:
+            plan_npz = a.data
+        else:
+            attachments[a.name] = bytes(a.data)
+    if plan_npz is None:
+        raise InputError(where, f"showc MCAP file lacks its flight plan ({PLAN_ATTACHMENT})")
+    with np.load(io.BytesIO(plan_npz), allow_pickle=False) as z:
+        plan = FlightPlan(
+            times=z["times"],
+            positions=z["positions"],
+            colors=z["colors"],
+            labels=tuple(str(s) for s in z["labels"]),
+        )
+
+    times_ns = np.empty(frames, dtype=np.int64)
+    positions = np.empty((frames, n, 3), dtype=np.float32)
+    colors = np.empty((frames, n, 4), dtype=np.uint8)
+    expected = [("x", 0), ("y", 4), ("z", 8), ("red", 12), ("green", 13), ("blue", 14)]
+    expected.append(("alpha", 15))
+    k = 0
+    for _schema, _channel, message, msg in reader.iter_decoded_messages(
+        topics=[TOPIC], log_time_order=True
+    ):
+        if k >= frames:
+            raise InputError(where, f"more than the {frames} frames the metadata announces")
+        layout = [(fl.name, fl.offset) for fl in msg.fields]
+        if layout != expected or msg.point_stride != POINT_STRIDE:
+            raise InputError(where, f"frame {k} has an unexpected point layout {layout}")
+        if len(msg.data) != n * POINT_STRIDE:
+            raise InputError(
+                where, f"frame {k} has {len(msg.data) // POINT_STRIDE} points, not {n}"
+            )
+        pts = np.frombuffer(msg.data, dtype=_POINT_DTYPE)
+        positions[k] = pts["p"]
+        colors[k] = pts["c"]
+        times_ns[k] = message.log_time
+        k += 1
+    if k != frames:
+        raise InputError(where, f"{k} frames on {TOPIC}, the metadata announces {frames}")
+
+    return Recording(
+        name=meta.get("name", ""),
+        limits=_limits_from_metadata(meta),
+        plan=plan,
+        times=times_ns / 1e9,
+        positions=positions,
+        colors=colors,
+        metadata=dict(meta),
+        attachments=attachments,
+    )
+
+
+# --------------------------------------------------------------------------- CSV and NPZ
+
+
+def write_csv(data: Any, directory: str | os.PathLike[str]) -> list[Path]:
+    """Write one CSV per drone into ``directory`` (created if needed); return the paths.
+
+    ``data`` has ``times (T,) s``, ``positions (T, N, 3) m`` and ``colors (T, N, 4)``
+    (a CompiledShow or a Recording). Files are ``drone_0000.csv``... with the header
+    ``t_ms,x,y,z,r,g,b``: time in integer ms, position in m to the mm, colour 0-255.
+    All files are written to a temporary folder first and moved in at the end.
+    """
+    times, positions, colors = _check_frames(data)
+    directory = Path(directory)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(directory), f"cannot create folder: {exc.strerror or exc}") from None
+    t_ms = np.rint(times * 1000.0).astype(np.int64)
+    n = positions.shape[1]
+    width = max(4, len(str(n - 1)))
+    row = "%d,%.3f,%.3f,%.3f,%d,%d,%d\n"
+    fmt = "t_ms,x,y,z,r,g,b\n" + row * times.shape[0]
+    table = np.empty((times.shape[0], 7), dtype=object)  # one drone's rows, reused
+    table[:, 0] = t_ms.tolist()
+    tmpdir = directory / f".showc-csv.{secrets.token_hex(4)}.tmp"
+    out = [directory / f"drone_{i:0{width}d}.csv" for i in range(n)]
+    try:
+        tmpdir.mkdir()
+        for i in range(n):  # one file per drone: the loop is over files, not a hot path
+            table[:, 1:4] = positions[:, i, :].astype(np.float64).tolist()
+            table[:, 4:7] = colors[:, i, :3].tolist()
+            (tmpdir / out[i].name).write_text(fmt % tuple(table.ravel().tolist()))
+        for target in out:
+            os.replace(tmpdir / target.name, target)
+    finally:
+        if tmpdir.exists():
+            for leftover in tmpdir.iterdir():
+                leftover.unlink()
+            tmpdir.rmdir()
+    return out
+
+
+def write_npz(data: Any, path: str | os.PathLike[str]) -> None:
+    """Write ``times (T,) s, positions (T, N, 3) float32 m, colors (T, N, 4) uint8`` to NPZ.
+
+    When ``data`` has a ``plan`` its keyframes are added as ``plan_times``,
+    ``plan_positions``, ``plan_colors``, ``plan_labels``; ``name`` is a 0-d string.
+    The file is deterministic (fixed member dates) and written atomically.
+    """
+    times, positions, colors = _check_frames(data)
+    arrays: dict[str, np.ndarray] = {
+        "name": np.array(str(getattr(data, "name", ""))),
+        "times": times,
+        "positions": positions,
+        "colors": colors,
+    }
+    plan = getattr(data, "plan", None)
+    if plan is not None:
+        arrays.update({f"plan_{k}": v for k, v in _plan_arrays(plan).items()})
+    path = Path(path)
+    with _atomic_path(path) as tmp, open(tmp, "wb") as f:
+        _write_npz_stream(f, arrays)
+
+
+__all__ = [
+    "FORMAT_VERSION",
+    "Recording",
+    "read_mcap",
+    "write_csv",
+    "write_mcap",
+    "write_npz",
+]

@@ -1,0 +1,526 @@
+"""MCAP / CSV / NPZ export: round trip, determinism, atomicity, damaged input."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+import showc
+from showc import export
+from showc.export import read_mcap, write_csv, write_mcap, write_npz
+from showc.show import (
+    ControllerParams,
+    FlightPlan,
+    Formation,
+    Geofence,
+    InputError,
+    Limits,
+    ShapeSpec,
+    Show,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+SHOW_YAML = "show: tiny\ndrones: {n}\nformations: []\nland: {land}\n"
+STATS = {"k1": 0.85, "k2": 2.56, "b": 10.0, "rho_min": 1.5, "d": 3.0, "delta": 1.0}
+
+
+@dataclass(frozen=True)
+class FakeReport:
+    ok: bool
+    min_separation: float
+
+    def to_json(self) -> str:
+        return json.dumps({"ok": self.ok, "min_separation": self.min_separation})
+
+
+def time_grid(land: float, rate: float) -> np.ndarray:
+    """The ARCHITECTURE time grid: k / rate up to land, plus land when off the grid."""
+    t = np.arange(math.floor(land * rate + 1e-9) + 1) / rate
+    return t if math.isclose(t[-1], land) else np.append(t, land)
+
+
+def make_compiled(folder: Path, *, n: int = 6, rate: float = 10.0, land: float = 4.0, seed=0):
+    """A stand-in for the pipeline's CompiledShow with real Show/Limits/FlightPlan records."""
+    folder.mkdir(parents=True, exist_ok=True)
+    show_path = folder / "tiny.yaml"
+    show_path.write_text(SHOW_YAML.format(n=n, land=land))
+    (folder / "assets").mkdir(exist_ok=True)
+    svg = folder / "assets" / "star.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0L1 1"/></svg>\n')
+    limits = Limits(
+        min_separation=1.25,
+        max_altitude=90.0,
+        max_flight_time=600.0,
+        geofence=Geofence(floor=0.0, xmin=-50, xmax=50, polygon=((0, 0), (1, 0), (0, 1))),
+    )
+    ring = Formation(
+        name="ring",
+        at=1.5,
+        hold=1.0,
+        shape=ShapeSpec(kind="circle", params={"radius": 5.0}),
+        center=(0.0, 0.0, 10.0),
+    )
+    show = Show(
+        name="tiny",
+        drones=n,
+        formations=(ring,),
+        land=land,
+        seed=seed,
+        export_rate=rate,
+        limits=limits,
+        controller=ControllerParams(k1=None, k2=None),
+        path=show_path,
+        assets=(svg,),
+    )
+    rng = np.random.default_rng(seed)
+    home = show.home.positions(n)
+    target = home + rng.uniform(-5, 5, (n, 3)) + [0, 0, 10]
+    kt = np.array([0.0, 1.5, 2.5, land])
+    kp = np.stack([home, target, target, home])
+    kc = np.zeros((4, n, 4), np.uint8)
+    kc[..., 3] = 255
+    kc[1:3, :, 0] = rng.integers(0, 256, n, dtype=np.uint8)
+    plan = FlightPlan(times=kt, positions=kp, colors=kc, labels=("home", "ring", "ring", "land"))
+    times = time_grid(land, rate)
+    seg = np.clip(np.searchsorted(kt, times, side="right") - 1, 0, len(kt) - 2)
+    w = ((times - kt[seg]) / (kt[seg + 1] - kt[seg]))[:, None, None]
+    positions = ((1 - w) * kp[seg] + w * kp[seg + 1]).astype(np.float32)
+    colors = kc[seg]
+    return SimpleNamespace(
+        name="tiny",
+        show=show,
+        limits=limits,
+        plan=plan,
+        times=times,
+        positions=positions,
+        colors=colors,
+        report=FakeReport(ok=True, min_separation=2.75),
+        flight=SimpleNamespace(stats=dict(STATS)),
+    )
+
+
+@pytest.fixture
+def compiled(tmp_path):
+    return make_compiled(tmp_path / "show")
+
+
+def decode_all(path: Path):
+    """Independent read-back with mcap's reader and the mcap_protobuf decoder."""
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        msgs = [
+            (schema.name, channel.topic, message, decoded)
+            for schema, channel, message, decoded in reader.iter_decoded_messages()
+        ]
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+        atts = {
+            a.name: (a.media_type, a.log_time, a.create_time, a.data)
+            for a in reader.iter_attachments()
+        }
+    return summary, msgs, meta, atts
+
+
+# ------------------------------------------------------------------ round trip
+
+
+def test_round_trip_with_mcap_reader_and_protobuf_decoder(tmp_path, compiled):
+    out = tmp_path / "tiny.mcap"
+    write_mcap(out, compiled)
+    summary, msgs, meta, atts = decode_all(out)
+
+    drones = [(m, d) for schema, topic, m, d in msgs if topic == "/drones"]
+    assert all(s == "foxglove.PointCloud" for s, topic, _, _ in msgs if topic == "/drones")
+    t, n = compiled.positions.shape[:2]
+    assert len(drones) == t
+    ns = np.rint(compiled.times * 1e9).astype(np.int64)
+    for k, (m, d) in enumerate(drones):
+        assert m.log_time == m.publish_time == ns[k]
+        assert d.timestamp.seconds * 10**9 + d.timestamp.nanos == ns[k]
+        assert d.frame_id == "world"
+        assert d.point_stride == 16
+        assert [(f.name, f.offset, f.type) for f in d.fields] == [
+            ("x", 0, 7),
+            ("y", 4, 7),
+            ("z", 8, 7),
+            ("red", 12, 1),
+            ("green", 13, 1),
+            ("blue", 14, 1),
+            ("alpha", 15, 1),
+        ]
+        pts = np.frombuffer(d.data, dtype=[("p", "<f4", (3,)), ("c", "u1", (4,))])
+        assert pts.shape == (n,)
+        np.testing.assert_array_equal(pts["p"], compiled.positions[k])
+        np.testing.assert_array_equal(pts["c"], compiled.colors[k])
+
+    assert all(c.compression == "zstd" for c in summary.chunk_indexes)
+    assert summary.statistics.message_count == t + 1  # + the one /showc/scene message
+
+    md = meta["showc"]
+    assert md["format_version"] == "1"
+    assert md["showc_version"] == showc.__version__
+    assert md["name"] == "tiny"
+    assert md["drones"] == str(n)
+    assert json.loads(md["frame_rate"]) == 10.0
+    assert json.loads(md["limits.min_separation"]) == 1.25
+    assert json.loads(md["limits.max_flight_time"]) == 600.0
+    assert json.loads(md["limits.max_speed_xy"]) == Limits().max_speed_xy
+    assert json.loads(md["limits.geofence"])["xmax"] == 50
+    for key, value in STATS.items():
+        assert json.loads(md[f"controller.{key}"]) == value
+    assert json.loads(md["formations"]) == [{"name": "ring", "at": 1.5, "hold": 1.0}]
+    show_bytes = compiled.show.path.read_bytes()
+    assert md["source_sha256"] == hashlib.sha256(show_bytes).hexdigest()
+    assert md["verdict"] == "pass"
+    assert json.loads(md["min_separation"]) == 2.75
+
+    assert atts["tiny.yaml"][0] == "application/yaml"
+    assert atts["tiny.yaml"][3] == show_bytes
+    assert atts["assets/star.svg"][3] == compiled.show.assets[0].read_bytes()
+    assert all(a[1] == 0 and a[2] == 0 for a in atts.values())  # no wall clock
+    assert export.PLAN_ATTACHMENT in atts
+
+
+def test_read_mcap_rebuilds_the_recording(tmp_path, compiled):
+    out = tmp_path / "tiny.mcap"
+    write_mcap(out, compiled)
+    rec = read_mcap(out)
+    assert rec.name == "tiny"
+    assert rec.limits == compiled.limits
+    np.testing.assert_array_equal(rec.times, compiled.times)
+    assert rec.positions.dtype == np.float32 and rec.colors.dtype == np.uint8
+    np.testing.assert_array_equal(rec.positions, compiled.positions)
+    np.testing.assert_array_equal(rec.colors, compiled.colors)
+    np.testing.assert_array_equal(rec.plan.times, compiled.plan.times)
+    np.testing.assert_array_equal(rec.plan.positions, compiled.plan.positions)
+    np.testing.assert_array_equal(rec.plan.colors, compiled.plan.colors)
+    assert rec.plan.labels == compiled.plan.labels
+    assert set(rec.attachments) == {"tiny.yaml", "assets/star.svg"}
+    assert rec.source_name == "tiny.yaml"
+    assert rec.report is None
+    assert rec.metadata["verdict"] == "pass"
+
+
+def test_failing_report_and_missing_show_are_recorded(tmp_path, compiled):
+    compiled.report = FakeReport(ok=False, min_separation=0.4)
+    write_mcap(tmp_path / "a.mcap", compiled)
+    assert read_mcap(tmp_path / "a.mcap").metadata["verdict"] == "fail"
+    # A compiled object built in Python without a show file or report still exports.
+    bare = SimpleNamespace(
+        name="bare",
+        limits=Limits(),
+        plan=compiled.plan,
+        times=compiled.times,
+        positions=compiled.positions,
+        colors=compiled.colors,
+    )
+    write_mcap(tmp_path / "b.mcap", bare)
+    rec = read_mcap(tmp_path / "b.mcap")
+    assert rec.metadata["verdict"] == "unknown" and rec.attachments == {}
+    np.testing.assert_array_equal(rec.positions, compiled.positions)
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    data=st.data(),
+    t=st.integers(1, 6),
+    n=st.integers(1, 7),
+)
+def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t, n):
+    finite = st.floats(width=32, allow_nan=False, allow_infinity=False)
+    positions = data.draw(hnp.arrays(np.float32, (t, n, 3), elements=finite))
+    colors = data.draw(hnp.arrays(np.uint8, (t, n, 4)))
+    times = np.cumsum(data.draw(hnp.arrays(np.float64, t, elements=st.floats(0.001, 10.0))))
+    times -= times[0]
+    plan = FlightPlan(
+        times=np.array([0.0, times[-1]]),
+        positions=positions[[0, -1]].astype(np.float64),
+        colors=colors[[0, -1]],
+        labels=("home", "land"),
+    )
+    obj = SimpleNamespace(
+        name="h", limits=Limits(), plan=plan, times=times, positions=positions, colors=colors
+    )
+    out = tmp_path / "h.mcap"
+    write_mcap(out, obj)
+    rec = read_mcap(out)
+    np.testing.assert_array_equal(rec.positions.view(np.uint32), positions.view(np.uint32))
+    np.testing.assert_array_equal(rec.colors, colors)
+    assert np.all(np.abs(rec.times - times) <= 0.5e-9 + 1e-15 * times)
+
+
+def test_scene_topic_is_one_small_message(tmp_path, compiled):
+    out = tmp_path / "s.mcap"
+    write_mcap(out, compiled)
+    _, msgs, _, _ = decode_all(out)
+    scene = [(s, m, d) for s, topic, m, d in msgs if topic == "/showc/scene"]
+    assert len(scene) == 1
+    schema, message, decoded = scene[0]
+    assert schema == "foxglove.SceneUpdate" and message.log_time == 0
+    assert [e.id for e in decoded.entities] == ["home", "formations"]
+    assert decoded.entities[1].texts[0].text.startswith("ring")
+    assert len(message.data) < 1000
+    write_mcap(tmp_path / "n.mcap", compiled, scene=False)
+    _, msgs, _, _ = decode_all(tmp_path / "n.mcap")
+    assert {topic for _, topic, _, _ in msgs} == {"/drones"}
+
+
+# ------------------------------------------------------------------ determinism
+
+
+def test_same_input_gives_byte_identical_files(tmp_path, compiled):
+    write_mcap(tmp_path / "a.mcap", compiled)
+    write_mcap(tmp_path / "b.mcap", compiled)
+    assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
+    # A different seed (different positions) gives a different file.
+    other = make_compiled(tmp_path / "other", seed=1)
+    write_mcap(tmp_path / "c.mcap", other)
+    assert (tmp_path / "c.mcap").read_bytes() != (tmp_path / "a.mcap").read_bytes()
+
+
+def test_files_are_identical_across_processes(tmp_path):
+    """A fresh interpreter (other hash seed, later wall-clock time) writes the same bytes."""
+    script = (
+        "import sys; from pathlib import Path; sys.path[:0] = [sys.argv[1], sys.argv[2]];"
+        "from test_export import make_compiled; from showc.export import write_mcap;"
+        "write_mcap(Path(sys.argv[3]) / 'out.mcap', make_compiled(Path(sys.argv[3]) / 'show'))"
+    )
+    digests = []
+    for i, hashseed in enumerate(("1", "2")):
+        folder = tmp_path / f"run{i}"
+        env = {**os.environ, "PYTHONHASHSEED": hashseed}
+        args = [sys.executable, "-c", script, str(REPO), str(REPO / "tests"), str(folder)]
+        subprocess.run(args, check=True, env=env, timeout=120)
+        digests.append(hashlib.sha256((folder / "out.mcap").read_bytes()).hexdigest())
+    assert digests[0] == digests[1]
+
+
+# ------------------------------------------------------------------ atomicity
+
+
+@pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt])
+def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, monkeypatch, error):
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    out = out_dir / "show.mcap"
+    out.write_bytes(b"previous export")
+    real = export._timestamp
+    calls = []
+
+    def failing(ns):
+        calls.append(ns)
+        if len(calls) > 5:  # mid-write: after the scene and a few frames were logged
+            raise error("simulated failure")
+        return real(ns)
+
+    monkeypatch.setattr(export, "_timestamp", failing)
+    with pytest.raises(error):
+        write_mcap(out, compiled)
+    assert len(calls) == 6
+    assert out.read_bytes() == b"previous export"
+    assert sorted(p.name for p in out_dir.iterdir()) == ["show.mcap"]
+
+    fresh = out_dir / "fresh.mcap"
+    with pytest.raises(error):
+        write_mcap(fresh, compiled)
+    assert not fresh.exists()
+    assert sorted(p.name for p in out_dir.iterdir()) == ["show.mcap"]
+
+
+def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, compiled):
+    out = tmp_path / "show.mcap"
+    out.write_bytes(b"old")
+    write_mcap(out, compiled)
+    assert read_mcap(out).name == "tiny"
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "show.mcap"]
+
+
+def test_unwritable_target_is_an_input_error(tmp_path, compiled):
+    with pytest.raises(InputError, match="cannot write"):
+        write_mcap(tmp_path / "no" / "such" / "dir" / "x.mcap", compiled)
+    assert not (tmp_path / "no").exists()
+
+
+# ------------------------------------------------------------------ damaged input
+
+
+@pytest.fixture
+def good_file(tmp_path, compiled):
+    out = tmp_path / "good.mcap"
+    write_mcap(out, compiled)
+    return out
+
+
+def test_empty_file(tmp_path):
+    (tmp_path / "e.mcap").write_bytes(b"")
+    with pytest.raises(InputError, match="empty file") as info:
+        read_mcap(tmp_path / "e.mcap")
+    assert str(info.value).startswith(str(tmp_path / "e.mcap"))
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        read_mcap(tmp_path / "missing.mcap")
+    with pytest.raises(InputError, match="directory"):
+        read_mcap(tmp_path)
+
+
+def test_random_bytes(tmp_path):
+    rng = np.random.default_rng(7)
+    (tmp_path / "r.mcap").write_bytes(rng.bytes(5000))
+    with pytest.raises(InputError, match="not an MCAP file"):
+        read_mcap(tmp_path / "r.mcap")
+
+
+def test_yaml_is_not_mcap(tmp_path, compiled):
+    with pytest.raises(InputError, match="not an MCAP file"):
+        read_mcap(compiled.show.path)
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(cut=st.floats(0.0, 1.0, exclude_max=True))
+def test_any_truncation_is_a_clear_error(good_file, tmp_path, cut):
+    data = good_file.read_bytes()
+    bad = tmp_path / "cut.mcap"
+    bad.write_bytes(data[: int(cut * len(data))])
+    with pytest.raises(InputError, match="truncated|empty|not an MCAP"):
+        read_mcap(bad)
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(seed=st.integers(0, 2**32 - 1), size=st.integers(0, 20000))
+def test_garbage_between_valid_magic_bytes_is_a_clear_error(tmp_path, seed, size):
+    magic = export.MCAP_MAGIC
+    bad = tmp_path / "garbage.mcap"
+    bad.write_bytes(magic + np.random.default_rng(seed).bytes(size) + magic)
+    with pytest.raises(InputError):
+        read_mcap(bad)
+
+
+def test_flipped_byte_inside_a_chunk_is_a_clear_error(good_file, tmp_path):
+    with open(good_file, "rb") as f:
+        chunk = make_reader(f).get_summary().chunk_indexes[0]
+    data = bytearray(good_file.read_bytes())
+    middle = chunk.chunk_start_offset + chunk.chunk_length // 2
+    data[middle] ^= 0xFF
+    bad = tmp_path / "flipped.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="corrupted"):
+        read_mcap(bad)
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(where=st.floats(0.0, 1.0, exclude_max=True), mask=st.integers(1, 255))
+def test_any_damaged_byte_is_a_clear_error(good_file, tmp_path, where, mask):
+    """Chunk, data-section and summary CRCs together cover every byte of the file."""
+    data = bytearray(good_file.read_bytes())
+    data[int(where * len(data))] ^= mask
+    bad = tmp_path / "damaged.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="corrupted|not an MCAP|truncated"):
+        read_mcap(bad)
+
+
+def test_valid_mcap_from_another_tool_is_rejected(tmp_path):
+    from mcap.writer import Writer
+
+    other = tmp_path / "other.mcap"
+    with open(other, "wb") as f:
+        w = Writer(f)
+        w.start()
+        w.finish()
+    with pytest.raises(InputError, match="not a showc MCAP"):
+        read_mcap(other)
+
+
+# ------------------------------------------------------------------ CSV and NPZ
+
+
+def test_csv_one_file_per_drone(tmp_path, compiled):
+    paths = write_csv(compiled, tmp_path / "csv")
+    t, n = compiled.positions.shape[:2]
+    assert [p.name for p in paths] == [f"drone_{i:04d}.csv" for i in range(n)]
+    assert sorted(p.name for p in (tmp_path / "csv").iterdir()) == [p.name for p in paths]
+    for i, p in enumerate(paths):
+        with open(p, newline="") as f:
+            rows = list(csv.reader(f))
+        assert rows[0] == ["t_ms", "x", "y", "z", "r", "g", "b"]
+        body = np.array(rows[1:], dtype=float)
+        assert body.shape == (t, 7)
+        np.testing.assert_array_equal(body[:, 0], np.rint(compiled.times * 1000))
+        np.testing.assert_allclose(body[:, 1:4], compiled.positions[:, i], atol=5e-4 + 1e-6)
+        np.testing.assert_array_equal(body[:, 4:7], compiled.colors[:, i, :3])
+    again = write_csv(compiled, tmp_path / "csv2")
+    assert [p.read_bytes() for p in paths] == [p.read_bytes() for p in again]
+
+
+def test_csv_from_a_recording_matches_csv_from_the_compiled_show(tmp_path, compiled):
+    write_mcap(tmp_path / "x.mcap", compiled)
+    a = write_csv(compiled, tmp_path / "a")
+    b = write_csv(read_mcap(tmp_path / "x.mcap"), tmp_path / "b")
+    assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
+
+
+def test_npz_round_trip_and_determinism(tmp_path, compiled):
+    write_npz(compiled, tmp_path / "a.npz")
+    write_npz(compiled, tmp_path / "b.npz")
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    with np.load(tmp_path / "a.npz", allow_pickle=False) as z:
+        assert str(z["name"]) == "tiny"
+        np.testing.assert_array_equal(z["times"], compiled.times)
+        np.testing.assert_array_equal(z["positions"], compiled.positions)
+        assert z["positions"].dtype == np.float32
+        np.testing.assert_array_equal(z["colors"], compiled.colors)
+        np.testing.assert_array_equal(z["plan_positions"], compiled.plan.positions)
+        assert tuple(z["plan_labels"]) == compiled.plan.labels
+
+
+def test_npz_failure_keeps_old_file(tmp_path, compiled, monkeypatch):
+    out = tmp_path / "a.npz"
+    out.write_bytes(b"old")
+
+    def boom(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np.lib.format, "write_array", boom)
+    with pytest.raises(KeyboardInterrupt):
+        write_npz(compiled, out)
+    assert out.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.npz", "show"]
+
+
+def test_bad_arrays_are_rejected(tmp_path, compiled):
+    bad = SimpleNamespace(**{**vars(compiled), "colors": compiled.colors.astype(np.int32)})
+    with pytest.raises(ValueError, match="colors"):
+        write_mcap(tmp_path / "x.mcap", bad)
+    bad = SimpleNamespace(**{**vars(compiled), "times": compiled.times[::-1].copy()})
+    with pytest.raises(ValueError, match="increasing|start"):
+        write_mcap(tmp_path / "x.mcap", bad)
+    assert not (tmp_path / "x.mcap").exists()
