@@ -7,6 +7,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -36,6 +37,7 @@ from showc.show import (
 )
 
 REPO = Path(__file__).resolve().parents[1]
+JS_DIR = REPO / "tests" / "js"
 SHOW_YAML = "show: tiny\ndrones: {n}\nformations: []\nland: {land}\n"
 STATS = {"k1": 0.85, "k2": 2.56, "b": 10.0, "rho_min": 1.5, "d": 3.0, "delta": 1.0}
 
@@ -524,3 +526,51 @@ def test_bad_arrays_are_rejected(tmp_path, compiled):
     with pytest.raises(ValueError, match="increasing|start"):
         write_mcap(tmp_path / "x.mcap", bad)
     assert not (tmp_path / "x.mcap").exists()
+
+
+# ------------------------------------------------------------------ independent reader
+
+
+def node_reader_or_skip() -> str:
+    """The node binary, or skip with the reason the TypeScript reader cannot run here."""
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("node is not installed: the @mcap/core reader check needs Node.js")
+    if not (JS_DIR / "node_modules" / "@mcap" / "core").is_dir():
+        pytest.skip("@mcap/core is not installed: run `npm ci --prefix tests/js`")
+    return node
+
+
+@pytest.mark.parametrize("rate", [10.0, 3.0])  # 3 Hz: times that are not whole ns
+def test_typescript_mcap_reader_sees_the_same_frames(tmp_path, rate):
+    node = node_reader_or_skip()
+    compiled = make_compiled(tmp_path / "show", rate=rate, land=4.0)
+    out = tmp_path / "show.mcap"
+    write_mcap(out, compiled)
+    done = subprocess.run(
+        [node, str(JS_DIR / "read_mcap.mjs"), str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    seen = json.loads(done.stdout)
+
+    t = compiled.times.shape[0]
+    ns = [str(v) for v in np.rint(compiled.times * 1e9).astype(np.int64)]
+    drones = seen["topics"]["/drones"]
+    assert drones["schema"] == "foxglove.PointCloud" and drones["encoding"] == "protobuf"
+    assert drones["count"] == t
+    assert drones["logTimes"] == ns and drones["publishTimes"] == ns
+    frames = np.zeros(
+        (t, compiled.positions.shape[1]), dtype=[("p", "<f4", (3,)), ("c", "u1", (4,))]
+    )
+    frames["p"], frames["c"] = compiled.positions, compiled.colors
+    assert drones["dataSha256"] == [hashlib.sha256(f.tobytes()).hexdigest() for f in frames]
+    assert seen["topics"]["/showc/scene"]["count"] == 1
+    assert seen["statistics"]["messageCount"] == str(t + 1)
+    assert seen["metadata"]["showc"] == read_mcap(out).metadata
+    assert sorted(a["name"] for a in seen["attachments"]) == sorted(
+        ["tiny.yaml", "assets/star.svg", export.PLAN_ATTACHMENT]
+    )
