@@ -7,6 +7,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -481,6 +482,48 @@ def test_csv_one_file_per_drone(tmp_path, compiled):
         np.testing.assert_array_equal(body[:, 4:7], compiled.colors[:, i, :3])
     again = write_csv(compiled, tmp_path / "csv2")
     assert [p.read_bytes() for p in paths] == [p.read_bytes() for p in again]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    values=hnp.arrays(np.int64, st.integers(1, 40), elements=st.integers(-(2**50), 2**50)),
+    decimals=st.sampled_from([0, 1, 3]),
+)
+def test_vectorised_decimal_text_matches_integer_formatting(values, decimals):
+    def expected(v: int) -> str:
+        sign, a = ("-" if v < 0 else ""), abs(v)
+        head, tail = divmod(a, 10**decimals)
+        return sign + str(head) + (f".{tail:0{decimals}d}" if decimals else "")
+
+    chars = export._decimal_chars(values, decimals).T  # (S, W)
+    got = [bytes(row[row != export._PAD]).decode() for row in chars]
+    assert got == [expected(int(v)) for v in values]
+
+
+@settings(
+    max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    positions=hnp.arrays(
+        np.float32, (5, 3, 3), elements=st.floats(-5000, 5000, width=32, allow_subnormal=False)
+    ),
+    colors=hnp.arrays(np.uint8, (5, 3, 4)),
+)
+def test_csv_text_is_plain_decimal_within_half_a_millimetre(tmp_path, positions, colors):
+    obj = SimpleNamespace(times=np.arange(5) * 0.25, positions=positions, colors=colors)
+    paths = write_csv(obj, tmp_path / "h")
+    number = re.compile(r"^-?(0|[1-9][0-9]*)\.[0-9]{3}$")
+    for i, p in enumerate(paths):
+        lines = p.read_text().splitlines()
+        assert lines[0] == "t_ms,x,y,z,r,g,b" and len(lines) == 6
+        rows = [line.split(",") for line in lines[1:]]
+        assert [r[0] for r in rows] == ["0", "250", "500", "750", "1000"]
+        for k, r in enumerate(rows):
+            assert all(number.match(x) for x in r[1:4]), r
+            assert r[1:4] != ["-0.000"] * 3 and "-0.000" not in r
+            got = np.array(r[1:4], dtype=float)
+            assert np.all(np.abs(got - positions[k, i].astype(float)) <= 5e-4 + 1e-9)
+            assert [int(x) for x in r[4:7]] == colors[k, i, :3].tolist()
 
 
 def test_csv_from_a_recording_matches_csv_from_the_compiled_show(tmp_path, compiled):
