@@ -37,7 +37,7 @@ import zipfile
 import zlib
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -297,6 +297,9 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
     if show is not None:
         meta["formations"] = _json(
             [{"name": f.name, "at": float(f.at), "hold": float(f.hold)} for f in show.formations]
+        )
+        meta["home"] = _json(
+            {"spacing": float(show.home.spacing), "origin": [float(c) for c in show.home.origin]}
         )
         meta["land"] = _json(float(show.land))
         meta["seed"] = _json(int(show.seed))
@@ -609,6 +612,29 @@ def _read(f: BinaryIO, where: str) -> Recording:
     )
 
 
+def extract_attachments(recording: Recording, directory: str | os.PathLike[str]) -> Path | None:
+    """Write the show file and assets a recording carries into ``directory``.
+
+    Each attachment goes to its relative name under ``directory`` (folders created), so
+    the extracted show compiles again with nothing else. Returns the path of the show file,
+    or None when the recording carries none. A name that would leave ``directory``
+    (absolute, ``..``) raises ``InputError`` before anything is written.
+    """
+    root = Path(directory)
+    targets = []
+    for name, data in sorted(recording.attachments.items()):
+        rel = PurePosixPath(name)
+        if not name or rel.is_absolute() or ".." in rel.parts or "\\" in name or ":" in name:
+            raise InputError(name, "attachment name leaves the extraction folder; refusing it")
+        targets.append((root.joinpath(*rel.parts), data))
+    for target, data in targets:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with _atomic_path(target) as tmp:
+            tmp.write_bytes(data)
+    source = recording.source_name
+    return root / source if source and source in recording.attachments else None
+
+
 # --------------------------------------------------------------------------- CSV and NPZ
 
 
@@ -740,6 +766,7 @@ def write_npz(data: Any, path: str | os.PathLike[str]) -> None:
 __all__ = [
     "FORMAT_VERSION",
     "Recording",
+    "extract_attachments",
     "read_mcap",
     "write_csv",
     "write_mcap",

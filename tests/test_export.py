@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import hashlib
 import json
 import math
@@ -25,7 +26,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 import showc
 from showc import export
-from showc.export import read_mcap, write_csv, write_mcap, write_npz
+from showc.export import extract_attachments, read_mcap, write_csv, write_mcap, write_npz
 from showc.show import (
     ControllerParams,
     FlightPlan,
@@ -218,6 +219,27 @@ def test_read_mcap_rebuilds_the_recording(tmp_path, compiled):
     assert rec.source_name == "tiny.yaml"
     assert rec.report is None
     assert rec.metadata["verdict"] == "pass"
+
+
+def test_extracted_attachments_reproduce_the_show_folder(tmp_path, compiled):
+    write_mcap(tmp_path / "x.mcap", compiled)
+    rec = read_mcap(tmp_path / "x.mcap")
+    show_file = extract_attachments(rec, tmp_path / "again")
+    assert show_file == tmp_path / "again" / "tiny.yaml"
+    assert show_file.read_bytes() == compiled.show.path.read_bytes()
+    svg = tmp_path / "again" / "assets" / "star.svg"
+    assert svg.read_bytes() == compiled.show.assets[0].read_bytes()
+    assert json.loads(rec.metadata["home"]) == {"spacing": 3.0, "origin": [0.0, 0.0, 0.0]}
+
+
+@pytest.mark.parametrize("name", ["../evil.yaml", "/etc/evil", "a/../../evil", "", "c:\\evil"])
+def test_extraction_refuses_names_that_leave_the_folder(tmp_path, compiled, name):
+    write_mcap(tmp_path / "x.mcap", compiled)
+    rec = read_mcap(tmp_path / "x.mcap")
+    evil = dataclasses.replace(rec, attachments={**rec.attachments, name: b"boom"})
+    with pytest.raises(InputError, match="leaves the extraction folder"):
+        extract_attachments(evil, tmp_path / "out" / "inner")
+    assert not (tmp_path / "out").exists()
 
 
 def test_failing_report_and_missing_show_are_recorded(tmp_path, compiled):
