@@ -30,6 +30,7 @@ import contextlib
 import hashlib
 import io
 import json
+import math
 import os
 import secrets
 import struct
@@ -134,7 +135,10 @@ def _atomic_path(path: Path) -> Iterator[Path]:
         raise InputError(str(path), f"cannot write here: {exc.strerror or exc}") from None
     try:
         yield tmp
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:  # e.g. the target is a folder
+            raise InputError(str(path), f"cannot write here: {exc.strerror or exc}") from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
@@ -186,9 +190,20 @@ def _time_ns(times: np.ndarray) -> np.ndarray:
     return ns
 
 
+def _strict(value: Any) -> Any:
+    """``value`` with non-finite floats as the strings "inf", "-inf", "nan" (strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_strict(v) for v in value]
+    return value
+
+
 def _json(value: Any) -> str:
-    """Compact, key-sorted JSON (inf/nan as JSON's Infinity/NaN extensions)."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"))
+    """Compact, key-sorted, strict JSON (any reader parses it; inf is written "inf")."""
+    return json.dumps(_strict(value), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
 def _limit_value(value: Any) -> Any:
@@ -208,39 +223,56 @@ def _limits_from_metadata(meta: Mapping[str, str]) -> Limits:
             continue
         value = json.loads(meta[key])
         if f.name == "geofence" and value is not None:
-            poly = value.get("polygon")
+            poly = value.pop("polygon", None)
+            known = {g.name for g in fields(Geofence)} - {"polygon"}
+            gf: dict[str, Any] = {k: float(v) for k, v in value.items() if k in known}
             if poly is not None:
-                value["polygon"] = tuple((float(x), float(y)) for x, y in poly)
-            known = {g.name for g in fields(Geofence)}
-            value = Geofence(**{k: v for k, v in value.items() if k in known})
+                gf["polygon"] = tuple((float(x), float(y)) for x, y in poly)
+            value = Geofence(**gf)
+        elif isinstance(value, str):  # "inf" / "nan" (strict JSON)
+            value = float(value)
         kwargs[f.name] = value
     return Limits(**kwargs)
 
 
-def _report_min_separation(report: Any) -> Any:
-    """The report's minimum separation (m), read defensively; None when it has none."""
+def _closest_approach(report: Any) -> dict[str, Any]:
+    """The report's minimum separation: ``{distance m, time s, drones}``, read defensively.
+
+    Uses only ``report.to_json()`` (its ``closest_approach`` object, else the
+    ``min_separation`` check), or a ``min_separation`` attribute; unknown parts are None.
+    """
+    none: dict[str, Any] = {"distance": None, "time": None, "drones": None}
     if report is None:
-        return None
-    value = getattr(report, "min_separation", None)
-    if value is None:
+        return none
+    found: Any = getattr(report, "min_separation", None)
+    if found is None:
         try:
             d = json.loads(report.to_json())
         except Exception:  # noqa: BLE001 - any report shape is acceptable here
-            return None
-        value = d.get("min_separation") if isinstance(d, dict) else None
-        if value is None and isinstance(d, dict):
+            return none
+        if not isinstance(d, dict):
+            return none
+        found = d.get("closest_approach") or d.get("min_separation")
+        if found is None:
             checks = d.get("checks")
             items = checks.values() if isinstance(checks, dict) else checks or []
             for c in items:
                 if isinstance(c, dict) and c.get("name", c.get("check")) == "min_separation":
-                    value = c.get("worst", c.get("value"))
+                    found = {"distance": c.get("value"), "time": c.get("time")}
+                    found["drones"] = c.get("drones")
                     break
-    if isinstance(value, dict):  # e.g. {"distance": 1.7, "time": ..., "drones": ...}
-        value = value.get("distance", value.get("value"))
-    try:
-        return float(value) if value is not None else None
-    except (TypeError, ValueError):
-        return None
+    if not isinstance(found, dict):
+        found = {"distance": found}
+    out = dict(none)
+    for key in ("distance", "time"):
+        try:
+            out[key] = float(found.get(key)) if found.get(key) is not None else None
+        except (TypeError, ValueError):
+            out[key] = None
+    drones = found.get("drones")
+    if isinstance(drones, list | tuple) and all(isinstance(i, int) for i in drones):
+        out["drones"] = [int(i) for i in drones]
+    return out
 
 
 def _attachments(compiled: Any) -> tuple[str | None, list[tuple[str, bytes]]]:
@@ -307,7 +339,10 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
     meta["source_sha256"] = hashlib.sha256(source).hexdigest() if source is not None else ""
     ok = getattr(report, "ok", None)
     meta["verdict"] = "unknown" if ok is None else ("pass" if ok else "fail")
-    meta["min_separation"] = _json(_report_min_separation(report))
+    closest = _closest_approach(report)
+    meta["min_separation"] = _json(closest["distance"])
+    meta["min_separation_time"] = _json(closest["time"])
+    meta["min_separation_drones"] = _json(closest["drones"])
     return meta
 
 

@@ -242,6 +242,54 @@ def test_extraction_refuses_names_that_leave_the_folder(tmp_path, compiled, name
     assert not (tmp_path / "out").exists()
 
 
+class JsonOnlyReport:
+    """A report that, like showc.verify.Report, tells its minimum separation only in JSON."""
+
+    def __init__(self, payload: dict) -> None:
+        self.ok = payload["ok"]
+        self._payload = payload
+
+    def to_json(self) -> str:
+        return json.dumps(self._payload)
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [
+        {"ok": False, "closest_approach": {"distance": 0.9, "time": 2.5, "drones": [1, 4]}},
+        {
+            "ok": False,
+            "checks": [{"name": "min_separation", "value": 0.9, "time": 2.5, "drones": [1, 4]}],
+        },
+    ],
+)
+def test_min_separation_is_read_from_the_report_json(tmp_path, compiled, payload):
+    compiled.report = JsonOnlyReport(payload)
+    write_mcap(tmp_path / "a.mcap", compiled)
+    md = read_mcap(tmp_path / "a.mcap").metadata
+    assert md["verdict"] == "fail"
+    assert json.loads(md["min_separation"]) == 0.9
+    assert json.loads(md["min_separation_time"]) == 2.5
+    assert json.loads(md["min_separation_drones"]) == [1, 4]
+
+
+def test_metadata_is_strict_json_even_for_infinite_limits(tmp_path, compiled):
+    compiled.report = FakeReport(ok=True, min_separation=math.inf)  # e.g. a one-drone show
+    write_mcap(tmp_path / "a.mcap", compiled)
+    rec = read_mcap(tmp_path / "a.mcap")
+
+    def reject(constant):
+        raise AssertionError(f"non-standard JSON constant {constant}")
+
+    plain = {"format", "showc_version", "name", "topic", "source_sha256", "verdict", "source_file"}
+    for key, value in rec.metadata.items():
+        if key not in plain:
+            json.loads(value, parse_constant=reject)
+    assert json.loads(rec.metadata["limits.geofence"])["ceiling"] == "inf"
+    assert rec.limits.geofence.ceiling == math.inf
+    assert rec.limits == compiled.limits
+
+
 def test_failing_report_and_missing_show_are_recorded(tmp_path, compiled):
     compiled.report = FakeReport(ok=False, min_separation=0.4)
     write_mcap(tmp_path / "a.mcap", compiled)
@@ -385,6 +433,11 @@ def test_unwritable_target_is_an_input_error(tmp_path, compiled):
     with pytest.raises(InputError, match="cannot write"):
         write_mcap(tmp_path / "no" / "such" / "dir" / "x.mcap", compiled)
     assert not (tmp_path / "no").exists()
+    (tmp_path / "taken.mcap").mkdir()
+    (tmp_path / "taken.mcap" / "keep").write_text("x")
+    with pytest.raises(InputError, match="cannot write"):
+        write_mcap(tmp_path / "taken.mcap", compiled)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "taken.mcap"]
 
 
 # ------------------------------------------------------------------ damaged input
