@@ -1,6 +1,7 @@
 """MCAP export size and speed: MB per 1,000 drone-minutes at 10 Hz, write and read time.
 
 Usage: python benchmarks/export.py [--drones 1000 10000] [--seconds 60] [--rate 10]
+                                   [--show shows/hello.yaml ...]
 
 A synthetic one-minute show per fleet size (no simulation needed): drones fly smooth
 minimum-jerk transitions between random formations and hold them, with lights that change
@@ -8,7 +9,8 @@ per formation (a keyframe every 10 s, so the flight-plan attachment is larger th
 typical show; its size is listed apart from the frames). Three motion mixes: always moving, a typical show (half the time holding),
 and holding still. The goal is no more than the raw float32 xyz + RGBA payload,
 16 bytes x 10 Hz x 60 s x 1,000 = 9.6 MB per 1,000 drone-minutes, and less when drones
-hold still. Prints a markdown table.
+hold still. ``--show`` adds rows for real compiled shows (their simulated holds jitter
+below a millimetre, so they compress like moving drones). Prints a markdown table.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ def main() -> None:
     ap.add_argument("--drones", type=int, nargs="+", default=[1000, 10000])
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--rate", type=float, default=10.0)
+    ap.add_argument("--show", nargs="*", default=[], help="also compile and export these shows")
     args = ap.parse_args()
     mixes = [("always moving", 0.0), ("typical (50% hold)", 0.5), ("holding still", 1.0)]
     print(
@@ -115,6 +118,28 @@ def main() -> None:
                     f"{per / RAW_MB_PER_1000_DRONE_MIN:.0%} | {t_write:.2f} | {t_read:.2f} |"
                 )
                 del show, rec
+        for path in args.show:  # real simulated shows: holds are not bit-identical frames
+            from showc.pipeline import compile_show
+
+            compiled = compile_show(path)
+            t0 = time.perf_counter()
+            write_mcap(out, compiled)
+            t_write = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            read_mcap(out)
+            t_read = time.perf_counter() - t0
+            size = os.path.getsize(out) / 1e6
+            n = compiled.positions.shape[1]
+            seconds = float(compiled.times[-1])
+            rate = compiled.show.export_rate
+            plan_mb = attachment_mb(out)
+            drone_min = n * seconds / 60.0 / 1000.0
+            per = (size - plan_mb) / drone_min * (10.0 / rate)
+            print(
+                f"| {n} | {Path(path).name} ({seconds:g} s, compiled) | {size:.2f} | "
+                f"{plan_mb:.2f} | {per:.2f} | {per / RAW_MB_PER_1000_DRONE_MIN:.0%} | "
+                f"{t_write:.2f} | {t_read:.2f} |"
+            )
         # The /showc/scene topic is one message at t = 0: its cost is the size difference.
         show = synthetic_show(args.drones[0], args.seconds, args.rate, 0.5)
         write_mcap(out, show, scene=False)
