@@ -735,8 +735,9 @@ def write_csv(data: Any, directory: str | os.PathLike[str]) -> list[Path]:
     (a CompiledShow or a Recording). Files are ``drone_0000.csv``... with the header
     ``t_ms,x,y,z,r,g,b``: time in integer ms, position in m rounded to the mm (three
     decimals), colour 0-255 (alpha is not written). The text is built with numpy for a
-    batch of drones at once; all files go to a temporary folder first and are moved in
-    at the end, so an error leaves no partial CSV.
+    batch of drones at once; all files go to a temporary folder inside ``directory``
+    first and are moved in only once every one is written, so an error or Ctrl-C while
+    writing leaves no partial CSV (existing files of the same names stay as they were).
     """
     times, positions, colors = _check_frames(data)
     directory = Path(directory)

@@ -601,6 +601,27 @@ def test_csv_text_is_plain_decimal_within_half_a_millimetre(tmp_path, positions,
             assert [int(x) for x in r[4:7]] == colors[k, i, :3].tolist()
 
 
+def test_interrupted_csv_export_leaves_the_folder_as_it_was(tmp_path, compiled, monkeypatch):
+    folder = tmp_path / "csv"
+    folder.mkdir()
+    (folder / "drone_0000.csv").write_text("old")
+    monkeypatch.setattr(export, "_CSV_BATCH_BYTES", 1)  # one drone per batch
+    real, calls = export._csv_rows, []
+
+    def failing(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(export, "_csv_rows", failing)
+    with pytest.raises(KeyboardInterrupt):
+        write_csv(compiled, folder)
+    assert len(calls) == 3
+    assert [p.name for p in folder.iterdir()] == ["drone_0000.csv"]
+    assert (folder / "drone_0000.csv").read_text() == "old"
+
+
 def test_csv_from_a_recording_matches_csv_from_the_compiled_show(tmp_path, compiled):
     write_mcap(tmp_path / "x.mcap", compiled)
     a = write_csv(compiled, tmp_path / "a")
