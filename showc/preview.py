@@ -863,7 +863,7 @@ class Preview:
             if text != self._status_text:
                 self.status_md.content = text
                 self._status_text = text
-                label = self.formation
+                label = self.formation.split(" -> ")[-1]  # in a transition: where it goes
                 if label in self.formation_names and self.formation_dropdown.value != label:
                     self.formation_dropdown.value = label  # follows the show, no jump
             if self._overlay:

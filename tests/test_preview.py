@@ -310,7 +310,7 @@ def test_jump_to_formation_by_name(preview, show):
     preview.set_time(5.0)
     assert preview.formation == "home -> ring"
     assert "`home -> ring`" in preview.status_md.content
-    assert preview.formation_dropdown.value == "square"  # a transition leaves it alone
+    assert preview.formation_dropdown.value == "ring"  # in a transition: the next formation
     preview.set_time(14.0)  # the dropdown follows the show without jumping
     assert preview.formation_dropdown.value == "ring" and preview.time == pytest.approx(14.0)
 
