@@ -39,6 +39,7 @@ __all__ = [
     "NearMisses",
     "Preview",
     "PreviewSettings",
+    "finding_time",
     "formation_label",
     "frame_at",
     "near_misses",
@@ -191,6 +192,15 @@ def _findings(report: Any) -> tuple[Finding, ...]:
         items = getattr(report, "violations", ())
     items = tuple(items or ())
     return tuple(sorted(items, key=lambda f: (f.time is None, f.time or 0.0)))
+
+
+def finding_time(f: Finding) -> float | None:
+    """Where to look at a finding, s: mid-interval if ``end`` is known, else ``time``."""
+    if f.time is None:
+        return None
+    if f.end is not None and f.end >= f.time:
+        return 0.5 * (f.time + f.end)
+    return float(f.time)
 
 
 def _finding_text(f: Finding) -> str:
@@ -491,16 +501,23 @@ class Preview:
             self.safety_md = gui.add_markdown(self._safety_text())
             self.overlay_checkbox = gui.add_checkbox("Near-miss overlay", initial_value=True)
             self.near_md = gui.add_markdown("")
-            listed = [
-                f"{i + 1}. {_finding_text(f)}"
-                for i, f in enumerate(self.findings[:MAX_FINDINGS_LISTED])
-            ]
-            self._finding_options = listed or ["(no findings)"]
+            counts: dict[str, int] = {}
+            for f in self.findings:
+                counts[f.check] = counts.get(f.check, 0) + 1
+            kinds = sorted(counts, key=lambda c: (c != "min_separation", -counts[c], c))
+            self._filters = {f"all ({len(self.findings)})": None}
+            self._filters.update({f"{c} ({counts[c]})": c for c in kinds})
+            self.check_dropdown = gui.add_dropdown(
+                "Show", options=list(self._filters), initial_value=next(iter(self._filters))
+            )
+            self._listed: list[int] = []
+            self._finding_options: list[str] = ["(no findings)"]
             self.findings_dropdown = gui.add_dropdown(
                 "Findings", options=self._finding_options, initial_value=self._finding_options[0]
             )
+            self._list_findings(None)
             self.finding_button = gui.add_button(
-                "Go to finding", icon=viser.Icon.ALERT_TRIANGLE, disabled=not listed
+                "Go to finding", icon=viser.Icon.ALERT_TRIANGLE, disabled=not self.findings
             )
         with gui.add_folder("View"):
             self.trails_checkbox = gui.add_checkbox("Trails", initial_value=False)
@@ -531,6 +548,9 @@ class Preview:
         )
         self.formation_button.on_click(
             self._guard(lambda ev: self.jump_to_formation(self.formation_dropdown.value))
+        )
+        self.check_dropdown.on_update(
+            self._guard(lambda ev: self._list_findings(self._filters.get(ev.target.value)))
         )
         self.findings_dropdown.on_update(self._guard(lambda ev: self._jump_selected_finding()))
         self.finding_button.on_click(self._guard(lambda ev: self._jump_selected_finding()))
@@ -678,19 +698,36 @@ class Preview:
             self.set_time(t)
 
     def jump_to_finding(self, index: int) -> None:
-        """Pause at finding ``index`` (of ``self.findings``), mark its drones, aim cameras."""
+        """Pause at finding ``index`` (of ``self.findings``), mark its drones, aim cameras.
+
+        Goes to ``finding_time(f)``: the middle of the violating interval when it is known
+        (for a pair on straight segments that is its closest approach), else its start.
+        """
         with self._lock:
             f = self.findings[index]
             self._focus = tuple(int(d) for d in f.drones if 0 <= int(d) < self.n_drones)
             self.pause()
-            self.set_time(f.time if f.time is not None else self._time)
+            t = finding_time(f)
+            self.set_time(t if t is not None else self._time)
             if self._focus:
                 self._aim_cameras(self._frame_positions[list(self._focus)].mean(axis=0))
 
     def _jump_selected_finding(self) -> None:
         value = self.findings_dropdown.value
-        if value in self._finding_options and self.findings:
-            self.jump_to_finding(self._finding_options.index(value))
+        if value in self._finding_options and self._listed:
+            self.jump_to_finding(self._listed[self._finding_options.index(value)])
+
+    def _list_findings(self, check: str | None) -> None:
+        """Fill the findings list with the first findings of ``check`` (None: all), by time."""
+        with self._lock:
+            self._listed = [
+                i for i, f in enumerate(self.findings) if check is None or f.check == check
+            ][:MAX_FINDINGS_LISTED]
+            options = [f"{i + 1}. {_finding_text(self.findings[i])}" for i in self._listed]
+            self._finding_options = options or ["(no findings)"]
+            with self._writing_gui():  # refilling the list must not jump
+                self.findings_dropdown.options = self._finding_options
+                self.findings_dropdown.value = self._finding_options[0]
 
     def set_overlay(self, on: bool) -> None:
         """Show or hide the near-miss overlay."""
@@ -889,7 +926,7 @@ class Preview:
         if ok and n == 0:
             return "Verified: **all checks pass**."
         head = "Verified: **all checks pass**" if ok else "Verification **FAILED**"
-        more = f" (first {MAX_FINDINGS_LISTED} listed)" if n > MAX_FINDINGS_LISTED else ""
+        more = f" (first {MAX_FINDINGS_LISTED} of a kind listed)" if n > MAX_FINDINGS_LISTED else ""
         return f"{head}: {n} finding(s){more}."
 
     # ----------------------------------------------------------------- read-back

@@ -19,7 +19,7 @@ import sys
 import threading
 import time
 import urllib.request
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -238,9 +238,61 @@ def test_findings_list_jumps_to_each(preview, show):
     preview.play()
     preview.findings_dropdown.value = preview.findings_dropdown.options[0]
     assert not preview.playing
-    assert preview.time == pytest.approx(15.0)
+    assert preview.time == pytest.approx(15.25)  # the middle of its interval 15.0-15.5 s
     np.testing.assert_array_equal(preview.focus_cloud.points, preview.scene_points()[[0, 1]])
     assert "FAILED" in preview.safety_md.content and "2 finding" in preview.safety_md.content
+
+
+def test_highlights_equal_what_the_verifier_reports(server):
+    """Run the real verifier on the show and compare with the overlay frame by frame."""
+    from showc.verify import verify
+
+    show = make_show(300, near_miss=True)
+    report = verify(show.times, show.positions, limits=show.limits, plan=show.plan)
+    seps = [f for f in report.findings if f.check == "min_separation"]
+    assert not report.ok and len(seps) > 100  # straight-line transitions cross a lot
+    intervals: dict[tuple[int, int], list[tuple[float, float]]] = {}
+    for f in seps:
+        intervals.setdefault(tuple(sorted(f.drones)), []).append((f.time, f.end))
+    server.scene.reset()
+    server.gui.reset()
+    preview = Preview(replace(show, report=report), server, settings=PreviewSettings(stars=0))
+    eps = 1e-3  # s: at an interval's ends the distance is min_separation itself
+    checked = 0
+    for t in show.times[::4]:
+        preview.set_time(float(t))
+        red = set(map(tuple, preview.near.pairs[preview.near.danger].tolist()))
+        inside = {p for p, ivs in intervals.items() if any(a + eps < t < b - eps for a, b in ivs)}
+        edge = {
+            p
+            for p, ivs in intervals.items()
+            if any(abs(t - a) <= eps or abs(t - b) <= eps for a, b in ivs)
+        }
+        assert inside <= red <= inside | edge, t
+        checked += len(red)
+    assert checked > 1000
+    # The list holds the first 200 findings (by time) and each jump shows its pair in red.
+    assert len(preview.findings_dropdown.options) == 200
+    assert "first 200 of a kind listed" in preview.safety_md.content
+    # Separation findings come first in the filter; choosing it lists only them.
+    first = preview.check_dropdown.options[1]
+    assert first == f"min_separation ({len(seps)})"
+    preview.set_time(33.0)
+    preview.check_dropdown.value = first
+    assert preview.time == 33.0  # refilling the list does not jump
+    options = preview.findings_dropdown.options
+    assert len(options) == 200 and all(" min_separation " in o for o in options)
+    for option in options[::23]:
+        preview.findings_dropdown.value = option
+        preview.finding_button.value = True  # "Go to finding" (the first is already selected)
+        f = preview.findings[int(option.split(".")[0]) - 1]
+        assert preview.time == pytest.approx(0.5 * (f.time + f.end))
+        assert tuple(sorted(f.drones)) in set(
+            map(tuple, preview.near.pairs[preview.near.danger].tolist())
+        )
+        np.testing.assert_array_equal(
+            preview.focus_cloud.points, preview.scene_points()[list(f.drones)]
+        )
 
 
 # --------------------------------------------------------------------------- timeline
@@ -359,8 +411,6 @@ def test_camera_starts_on_the_audience_side(preview, show):
 
 
 def test_bad_arrays_are_input_errors(server, show):
-    from dataclasses import replace
-
     with pytest.raises(InputError, match="positions must be"):
         Preview(replace(show, positions=show.positions[:, :, :2]), server)
     with pytest.raises(InputError, match="colors must be"):
