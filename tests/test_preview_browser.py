@@ -5,7 +5,8 @@ by Playwright through ``executable_path``, so Playwright downloads nothing) with
 profile and software WebGL, and counts pixels in the drones' colours in screenshots:
 the ring's magenta half must be drawn left of its green half (audience view from -y),
 the planted near miss must show a red halo, and a jump to the next formation must reach
-the browser (cyan square, no magenta left). Skipped only where Chromium is absent.
+the browser (cyan square, no magenta left), and the page's Play / Pause buttons must
+drive playback on the server. Skipped only where Chromium is absent.
 
 Set ``SHOWC_PREVIEW_SCREENSHOT=path.png`` to keep the ring screenshot.
 """
@@ -126,3 +127,24 @@ def test_chromium_renders_the_drones():
             assert colour_mask(square, CYAN).sum() > 200
             assert colour_mask(square, MAGENTA).sum() == 0
             assert colour_mask(square, GREEN).sum() == 0
+
+            # The controls work from the page: clicking Play starts playback on the server.
+            start = preview.time
+            page.get_by_role("button", name="Play").click()
+            deadline = time.monotonic() + 30
+            while not preview.playing and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert preview.playing
+            preview.start()  # the wall-clock playback thread, as serve() runs it
+            try:
+                deadline = time.monotonic() + 30
+                while preview.time < start + 0.5 and time.monotonic() < deadline:
+                    time.sleep(0.1)
+                assert preview.time >= start + 0.5
+                page.get_by_role("button", name="Pause").click()
+                deadline = time.monotonic() + 30
+                while preview.playing and time.monotonic() < deadline:
+                    time.sleep(0.1)
+                assert not preview.playing
+            finally:
+                preview.close()
