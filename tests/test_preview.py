@@ -410,6 +410,19 @@ def test_camera_starts_on_the_audience_side(preview, show):
     assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
 
 
+def test_a_single_frame_show_still_works(server, show):
+    one = replace(show, times=show.times[:1], positions=show.positions[:1], colors=show.colors[:1])
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(one, server, settings=PreviewSettings(stars=0))
+    p.play()
+    p.advance(1.0)
+    p.step(+1)
+    p.step(-1)
+    assert p.time == 0.0 and not p.playing and p.frame == 0
+    np.testing.assert_array_equal(p.scene_points(), show.positions[0])
+
+
 def test_bad_arrays_are_input_errors(server, show):
     with pytest.raises(InputError, match="positions must be"):
         Preview(replace(show, positions=show.positions[:, :, :2]), server)
