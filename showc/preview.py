@@ -240,6 +240,21 @@ def _home_spacing(home: np.ndarray) -> float:
     return spacing if spacing > 0 else 3.0
 
 
+def _formation_spacing(plan: FlightPlan | None, positions: np.ndarray) -> float:
+    """Smallest median nearest-neighbour distance over the formation keyframes, m.
+
+    Uses the plan's keyframes between home and land (or the middle frame without a plan).
+    """
+    if plan is not None and len(plan.times) > 2:
+        frames = [np.asarray(plan.positions[k]) for k in range(1, len(plan.times) - 1)]
+    else:
+        frames = [np.asarray(positions[len(positions) // 2])]
+    if frames[0].shape[0] < 2:
+        return math.inf
+    spacings = [np.median(cKDTree(f).query(f, k=2)[0][:, 1]) for f in frames]
+    return float(min(spacings))
+
+
 def audience_camera(
     lo: np.ndarray, hi: np.ndarray, fov: float, aspect: float = 16 / 9
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -309,11 +324,13 @@ class Preview:
         self._eye, self._look = audience_camera(self._lo, self._hi, self._fov)
         span = float(np.linalg.norm(self._eye - self._look))
         self._span = span
-        self.drone_size = (
-            float(settings.drone_size)
-            if settings.drone_size is not None
-            else max(0.5, round(span / 220.0, 2))
-        )
+        if settings.drone_size is not None:
+            self.drone_size = float(settings.drone_size)
+        else:
+            # Big enough to see from the audience camera, small enough that neighbours in
+            # a formation stay apart.
+            spacing = _formation_spacing(self.plan, self.positions)
+            self.drone_size = round(min(max(0.5, span / 220.0), max(0.2, 0.6 * spacing)), 2)
         self._build_scene()
         self._build_gui()
         self.set_time(self._time)
@@ -381,8 +398,8 @@ class Preview:
             plane="xy",
             cell_size=spacing,
             section_size=spacing,
-            cell_color=(70, 84, 116),
-            section_color=(70, 84, 116),
+            cell_color=(50, 60, 88),
+            section_color=(50, 60, 88),
             plane_color=(12, 15, 26),
             plane_opacity=1.0,
             shadow_opacity=0.0,
