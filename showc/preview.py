@@ -60,8 +60,8 @@ class PreviewSettings:
     """How the preview looks and plays.
 
     ``fps``: most scene updates per second while playing. ``drone_size``: rendered diameter
-    of a drone's light in m (None: chosen from the show's extent so drones stay visible
-    from the audience camera). ``warn_factor``: the amber margin is
+    of a drone's light in m (None: from the show's extent so drones stay visible from the
+    audience camera, at most 0.6 x the formations' typical spacing so neighbours stay apart). ``warn_factor``: the amber margin is
     ``min_separation * warn_factor``. ``trail_seconds`` / ``trail_samples``: length of the
     optional trails in s and how many segments each has. ``stars``: faint stars in the sky.
     """
