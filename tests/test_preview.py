@@ -410,6 +410,23 @@ def test_camera_starts_on_the_audience_side(preview, show):
     assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
 
 
+def test_a_recording_read_back_from_mcap_previews_the_same(server, show, tmp_path):
+    from showc.export import read_mcap, write_mcap
+
+    write_mcap(tmp_path / "s.mcap", show)
+    rec = read_mcap(tmp_path / "s.mcap")
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(rec, server, settings=PreviewSettings(stars=0))
+    assert p.formation_names == ("home", "ring", "square", "land")
+    assert p.safety_md.content == "No verification report."  # a recording carries none
+    p.formation_dropdown.value = "square"
+    np.testing.assert_array_equal(p.scene_points(), show.positions[260])
+    np.testing.assert_array_equal(p.scene_colors(), show.colors[260, :, :3])
+    p.set_time(15.0)
+    assert (0, 1) in set(map(tuple, p.near.pairs[p.near.danger].tolist()))
+
+
 def test_a_single_frame_show_still_works(server, show):
     one = replace(show, times=show.times[:1], positions=show.positions[:1], colors=show.colors[:1])
     server.scene.reset()
