@@ -46,11 +46,14 @@ def _progress(args: argparse.Namespace) -> _Progress:
 
 
 def _compile(path: str, args: argparse.Namespace):
+    from showc.parse import load_show
+
+    show = load_show(path)  # validate before importing the heavier stages
     from showc.pipeline import compile_show
 
     prog = _progress(args)
     try:
-        return compile_show(path, progress=prog)
+        return compile_show(show, progress=prog)
     finally:
         prog.done()
 
@@ -86,10 +89,26 @@ def cmd_compile(args: argparse.Namespace) -> int:
         print(
             f"  assign {t.label:<28} total {a.total_distance:9.1f} m   longest {a.max_distance:6.1f} m"
         )
+    _print_planning(compiled)
     print(compiled.report.summary())
     size = out.stat().st_size / 1e6
     print(f"wrote {out} ({size:.1f} MB)")
     return EXIT_OK if compiled.ok else EXIT_UNSAFE
+
+
+def _print_planning(compiled) -> None:
+    """Problems found before verification (shape spacing, infeasible timing...) come first:
+    they are usually the cause of the violations the verifier lists after them."""
+    if compiled.findings:
+        print(f"{len(compiled.findings)} problem(s) found while planning:")
+        for f in compiled.findings[:10]:
+            print(
+                f"  - {f.check} [{f.where}]: {f.message}"
+                if f.where
+                else f"  - {f.check}: {f.message}"
+            )
+        if len(compiled.findings) > 10:
+            print(f"  ... and {len(compiled.findings) - 10} more")
 
 
 def _check_one(path: str, args: argparse.Namespace):
@@ -131,6 +150,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     else:
         for path, data, report in results:
             print(f"{path}: {_header(data)}")
+            if not _is_mcap(path):
+                _print_planning(data)
             print(report.summary())
     if args.junit:
         _write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))

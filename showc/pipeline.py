@@ -52,6 +52,7 @@ class CompiledShow:
     positions: np.ndarray
     colors: np.ndarray
     report: Report
+    findings: tuple[Finding, ...] = ()  # found while planning (before verification)
 
     @property
     def name(self) -> str:
@@ -131,7 +132,8 @@ def spacing_findings(
             Finding(
                 check="min_separation",
                 message=(
-                    f"formation {f.name!r}: targets are at best {t.spacing:.2f} m apart, "
+                    f"formation {f.name!r}: targets are at best {t.spacing:.2f} m apart "
+                    f"(drones {min(i, j)} and {max(i, j)}), "
                     f"{need:g} m needed; at {show.drones} drones it fits at size >= {fit:.1f} m "
                     f"(now {extent:.1f} m)"
                 ),
@@ -188,4 +190,5 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
         positions=positions,
         colors=colors,
         report=report,
+        findings=tuple(findings),
     )

@@ -31,4 +31,4 @@ formations:
     shape: {grid: {width: 28, height: 28}, plane: xz}
     center: [0, 0, 30]
     color: "#ffd000"
-land: 75.0
+land: 95.0

@@ -66,7 +66,7 @@ def test_compile_hello_writes_readable_mcap(hello_mcap):
     times, pos, col = read_points(out)
     assert pos.shape == (len(times), 64, 3)
     assert col.shape == (len(times), 64, 4)
-    assert times[0] == 0.0 and times[-1] == pytest.approx(75.0)
+    assert times[0] == 0.0 and times[-1] == pytest.approx(95.0)
     assert np.all(np.diff(times) > 0)
     # On the ground at both ends, airborne in between, within the altitude limit.
     assert np.allclose(pos[0, :, 2], 0.0, atol=1e-6)
@@ -166,7 +166,7 @@ def test_crowded_formation_exits_1_naming_formation_pair_time_amount(tmp_path):
     assert "FAIL" in text and "min_separation" in text
     assert "'ring'" in text  # the formation
     assert re.search(r"0\.\d+ m apart", text)  # the amount reached (2 pi 2 / 100 = 0.13 m)
-    assert re.search(r"drones? \(?\d+, \d+\)?|\b\d+\s*[-&,]\s*\d+\b", text)  # a pair
+    assert re.search(r"drones \d+ and \d+", text)  # a pair
     assert showc("check", out).returncode == 1
 
 
