@@ -713,3 +713,38 @@ def test_typescript_mcap_reader_sees_the_same_frames(tmp_path, rate):
     assert sorted(a["name"] for a in seen["attachments"]) == sorted(
         ["tiny.yaml", "assets/star.svg", export.PLAN_ATTACHMENT]
     )
+
+
+# ------------------------------------------------------------------ the real pipeline
+
+
+@pytest.fixture(scope="module")
+def hello_compiled():
+    try:
+        from showc.pipeline import compile_show
+    except ImportError as exc:  # until every stage has landed on this branch
+        pytest.skip(f"the compile pipeline is not importable here: {exc}")
+    return compile_show(REPO / "shows" / "hello.yaml")
+
+
+def test_compiled_show_round_trips_through_mcap(tmp_path, hello_compiled):
+    c = hello_compiled
+    out = tmp_path / "hello.mcap"
+    write_mcap(out, c)
+    _, msgs, meta, atts = decode_all(out)
+    frames = [d for _, topic, _, d in msgs if topic == "/drones"]
+    assert len(frames) == len(c.times)
+    pts = np.stack(
+        [np.frombuffer(d.data, dtype=[("p", "<f4", (3,)), ("c", "u1", (4,))]) for d in frames]
+    )
+    np.testing.assert_array_equal(pts["p"], c.positions)
+    np.testing.assert_array_equal(pts["c"], c.colors)
+    assert meta["showc"]["verdict"] == ("pass" if c.report.ok else "fail")
+    assert meta["showc"]["drones"] == str(c.positions.shape[1])
+    assert "hello.yaml" in atts
+
+    rec = read_mcap(out)
+    np.testing.assert_array_equal(rec.positions, c.positions)
+    assert rec.limits == c.limits and rec.plan.labels == c.plan.labels
+    write_mcap(tmp_path / "again.mcap", c)
+    assert (tmp_path / "again.mcap").read_bytes() == out.read_bytes()
