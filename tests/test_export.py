@@ -526,6 +526,14 @@ def test_any_damaged_byte_is_a_clear_error(good_file, tmp_path, where, mask):
         read_mcap(bad)
 
 
+def test_file_from_a_newer_format_is_refused(tmp_path, compiled, monkeypatch):
+    with monkeypatch.context() as m:
+        m.setattr(export, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
+        write_mcap(tmp_path / "new.mcap", compiled)
+    with pytest.raises(InputError, match="newer showc"):
+        read_mcap(tmp_path / "new.mcap")
+
+
 def test_valid_mcap_from_another_tool_is_rejected(tmp_path):
     from mcap.writer import Writer
 
