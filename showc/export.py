@@ -281,19 +281,25 @@ def _attachments(compiled: Any) -> tuple[str | None, list[tuple[str, bytes]]]:
     if show is None:
         return None, []
     base = Path(show.path).resolve().parent if show.path else Path.cwd()
-    out: dict[str, bytes] = {}
+    files: dict[str, Path] = {}
     source_name = None
     if show.path is not None:
         source_name = Path(show.path).name
-        out[source_name] = Path(show.path).read_bytes()
+        files[source_name] = Path(show.path)
     for asset in show.assets:
         asset = Path(asset).resolve()
         try:
             name = asset.relative_to(base).as_posix()
         except ValueError:
             name = asset.name
-        out[name] = asset.read_bytes()
-    return source_name, sorted(out.items())
+        files[name] = asset
+    out = []
+    for name, file in sorted(files.items()):
+        try:
+            out.append((name, file.read_bytes()))
+        except OSError as exc:
+            raise InputError(str(file), f"cannot attach: {exc.strerror or exc}") from None
+    return source_name, out
 
 
 def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) -> dict[str, str]:
@@ -434,7 +440,7 @@ def write_mcap(
     import foxglove
     from foxglove.channels import PointCloudChannel, SceneUpdateChannel
     from foxglove.mcap import MCAPCompression, MCAPWriteOptions
-    from foxglove.messages import PointCloud
+    from foxglove.messages import PointCloud, Pose, Quaternion, Vector3
 
     path = Path(path)
     times, positions, colors = _check_frames(compiled)
@@ -454,6 +460,7 @@ def write_mcap(
         compression_threads=0,  # single-threaded zstd: the same bytes on every machine
     )
     point_fields = _point_fields()
+    identity = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(w=1.0))
     frame = np.zeros(n, dtype=_POINT_DTYPE)
 
     with _atomic_path(path) as tmp:
@@ -470,6 +477,7 @@ def write_mcap(
                 msg = PointCloud(
                     timestamp=_timestamp(t),
                     frame_id=FRAME_ID,
+                    pose=identity,
                     point_stride=POINT_STRIDE,
                     fields=point_fields,
                     data=frame.tobytes(),

@@ -158,6 +158,7 @@ def test_round_trip_with_mcap_reader_and_protobuf_decoder(tmp_path, compiled):
         assert m.log_time == m.publish_time == ns[k]
         assert d.timestamp.seconds * 10**9 + d.timestamp.nanos == ns[k]
         assert d.frame_id == "world"
+        assert (d.pose.orientation.w, d.pose.orientation.x, d.pose.position.z) == (1.0, 0.0, 0.0)
         assert d.point_stride == 16
         assert [(f.name, f.offset, f.type) for f in d.fields] == [
             ("x", 0, 7),
@@ -427,6 +428,13 @@ def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, co
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
     assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "show.mcap"]
+
+
+def test_asset_gone_since_compile_is_an_input_error(tmp_path, compiled):
+    compiled.show.assets[0].unlink()
+    with pytest.raises(InputError, match="cannot attach"):
+        write_mcap(tmp_path / "x.mcap", compiled)
+    assert not (tmp_path / "x.mcap").exists()
 
 
 def test_unwritable_target_is_an_input_error(tmp_path, compiled):
