@@ -36,7 +36,7 @@ import secrets
 import struct
 import zipfile
 import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path, PurePosixPath
 from typing import Any, BinaryIO
@@ -425,6 +425,7 @@ def write_mcap(
     *,
     scene: bool = True,
     compression_level: int = 0,
+    progress: Callable[[float], None] | None = None,
 ) -> None:
     """Write ``compiled`` (a CompiledShow, or anything with its attributes) to MCAP, atomically.
 
@@ -432,7 +433,8 @@ def write_mcap(
     .colors (T, N, 4) uint8``, and when present ``.show`` (schedule, controller, the show
     file and its assets to attach), ``.flight.stats`` (resolved controller gains) and
     ``.report`` (``.ok`` and the minimum separation). ``scene`` adds the small
-    ``/showc/scene`` topic; ``compression_level`` is zstd's (0 = its default).
+    ``/showc/scene`` topic; ``compression_level`` is zstd's (0 = its default);
+    ``progress`` is called with the fraction of frames written (about every 1 %, then 1.0).
 
     Raises ``InputError`` when the target folder cannot be written; on any error or
     KeyboardInterrupt no partial file is left and an existing ``path`` is untouched.
@@ -470,7 +472,10 @@ def write_mcap(
             drones = PointCloudChannel(TOPIC, context=ctx)
             if scene_msg is not None:
                 SceneUpdateChannel(SCENE_TOPIC, context=ctx).log(scene_msg, log_time=0)
+            every = max(1, times.shape[0] // 100)
             for k in range(times.shape[0]):
+                if progress is not None and k % every == 0:
+                    progress(k / times.shape[0])
                 frame["p"] = positions[k]
                 frame["c"] = colors[k]
                 t = int(ns[k])
@@ -496,6 +501,8 @@ def write_mcap(
             )
         finally:
             writer.close()
+    if progress is not None:
+        progress(1.0)
 
 
 # --------------------------------------------------------------------------- MCAP reader

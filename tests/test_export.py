@@ -341,6 +341,13 @@ def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t,
     assert np.all(np.abs(rec.times - times) <= 0.5e-9 + 1e-15 * times)
 
 
+def test_progress_rises_to_one(tmp_path, compiled):
+    seen: list[float] = []
+    write_mcap(tmp_path / "p.mcap", compiled, progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0
+    assert all(a < b for a, b in zip(seen, seen[1:], strict=False))
+
+
 def test_scene_topic_is_one_small_message(tmp_path, compiled):
     out = tmp_path / "s.mcap"
     write_mcap(out, compiled)
