@@ -158,6 +158,7 @@ def test_round_trip_with_mcap_reader_and_protobuf_decoder(tmp_path, compiled):
         assert m.log_time == m.publish_time == ns[k]
         assert d.timestamp.seconds * 10**9 + d.timestamp.nanos == ns[k]
         assert d.frame_id == "world"
+        assert (d.pose.orientation.w, d.pose.orientation.x, d.pose.position.z) == (1.0, 0.0, 0.0)
         assert d.point_stride == 16
         assert [(f.name, f.offset, f.type) for f in d.fields] == [
             ("x", 0, 7),
@@ -340,6 +341,13 @@ def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t,
     assert np.all(np.abs(rec.times - times) <= 0.5e-9 + 1e-15 * times)
 
 
+def test_progress_rises_to_one(tmp_path, compiled):
+    seen: list[float] = []
+    write_mcap(tmp_path / "p.mcap", compiled, progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0
+    assert all(a < b for a, b in zip(seen, seen[1:], strict=False))
+
+
 def test_scene_topic_is_one_small_message(tmp_path, compiled):
     out = tmp_path / "s.mcap"
     write_mcap(out, compiled)
@@ -427,6 +435,13 @@ def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, co
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
     assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "show.mcap"]
+
+
+def test_asset_gone_since_compile_is_an_input_error(tmp_path, compiled):
+    compiled.show.assets[0].unlink()
+    with pytest.raises(InputError, match="cannot attach"):
+        write_mcap(tmp_path / "x.mcap", compiled)
+    assert not (tmp_path / "x.mcap").exists()
 
 
 def test_unwritable_target_is_an_input_error(tmp_path, compiled):
@@ -524,6 +539,14 @@ def test_any_damaged_byte_is_a_clear_error(good_file, tmp_path, where, mask):
     bad.write_bytes(bytes(data))
     with pytest.raises(InputError, match="corrupted|not an MCAP|truncated"):
         read_mcap(bad)
+
+
+def test_file_from_a_newer_format_is_refused(tmp_path, compiled, monkeypatch):
+    with monkeypatch.context() as m:
+        m.setattr(export, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
+        write_mcap(tmp_path / "new.mcap", compiled)
+    with pytest.raises(InputError, match="newer showc"):
+        read_mcap(tmp_path / "new.mcap")
 
 
 def test_valid_mcap_from_another_tool_is_rejected(tmp_path):
@@ -713,3 +736,38 @@ def test_typescript_mcap_reader_sees_the_same_frames(tmp_path, rate):
     assert sorted(a["name"] for a in seen["attachments"]) == sorted(
         ["tiny.yaml", "assets/star.svg", export.PLAN_ATTACHMENT]
     )
+
+
+# ------------------------------------------------------------------ the real pipeline
+
+
+@pytest.fixture(scope="module")
+def hello_compiled():
+    try:
+        from showc.pipeline import compile_show
+    except ImportError as exc:  # until every stage has landed on this branch
+        pytest.skip(f"the compile pipeline is not importable here: {exc}")
+    return compile_show(REPO / "shows" / "hello.yaml")
+
+
+def test_compiled_show_round_trips_through_mcap(tmp_path, hello_compiled):
+    c = hello_compiled
+    out = tmp_path / "hello.mcap"
+    write_mcap(out, c)
+    _, msgs, meta, atts = decode_all(out)
+    frames = [d for _, topic, _, d in msgs if topic == "/drones"]
+    assert len(frames) == len(c.times)
+    pts = np.stack(
+        [np.frombuffer(d.data, dtype=[("p", "<f4", (3,)), ("c", "u1", (4,))]) for d in frames]
+    )
+    np.testing.assert_array_equal(pts["p"], c.positions)
+    np.testing.assert_array_equal(pts["c"], c.colors)
+    assert meta["showc"]["verdict"] == ("pass" if c.report.ok else "fail")
+    assert meta["showc"]["drones"] == str(c.positions.shape[1])
+    assert "hello.yaml" in atts
+
+    rec = read_mcap(out)
+    np.testing.assert_array_equal(rec.positions, c.positions)
+    assert rec.limits == c.limits and rec.plan.labels == c.plan.labels
+    write_mcap(tmp_path / "again.mcap", c)
+    assert (tmp_path / "again.mcap").read_bytes() == out.read_bytes()
