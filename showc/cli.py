@@ -63,11 +63,21 @@ def _is_mcap(path: str) -> bool:
 
 
 def _load(path: str, args: argparse.Namespace):
-    """A compiled show (YAML) or a recording (MCAP), both with times/positions/plan/limits."""
-    if _is_mcap(path):
-        from showc.export import read_mcap
+    """A compiled show (YAML) or a recording (MCAP) with a fresh verification report.
 
-        return read_mcap(path)
+    Both have ``name, limits, plan, times, positions, colors, report``. An MCAP is checked
+    against the limits in its own metadata, from the frames it actually holds.
+    """
+    if _is_mcap(path):
+        from dataclasses import replace
+
+        from showc.export import read_mcap
+        from showc.verify import verify
+
+        rec = read_mcap(path)
+        return replace(
+            rec, report=verify(rec.times, rec.positions, limits=rec.limits, plan=rec.plan)
+        )
     return _compile(path, args)
 
 
@@ -82,7 +92,11 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
     compiled = _compile(args.show, args)
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
-    write_mcap(out, compiled)
+    prog = _progress(args)
+    try:
+        write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
+    finally:
+        prog.done()
     print(_header(compiled))
     for t in compiled.transitions:
         a = t.assignment
@@ -111,17 +125,6 @@ def _print_planning(compiled) -> None:
             print(f"  ... and {len(compiled.findings) - 10} more")
 
 
-def _check_one(path: str, args: argparse.Namespace):
-    data = _load(path, args)
-    if _is_mcap(path):
-        from showc.verify import verify
-
-        report = verify(data.times, data.positions, limits=data.limits, plan=data.plan)
-    else:
-        report = data.report
-    return data, report
-
-
 def _merge_junit(parts: list[tuple[str, str]]) -> str:
     """Combine each report's JUnit XML into one <testsuites> document."""
     root = ET.Element("testsuites", name="showc check")
@@ -138,8 +141,8 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
 def cmd_check(args: argparse.Namespace) -> int:
     results = []
     for path in args.files:
-        data, report = _check_one(path, args)
-        results.append((path, data, report))
+        data = _load(path, args)
+        results.append((path, data, data.report))
     if args.json:
         docs = []
         for path, _, report in results:
@@ -185,10 +188,19 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from showc.export import write_csv, write_npz
+    from showc.export import extract_attachments, read_mcap, write_csv, write_npz
 
-    if not (args.csv or args.npz):
-        raise ShowcError("nothing to export: give --csv DIR and/or --npz FILE")
+    if not (args.csv or args.npz or args.extract):
+        raise ShowcError("nothing to export: give --csv DIR, --npz FILE and/or --extract DIR")
+    if args.extract:
+        if not _is_mcap(args.file):
+            raise ShowcError("--extract takes a compiled SHOW.mcap")
+        shown = extract_attachments(read_mcap(args.file), Path(args.extract))
+        print(
+            f"extracted the show and its assets to {args.extract}" + (f": {shown}" if shown else "")
+        )
+        if not (args.csv or args.npz):
+            return EXIT_OK
     data = _load(args.file, args)
     if args.csv:
         write_csv(data, Path(args.csv))
@@ -232,6 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("file", metavar="SHOW.mcap|SHOW.yaml")
     e.add_argument("--csv", metavar="DIR", help="one CSV per drone: t_ms,x,y,z,r,g,b")
     e.add_argument("--npz", metavar="FILE", help="times, positions, colors as NumPy arrays")
+    e.add_argument("--extract", metavar="DIR", help="write the show file and assets it carries")
     e.set_defaults(func=cmd_export)
     return p
 

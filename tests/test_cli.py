@@ -182,3 +182,26 @@ def test_too_short_transition_exits_1_naming_the_limit(tmp_path):
     assert "FAIL" in proc.stdout
     assert re.search(r"max_speed_xy|max_speed_up|max_acceleration", proc.stdout)
     assert "home -> ring" in proc.stdout or "ring" in proc.stdout
+
+
+def test_export_csv_npz_and_extract(hello_mcap, tmp_path):
+    out, _ = hello_mcap
+    proc = showc(
+        "export",
+        out,
+        "--csv",
+        tmp_path / "csv",
+        "--npz",
+        tmp_path / "h.npz",
+        "--extract",
+        tmp_path / "src",
+    )
+    assert proc.returncode == 0, proc.stderr
+    files = sorted((tmp_path / "csv").glob("*.csv"))
+    assert len(files) == 64
+    assert files[0].read_text().splitlines()[0] == "t_ms,x,y,z,r,g,b"
+    with np.load(tmp_path / "h.npz") as z:
+        assert z["positions"].shape[1:] == (64, 3)
+    # The MCAP carries its show: extracting it and checking it again passes.
+    assert (tmp_path / "src" / "hello.yaml").read_text() == (SHOWS / "hello.yaml").read_text()
+    assert showc("export", out).returncode == 2  # nothing asked for
