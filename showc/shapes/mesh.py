@@ -151,7 +151,7 @@ def surface_sample(m, n: int, rng: np.random.Generator):
         _, i = tree.query(p)
         return closest_point_on_triangles(triangles[face[i]], p)
 
-    pts = relax(project(start), project, spacing, iterations=45 if n <= 50_000 else 25)
+    pts = relax(project(start), project, spacing, iterations=40)
     _, i = tree.query(pts)
     return pts, face[i], bary[i]
 
@@ -178,9 +178,7 @@ def volume_points(m, n: int, where: Any = None, name: str = "mesh") -> np.ndarra
         raise InputError(where, f"{name}: the mesh encloses no volume")
     lo, hi = m.bounds
     a0 = (volume * np.sqrt(2.0) / n) ** (1.0 / 3.0)
-
-    def inside(p: np.ndarray) -> np.ndarray:
-        return _contains(m, p)
+    inside = RayParity(m)
 
     def rim(p: np.ndarray) -> np.ndarray:
         from trimesh.proximity import closest_point
@@ -194,9 +192,61 @@ def volume_points(m, n: int, where: Any = None, name: str = "mesh") -> np.ndarra
         raise InputError(where, f"{name}: cannot fit {n} points inside the mesh") from None
 
 
-def _contains(m, p: np.ndarray) -> np.ndarray:
-    """Inside test by ray parity (robust for watertight meshes), (P,) bool."""
-    return np.asarray(m.contains(p), dtype=bool)
+class RayParity:
+    """Inside test for a watertight mesh: parity of crossings of a vertical ray.
+
+    Points sharing an (x, y) column (as lattice points do) share one ray; the ray's
+    crossings are found with a shapely STRtree over the triangles' xy projections.
+    ``RayParity(mesh)(points (P, 3)) -> (P,) bool``.
+    """
+
+    def __init__(self, m) -> None:
+        import shapely
+
+        tri = np.asarray(m.triangles, dtype=float)
+        e1 = tri[:, 1, :2] - tri[:, 0, :2]
+        e2 = tri[:, 2, :2] - tri[:, 0, :2]
+        area2 = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        scale = float(np.ptp(tri.reshape(-1, 3), axis=0).max())
+        keep = np.abs(area2) > 1e-14 * scale * scale
+        self.tri = tri[keep]
+        self.area2 = area2[keep]
+        self.tree = shapely.STRtree(shapely.polygons(self.tri[:, :, :2]))
+        # an irrational-ish nudge keeps rays off shared edges and vertices
+        self.nudge = np.array([0.7390851332, 0.5772156649]) * 1e-7 * scale
+        self.zmin = float(tri[:, :, 2].min())
+        self.zspan = float(np.ptp(tri[:, :, 2])) + 1.0
+
+    def __call__(self, p: np.ndarray) -> np.ndarray:
+        import shapely
+
+        p = np.asarray(p, dtype=float)
+        if len(p) == 0:
+            return np.zeros(0, dtype=bool)
+        cols, inv = np.unique(p[:, :2], axis=0, return_inverse=True)
+        inv = inv.ravel()
+        xy = cols + self.nudge
+        ci, ti = self.tree.query(shapely.points(xy), predicate="intersects")
+        t = self.tri[ti]
+        q = xy[ci]
+        # barycentric coordinates of q in the projected triangle, then the hit height
+        v0, v1, v2 = t[:, 0], t[:, 1], t[:, 2]
+        d = self.area2[ti]
+        w1 = (
+            (q[:, 0] - v0[:, 0]) * (v2[:, 1] - v0[:, 1])
+            - (q[:, 1] - v0[:, 1]) * (v2[:, 0] - v0[:, 0])
+        ) / d
+        w2 = (
+            (v1[:, 0] - v0[:, 0]) * (q[:, 1] - v0[:, 1])
+            - (v1[:, 1] - v0[:, 1]) * (q[:, 0] - v0[:, 0])
+        ) / d
+        z = v0[:, 2] + w1 * (v1[:, 2] - v0[:, 2]) + w2 * (v2[:, 2] - v0[:, 2])
+        width = 2.0 * self.zspan + np.abs(p[:, 2] - self.zmin).max()
+        hit_key = np.sort(ci * width + (z - self.zmin))
+        end = np.searchsorted(hit_key, (np.arange(len(cols)) + 1) * width, side="left")
+        pos = np.searchsorted(hit_key, inv * width + (p[:, 2] - self.zmin), side="right")
+        above = end[inv] - pos
+        return (above % 2) == 1
 
 
 def sample_mesh(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Generator) -> Local:
@@ -208,10 +258,10 @@ def sample_mesh(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.
         pts = volume_points(m, n, where, path.name)
         colors = None
         if kind != "none":
-            from trimesh.proximity import closest_point
-
-            _, _, tri = closest_point(m, pts)
-            colors = _color_at(m, kind, col, tri, None)
+            # colour of the nearest surface point (dense candidates)
+            cand, face, bary = _candidates(m, int(np.clip(10 * n, 50_000, 400_000)), rng)
+            _, i = cKDTree(cand).query(pts)
+            colors = _color_at(m, kind, col, face[i], bary[i])
     else:
         pts, face, bary = surface_sample(m, n, rng)
         colors = _color_at(m, kind, col, face, bary) if kind != "none" else None

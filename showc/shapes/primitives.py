@@ -103,7 +103,7 @@ def sphere(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Gener
         if n >= 4:
             s = np.sqrt(8.0 * np.pi / (np.sqrt(3.0) * n))
             pts = relax(
-                pts, lambda p: p / np.linalg.norm(p, axis=1, keepdims=True), s, iterations=30
+                pts, lambda p: p / np.linalg.norm(p, axis=1, keepdims=True), s, iterations=40
             )
         pts = pts * r
     # rotated spheres keep their bounding box: give a dense sample for exactness

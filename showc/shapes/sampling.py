@@ -207,13 +207,21 @@ def _interior_counts(pieces: list[_Piece], s: float) -> np.ndarray:
 
 
 def sample_curves(
-    lines: list[Polyline], n: int, *, corner_angle: float = np.radians(40.0)
+    lines: list[Polyline],
+    n: int,
+    *,
+    corner_angle: float = np.radians(40.0),
+    iterations: int = 60,
 ) -> np.ndarray:
     """Exactly ``n`` points (n, D) spread by arc length along ``lines``.
 
-    Coincident or overlapping curves should be merged by the caller (see
-    :func:`nearest_owner` to recover which source curve a point lies on). Falls back to
-    farthest-point sampling when ``n`` is smaller than the number of pins needed.
+    Pins (open ends, junctions, corners sharper than ``corner_angle``) get a point
+    each; the rest are spaced evenly by arc length between them. Then ``iterations``
+    steps of repulsion along the curves (pins fixed) open up the points that sit close
+    across a sharp tip or between neighbouring curves. Coincident or overlapping curves
+    should be merged by the caller (see :func:`nearest_owner` to recover which source
+    curve a point lies on). Falls back to farthest-point sampling when ``n`` is smaller
+    than the number of pins needed.
     """
     lines = [ln for ln in lines if len(ln.points) >= 1]
     total = sum(curve_length(ln) for ln in lines)
@@ -221,6 +229,7 @@ def sample_curves(
     if total <= 0:
         raise ValueError("curves have zero length")
     pts = None
+    n_pins = 0
     s0 = total / n
     for _ in range(3):
         pieces, pins = _pieces(lines, s0, corner_angle)
@@ -249,6 +258,7 @@ def sample_curves(
             excess -= len(take)
         new_s0 = float(np.median(lengths / np.maximum(k + half, 1e-12)))
         pts = _place_on_pieces(pieces, k, pins)
+        n_pins = len(pins)
         if abs(new_s0 - s0) < 0.05 * s0:
             break
         s0 = new_s0
@@ -256,8 +266,47 @@ def sample_curves(
         dense = np.vstack([_resample(ln.points, ln.closed, total / (20 * n + 50)) for ln in lines])
         idx = farthest_point_indices(dense, n)
         pts = dense[idx]
+        n_pins = 0
     assert pts.shape == (n, dim)
+    if iterations > 0 and n >= 3:
+        fixed = np.zeros(n, dtype=bool)
+        fixed[:n_pins] = True
+        pts = relax(
+            pts,
+            curve_projector(lines, total / n / 16.0),
+            total / n,
+            iterations=iterations,
+            target=0.95,
+            fixed=fixed,
+        )
     return pts
+
+
+def curve_projector(lines: list[Polyline], step: float) -> Callable[[np.ndarray], np.ndarray]:
+    """A function mapping points (P, D) to nearby points on the polylines.
+
+    The curves are resampled every ``step``; a point goes to the nearest sample and then
+    along that sample's tangent (by at most ``step``), so it lands on the curve.
+    """
+    dense, tangent = [], []
+    for ln in lines:
+        q = _resample(ln.points, ln.closed, step)
+        if len(q) < 2:
+            continue
+        t = np.gradient(q, axis=0)
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+        dense.append(q)
+        tangent.append(t)
+    d = np.vstack(dense)
+    tg = np.vstack(tangent)
+    tree = cKDTree(d)
+
+    def project(p: np.ndarray) -> np.ndarray:
+        _, i = tree.query(p)
+        along = np.einsum("ij,ij->i", p - d[i], tg[i])
+        return d[i] + np.clip(along, -step, step)[:, None] * tg[i]
+
+    return project
 
 
 def _place_on_pieces(pieces: list[_Piece], k: np.ndarray, pins: np.ndarray) -> np.ndarray:
@@ -415,8 +464,12 @@ def lattice_fit(
     excess = len(best_p) - n
     if excess > 0:
         d = cKDTree(best_p).query_ball_point(best_p, r=best_a * 1.01, return_length=True)
-        bd = boundary_distance(best_p) if boundary_distance is not None else np.zeros(len(best_p))
-        order = np.lexsort((bd, d))  # fewest neighbours first, then nearest the rim
+        # candidates for removal: the points with the fewest neighbours (on the rim)
+        pool = np.argsort(d, kind="stable")[: min(len(best_p), 4 * excess + 64)]
+        bd = np.zeros(len(pool))
+        if boundary_distance is not None:
+            bd = np.asarray(boundary_distance(best_p[pool]), dtype=float)
+        order = pool[np.lexsort((bd, d[pool]))]  # fewest neighbours, then nearest the rim
         keep = np.ones(len(best_p), dtype=bool)
         keep[order[:excess]] = False
         best_p = best_p[keep]
@@ -432,36 +485,35 @@ def relax(
     spacing: float,
     *,
     iterations: int = 40,
-    step: float = 0.25,
+    target: float = 0.9,
+    omega: float = 0.8,
     neighbours: int = 8,
     fixed: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Spread ``points`` (N, D) by short-range repulsion, projecting onto the geometry.
+    """Spread ``points`` (N, D) apart on the geometry; returns the best iterate (N, D).
 
-    Each iteration pushes every point away from its ``neighbours`` nearest points within
-    ``2 * spacing`` (weight ``(1 - d / 2s)^2``), moves it by at most ``step * spacing``
-    and applies ``project`` (points (N, D) -> points on the geometry). ``fixed`` (N,)
-    boolean marks points that do not move. Returns the iterate with the largest
-    minimum nearest-neighbour distance (ties: best evenness).
+    Position-based separation: every pair among each point's ``neighbours`` nearest
+    that is closer than ``target * spacing`` is pushed apart by half the overlap (a
+    Jacobi step scaled by ``omega``), then ``project`` (points (N, D) -> points on the
+    geometry) puts them back on the shape. ``spacing`` is the ideal spacing for N
+    points (m). ``fixed`` (N,) bool marks points that never move. The iterate with the
+    largest minimum nearest-neighbour distance is returned (ties: best evenness).
     """
     p = np.asarray(points, dtype=float).copy()
     n = len(p)
     if n < 3:
         return p
     k = min(neighbours, n - 1)
-    r = 2.0 * spacing
+    want = target * spacing
     best, best_score = p.copy(), _score(p)
-    for it in range(iterations):
+    for _ in range(iterations):
         d, j = cKDTree(p).query(p, k=k + 1)
         d, j = d[:, 1:], j[:, 1:]
-        diff = p[:, None, :] - p[j]
-        w = np.clip(1.0 - d / r, 0.0, None) ** 2
-        dist = np.maximum(d, 1e-12 * spacing)
-        f = np.einsum("nk,nkd->nd", w / dist, diff)
-        mag = np.linalg.norm(f, axis=1, keepdims=True)
-        # scale: move at most step * spacing, decaying over iterations
-        lr = step * spacing * (1.0 - 0.7 * it / max(iterations - 1, 1))
-        move = f / np.maximum(mag, 1e-300) * np.minimum(mag, 1.0) * lr
+        over = np.clip(want - d, 0.0, None)
+        if not over.any():
+            break
+        unit = (p[:, None, :] - p[j]) / np.maximum(d, 1e-12 * spacing)[..., None]
+        move = 0.5 * omega * np.einsum("nk,nkd->nd", over, unit)
         if fixed is not None:
             move[fixed] = 0.0
         p = project(p + move)
