@@ -151,7 +151,14 @@ def surface_sample(m, n: int, rng: np.random.Generator):
         _, i = tree.query(p)
         return closest_point_on_triangles(triangles[face[i]], p)
 
-    pts = relax(project(start), project, spacing, iterations=40)
+    normals = np.asarray(m.face_normals, dtype=float)
+
+    def tangent(p: np.ndarray, move: np.ndarray) -> np.ndarray:
+        _, i = tree.query(p)
+        nrm = normals[face[i]]
+        return move - np.einsum("ij,ij->i", move, nrm)[:, None] * nrm
+
+    pts = relax(project(start), project, spacing, iterations=40, tangent=tangent)
     _, i = tree.query(pts)
     return pts, face[i], bary[i]
 

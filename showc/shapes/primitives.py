@@ -103,7 +103,11 @@ def sphere(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Gener
         if n >= 4:
             s = np.sqrt(8.0 * np.pi / (np.sqrt(3.0) * n))
             pts = relax(
-                pts, lambda p: p / np.linalg.norm(p, axis=1, keepdims=True), s, iterations=40
+                pts,
+                lambda p: p / np.linalg.norm(p, axis=1, keepdims=True),
+                s,
+                iterations=40,
+                tangent=lambda p, m: m - np.einsum("ij,ij->i", m, p)[:, None] * p,
             )
         pts = pts * r
     # rotated spheres keep their bounding box: give a dense sample for exactness

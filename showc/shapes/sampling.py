@@ -271,10 +271,12 @@ def sample_curves(
     if iterations > 0 and n >= 3:
         fixed = np.zeros(n, dtype=bool)
         fixed[:n_pins] = True
+        project, tangent = curve_projector(lines, total / n / 16.0)
         pts = relax(
             pts,
-            curve_projector(lines, total / n / 16.0),
+            project,
             total / n,
+            tangent=tangent,
             iterations=iterations,
             target=0.95,
             fixed=fixed,
@@ -282,8 +284,12 @@ def sample_curves(
     return pts
 
 
-def curve_projector(lines: list[Polyline], step: float) -> Callable[[np.ndarray], np.ndarray]:
-    """A function mapping points (P, D) to nearby points on the polylines.
+def curve_projector(
+    lines: list[Polyline], step: float
+) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray, np.ndarray], np.ndarray]]:
+    """``(project, tangent)`` for the polylines: ``project(points (P, D))`` maps points to
+    nearby points on the curves; ``tangent(points, moves)`` keeps the moves' component
+    along the curve at each point.
 
     The curves are resampled every ``step``; a point goes to the nearest sample and then
     along that sample's tangent (by at most ``step``), so it lands on the curve.
@@ -306,7 +312,11 @@ def curve_projector(lines: list[Polyline], step: float) -> Callable[[np.ndarray]
         along = np.einsum("ij,ij->i", p - d[i], tg[i])
         return d[i] + np.clip(along, -step, step)[:, None] * tg[i]
 
-    return project
+    def tangent(p: np.ndarray, move: np.ndarray) -> np.ndarray:
+        _, i = tree.query(p)
+        return np.einsum("ij,ij->i", move, tg[i])[:, None] * tg[i]
+
+    return project, tangent
 
 
 def _place_on_pieces(pieces: list[_Piece], k: np.ndarray, pins: np.ndarray) -> np.ndarray:
@@ -489,6 +499,7 @@ def relax(
     omega: float = 0.8,
     neighbours: int = 8,
     fixed: np.ndarray | None = None,
+    tangent: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> np.ndarray:
     """Spread ``points`` (N, D) apart on the geometry; returns the best iterate (N, D).
 
@@ -512,8 +523,20 @@ def relax(
         over = np.clip(want - d, 0.0, None)
         if not over.any():
             break
-        unit = (p[:, None, :] - p[j]) / np.maximum(d, 1e-12 * spacing)[..., None]
+        diff = p[:, None, :] - p[j]
+        same = d < 1e-9 * spacing
+        if same.any():
+            # split coincident points along a direction fixed by the pair's ids
+            a = np.minimum(np.arange(n)[:, None], j)[same]
+            b = np.maximum(np.arange(n)[:, None], j)[same]
+            sign = np.where(np.arange(n)[:, None] < j, 1.0, -1.0)[same]
+            dirs = np.sin(np.outer(a * 12.9898 + b * 78.233, np.arange(1, p.shape[1] + 1)))
+            diff[same] = sign[:, None] * dirs
+            d = np.where(same, np.linalg.norm(diff, axis=2), d)
+        unit = diff / np.maximum(d, 1e-12 * spacing)[..., None]
         move = 0.5 * omega * np.einsum("nk,nkd->nd", over, unit)
+        if tangent is not None:
+            move = tangent(p, move)
         if fixed is not None:
             move[fixed] = 0.0
         p = project(p + move)
