@@ -43,6 +43,7 @@ class Graph:
     ``adjacency`` (N, N) csr: a_ij > 0 when i receives from j. ``laplacian`` = D - A (csr).
     ``gather`` (N, E) csr sums weighted edge terms into their receiving drone.
     ``eigenvalues`` (N,) complex Laplacian spectrum when known in closed form.
+    ``offsets`` is set for circulant graphs, whose edge terms are computed with rolls.
     """
 
     n: int
@@ -53,6 +54,8 @@ class Graph:
     laplacian: sp.csr_matrix
     gather: sp.csr_matrix
     eigenvalues: np.ndarray
+    offsets: tuple[int, ...] | None = None  # circulant: i receives from i - o (fast path)
+    weight_value: float = 1.0  # the common edge weight of a circulant graph
 
     @property
     def alpha(self) -> float:
@@ -83,7 +86,18 @@ def circulant_graph(n: int, offsets: tuple[int, ...] = (1,), weight: float = 1.0
     lam = np.zeros(n, dtype=complex)
     for o in offs:  # a handful of offsets, vectorised over the n eigenvalues
         lam += weight * (1.0 - np.exp(-2j * np.pi * k * o / n))
-    return Graph(n, src.astype(np.int64), dst.astype(np.int64), w, adj, lap, gather, lam)
+    return Graph(
+        n,
+        src.astype(np.int64),
+        dst.astype(np.int64),
+        w,
+        adj,
+        lap,
+        gather,
+        lam,
+        tuple(offs),
+        float(weight),
+    )
 
 
 def directed_ring(n: int, weight: float = 1.0) -> Graph:
@@ -147,11 +161,18 @@ class Gains:
 
 
 # --------------------------------------------------------------------------- terms
+def row_norms(x: np.ndarray) -> np.ndarray:
+    """|x_m| for the rows of x (M, 3)."""
+    return np.sqrt(x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1] + x[:, 2] * x[:, 2])
+
+
 def sat(x: np.ndarray, level: float) -> np.ndarray:
     """Norm saturation of the rows of x (M, 3): x * min(1, level / |x|)."""
-    if math.isinf(level):
+    if math.isinf(level) or x.size == 0:
         return x
-    n = np.sqrt(np.einsum("ij,ij->i", x, x))
+    n = row_norms(x)
+    if float(n.max()) <= level:
+        return x
     scale = np.minimum(1.0, level / np.maximum(n, 1e-300))
     return x * scale[:, None]
 
@@ -163,8 +184,18 @@ def consensus_term(e: np.ndarray, ev: np.ndarray, graph: Graph, gains: Gains) ->
     """
     if graph.src.size == 0:
         return np.zeros_like(e)
-    dp = e[graph.src] - e[graph.dst]
-    dv = ev[graph.src] - ev[graph.dst]
+    if graph.offsets is not None:  # circulant: edge (i - o -> i) is a roll by o
+        u = np.zeros_like(e)
+        for o in graph.offsets:  # a handful of offsets, vectorised over drones
+            dp = np.roll(e, o, axis=0)
+            dp -= e
+            dv = np.roll(ev, o, axis=0)
+            dv -= ev
+            u += gains.k1 * sat(dp, gains.sat_position)
+            u += gains.k2 * sat(dv, gains.sat_velocity)
+        return u * graph.weight_value if graph.weight_value != 1.0 else u
+    dp = np.take(e, graph.src, axis=0) - np.take(e, graph.dst, axis=0)
+    dv = np.take(ev, graph.src, axis=0) - np.take(ev, graph.dst, axis=0)
     edge = gains.k1 * sat(dp, gains.sat_position) + gains.k2 * sat(dv, gains.sat_velocity)
     return graph.gather @ edge
 
@@ -196,12 +227,12 @@ class PairState:
     rho: np.ndarray
 
 
-def pair_state(q: np.ndarray, pairs: np.ndarray) -> PairState:
-    """Distances of the candidate ``pairs`` (M, 2) int at positions q (N, 3)."""
-    i, j = pairs[:, 0], pairs[:, 1]
-    dq = q[i] - q[j]
-    rho = np.sqrt(np.einsum("ij,ij->i", dq, dq))
-    return PairState(i, j, dq, rho)
+def pair_state(q: np.ndarray, pairs: np.ndarray | tuple[np.ndarray, np.ndarray]) -> PairState:
+    """Distances of the candidate ``pairs`` ((M, 2) int, or contiguous (i, j)) at q (N, 3)."""
+    i, j = (pairs[:, 0], pairs[:, 1]) if isinstance(pairs, np.ndarray) else pairs
+    dq = np.take(q, i, axis=0)
+    dq -= np.take(q, j, axis=0)
+    return PairState(i, j, dq, row_norms(dq))
 
 
 def avoidance_term(

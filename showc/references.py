@@ -16,6 +16,8 @@ duration and flown with the quintic (the verifier then flags what is violated).
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 from dataclasses import dataclass
 
@@ -61,6 +63,39 @@ class Profile:
     @property
     def duration(self) -> float:
         return self.t1 - self.t0
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """Scalar ``self(t)`` without array overhead (the simulator calls it every step)."""
+        T = self.t1 - self.t0
+        if T <= 0.0:
+            return (1.0 if t >= self.t0 else 0.0), 0.0, 0.0
+        tau = min(max((t - self.t0) / T, 0.0), 1.0)
+        if self.kind == "quintic":
+            s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+            ds = 30.0 * tau**2 * (1.0 - tau) ** 2
+            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+        else:
+            assert self.knots is not None and self.state is not None and self.jerk is not None
+            m = min(max(bisect.bisect_right(self._knots_list, tau) - 1, 0), len(self.jerk) - 1)
+            h = tau - self._knots_list[m]
+            s0, v0, a0 = self._state_list[m]
+            j = self._jerk_list[m]
+            s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
+            ds = v0 + h * (a0 + h * j / 2.0)
+            dds = a0 + h * j
+        return s, ds / T, dds / (T * T)
+
+    @functools.cached_property
+    def _knots_list(self) -> list[float]:
+        return [float(x) for x in self.knots]  # type: ignore[union-attr]
+
+    @functools.cached_property
+    def _state_list(self) -> list[tuple[float, float, float]]:
+        return [tuple(map(float, r)) for r in self.state]  # type: ignore[union-attr,misc]
+
+    @functools.cached_property
+    def _jerk_list(self) -> list[float]:
+        return [float(x) for x in self.jerk]  # type: ignore[union-attr]
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """s, s' (1/s), s'' (1/s^2) at show time(s) ``t``; clamped outside [t0, t1]."""

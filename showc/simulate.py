@@ -61,7 +61,10 @@ class SimSettings:
 
     ``pinning`` virtual-leader gain g (1/1 of the consensus gains); ``ring_weight`` a_ij
     of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
-    error terms; ``skin`` (m) Verlet skin; ``max_substeps`` per step; ``gap_fraction``
+    error terms; ``skin`` (m) Verlet skin, or, when ``skin_steps`` > 0, chosen at each
+    rebuild as ``skin_steps`` steps at the current top speed, within ``skin_range`` (m)
+    (hovering formations then keep a short list and never rebuild; fast transitions
+    rebuild about every skin_steps / 2 steps); ``max_substeps`` per step; ``gap_fraction``
     the share of a pair's gap to rho_min it may close in one sub-step.
     """
 
@@ -70,6 +73,8 @@ class SimSettings:
     sat_position: float = 2.0
     sat_velocity: float = 2.0
     skin: float = 2.0
+    skin_steps: float = 8.0
+    skin_range: tuple[float, float] = (0.5, 3.0)
     max_substeps: int = 64
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
@@ -153,7 +158,7 @@ def resolve_gains(
     if spacing <= rho_min:
         findings.append(
             Finding(
-                check="min_separation",
+                check="controller",
                 message=(
                     f"keyframe '{worst_label}' has spacing {spacing:.2f} m, not above "
                     f"rho_min = {rho_min:.2f} m: collision avoidance is switched off"
@@ -250,6 +255,9 @@ class _Stepper:
         skin: float,
         max_substeps: int,
         gap_fraction: float,
+        skin_steps: float = 0.0,
+        skin_range: tuple[float, float] = (0.5, 3.0),
+        h: float = 0.05,
     ) -> None:
         self.q = np.array(q, dtype=float)
         self.v = np.array(v, dtype=float)
@@ -259,8 +267,11 @@ class _Stepper:
         self.skin = skin
         self.max_substeps = max_substeps
         self.gap_fraction = gap_fraction
-        self.radius = gains.d + skin
+        self.skin_min, self.skin_max = skin_range
+        self.skin_steps = skin_steps
+        self.h = h
         self.rebuilds = 0
+        self.pair_count = 0
         self.steps = 0
         self.substeps = 0
         self.active_steps = 0
@@ -268,6 +279,7 @@ class _Stepper:
         self.min_distance = math.inf
         self.crossings: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self.a_bound = gains.max_acceleration if math.isfinite(gains.max_acceleration) else 0.0
+        self.pairs = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._rebuild()
         self.ps = self._pairs_now()
 
@@ -279,41 +291,57 @@ class _Stepper:
 
     def _rebuild(self) -> None:
         if self.n < 2 or not self.gains.avoidance:
-            self.pairs = np.zeros((0, 2), dtype=np.int64)
+            pairs = np.zeros((0, 2), dtype=np.int64)
         else:
+            if self.skin_steps > 0:  # adaptive: about skin_steps steps at the current speed
+                vmax = math.sqrt(float(np.max(np.sum(self.v * self.v, axis=1))))
+                self.skin = min(max(self.skin_steps * vmax * self.h, self.skin_min), self.skin_max)
             tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
-            self.pairs = tree.query_pairs(self.radius, output_type="ndarray").astype(np.int64)
+            pairs = tree.query_pairs(self.gains.d + self.skin, output_type="ndarray")
+        self.pairs = (np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
         self.q_build = self.q.copy()
         self.rebuilds += 1
+        self.pair_count += len(pairs)
 
     def _pairs_now(self) -> PairState | None:
-        if self.pairs.size == 0:
+        if self.pairs[0].size == 0:
             return None
         ps = pair_state(self.q, self.pairs)
-        if ps.rho.size:
-            self.min_distance = min(self.min_distance, float(ps.rho.min()))
+        self.min_distance = min(self.min_distance, float(ps.rho.min()))
         return ps
 
     def _check_list(self) -> None:
         if not self.gains.avoidance or self.n < 2:
             return
         dq = self.q - self.q_build
-        if float(np.max(np.einsum("ij,ij->i", dq, dq))) > (0.5 * self.skin) ** 2:
+        if float(np.max(dq[:, 0] ** 2 + dq[:, 1] ** 2 + dq[:, 2] ** 2)) > (0.5 * self.skin) ** 2:
             self._rebuild()
             self.ps = self._pairs_now()
 
     def _substeps(self, h: float) -> int:
+        """Sub-steps so that no listed pair closes more than ``gap_fraction`` of its gap
+        to rho_min within one: worst closing = current closing speed + 2 a h (both drones
+        accelerating at the bound a toward each other)."""
         ps = self.ps
-        if ps is None or ps.rho.size == 0:
+        if ps is None:
             return 1
         gap = ps.rho - self.gains.rho_min
-        ok = gap > 0
-        if not np.any(ok):
+        grow = 2.0 * self.a_bound * h
+        # Cheap screen: no pair closes faster than 2 max|v|.
+        vmax = math.sqrt(float(np.max(self.v[:, 0] ** 2 + self.v[:, 1] ** 2 + self.v[:, 2] ** 2)))
+        risky = np.flatnonzero(gap * self.gap_fraction < (2.0 * vmax + grow) * h)
+        if risky.size == 0:
             return 1
-        dv = self.v[ps.i[ok]] - self.v[ps.j[ok]]
-        closing = -np.einsum("ij,ij->i", ps.dq[ok], dv) / np.maximum(ps.rho[ok], 1e-12)
-        worst = np.maximum(closing, 0.0) + 2.0 * self.a_bound * h
-        need = float(np.max(worst * h / (self.gap_fraction * gap[ok])))
+        g = gap[risky]
+        if np.any(g <= 0):
+            g = np.maximum(g, 1e-9 * self.gains.rho_min)
+        i, j = ps.i[risky], ps.j[risky]
+        dv = np.take(self.v, i, axis=0) - np.take(self.v, j, axis=0)
+        dq = ps.dq[risky]
+        closing = -(dq[:, 0] * dv[:, 0] + dq[:, 1] * dv[:, 1] + dq[:, 2] * dv[:, 2])
+        closing /= np.maximum(ps.rho[risky], 1e-12)
+        worst = np.maximum(closing, 0.0) + grow
+        need = float(np.max(worst * h / (self.gap_fraction * g)))
         return int(min(self.max_substeps, max(1, math.ceil(need))))
 
     def step(
@@ -382,9 +410,9 @@ class _PlanReference:
             self._D = plan.positions[k + 1] - plan.positions[k]
         D = self._D
         assert D is not None
-        s, sd, _ = prof(t)
-        _, _, sdd = prof(t + 0.5 * h)
-        return plan.positions[k] + D * float(s), D * float(sd), D * float(sdd)
+        s, sd, _ = prof.at(t)
+        _, _, sdd = prof.at(t + 0.5 * h)
+        return plan.positions[k] + D * s, D * sd, D * sdd
 
 
 def _label(plan: FlightPlan, t: float) -> str:
@@ -450,6 +478,9 @@ def simulate(
         settings.skin,
         settings.max_substeps,
         settings.gap_fraction,
+        settings.skin_steps,
+        settings.skin_range,
+        timestep,
     )
     # Frame / keyframe lookup by step index (both are breakpoints of the step grid).
     frame_of = dict(zip(_nearest(ends, times[1:]).tolist(), range(1, len(times)), strict=True))
@@ -460,6 +491,7 @@ def simulate(
     tol = limits.arrival_tolerance
     every = max(1, len(ends) // 100)
     t = 0.0
+    loop0 = _time.perf_counter()
     for s_idx, t_end in enumerate(ends):  # the only loop: over time steps
         if seg_gains:
             stepper.set_gains(seg_gains.get(reference.segment(t), gains))
@@ -472,6 +504,7 @@ def simulate(
             arrival_findings.extend(_arrival(plan, k, stepper.q, tol))
         if progress is not None and (s_idx % every == 0 or s_idx == len(ends) - 1):
             progress((s_idx + 1) / len(ends))
+    loop_time = _time.perf_counter() - loop0
     findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
     findings.extend(arrival_findings)
     wall = _time.perf_counter() - wall0
@@ -499,6 +532,9 @@ def simulate(
         "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
         "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
         "wall_time": wall,
+        "loop_time": loop_time,
+        "setup_time": loop0 - wall0,
+        "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
     return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
 
