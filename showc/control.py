@@ -30,6 +30,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 
+SQRT3 = math.sqrt(3.0)
+ONES3 = np.ones(3)
 A_DI = np.array([[0.0, 1.0], [0.0, 0.0]])
 B_DI = np.array([[0.0], [1.0]])
 
@@ -163,12 +165,24 @@ class Gains:
 # --------------------------------------------------------------------------- terms
 def row_norms(x: np.ndarray) -> np.ndarray:
     """|x_m| for the rows of x (M, 3)."""
-    return np.sqrt(x[:, 0] * x[:, 0] + x[:, 1] * x[:, 1] + x[:, 2] * x[:, 2])
+    return np.sqrt(row_norms2(x))
+
+
+def row_norms2(x: np.ndarray) -> np.ndarray:
+    """|x_m|^2 for the rows of x (M, 3) (a gemv: faster than strided column sums)."""
+    return np.square(x) @ ONES3
+
+
+def max_abs(x: np.ndarray) -> float:
+    """max |x| over all entries (two reductions, no temporary array)."""
+    return max(float(x.max()), -float(x.min())) if x.size else 0.0
 
 
 def sat(x: np.ndarray, level: float) -> np.ndarray:
     """Norm saturation of the rows of x (M, 3): x * min(1, level / |x|)."""
     if math.isinf(level) or x.size == 0:
+        return x
+    if max_abs(x) * SQRT3 <= level:  # cheap screen: no row can exceed the level
         return x
     n = row_norms(x)
     if float(n.max()) <= level:
@@ -185,15 +199,25 @@ def consensus_term(e: np.ndarray, ev: np.ndarray, graph: Graph, gains: Gains) ->
     if graph.src.size == 0:
         return np.zeros_like(e)
     if graph.offsets is not None:  # circulant: edge (i - o -> i) is a roll by o
-        u = np.zeros_like(e)
+        u: np.ndarray | None = None
         for o in graph.offsets:  # a handful of offsets, vectorised over drones
             dp = np.roll(e, o, axis=0)
             dp -= e
+            dp = sat(dp, gains.sat_position)
+            dp *= gains.k1
             dv = np.roll(ev, o, axis=0)
             dv -= ev
-            u += gains.k1 * sat(dp, gains.sat_position)
-            u += gains.k2 * sat(dv, gains.sat_velocity)
-        return u * graph.weight_value if graph.weight_value != 1.0 else u
+            dv = sat(dv, gains.sat_velocity)
+            dv *= gains.k2
+            dp += dv
+            if u is None:
+                u = dp
+            else:
+                u += dp
+        assert u is not None
+        if graph.weight_value != 1.0:
+            u *= graph.weight_value
+        return u
     dp = np.take(e, graph.src, axis=0) - np.take(e, graph.dst, axis=0)
     dv = np.take(ev, graph.src, axis=0) - np.take(ev, graph.dst, axis=0)
     edge = gains.k1 * sat(dp, gains.sat_position) + gains.k2 * sat(dv, gains.sat_velocity)
@@ -204,9 +228,9 @@ def pinning_term(e: np.ndarray, ev: np.ndarray, gains: Gains) -> np.ndarray:
     """-g [k1 sat(e_i) + k2 sat(ev_i)]: the virtual leader's pull, (N, 3) m/s^2."""
     if gains.pinning == 0.0:
         return np.zeros_like(e)
-    return -gains.pinning * (
-        gains.k1 * sat(e, gains.sat_position) + gains.k2 * sat(ev, gains.sat_velocity)
-    )
+    u = sat(e, gains.sat_position) * (-gains.pinning * gains.k1)
+    u -= sat(ev, gains.sat_velocity) * (gains.pinning * gains.k2)
+    return u
 
 
 def lateral(v: np.ndarray) -> np.ndarray:
@@ -291,7 +315,8 @@ def control(
     """
     e = q - r
     ev = v - rv
-    u = consensus_term(e, ev, graph, gains) + pinning_term(e, ev, gains)
+    u = consensus_term(e, ev, graph, gains)
+    u += pinning_term(e, ev, gains)
     if ra is not None:
         u += ra
     if ps is not None:

@@ -33,6 +33,7 @@ from showc.control import (
     design_gains,
     directed_ring,
     pair_state,
+    row_norms2,
 )
 from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
 from showc.show import ControllerParams, Finding, FlightPlan, Limits
@@ -243,6 +244,19 @@ def resolve_gains(
 
 
 # --------------------------------------------------------------------------- stepping
+def _half_range(v: np.ndarray) -> float:
+    """Norm of the per-component half range of rows v (N, 3): every |v_i - c| <= it for
+    c the mid-range, hence |v_i - v_j| <= 2 * it (m/s for velocities)."""
+    if v.size == 0:
+        return 0.0
+    # Column by column: numpy's axis-0 reduction of a narrow (N, 3) array is ~8x slower.
+    r2 = 0.0
+    for c in range(v.shape[1]):  # three components
+        col = v[:, c]
+        r2 += (0.5 * (float(col.max()) - float(col.min()))) ** 2
+    return math.sqrt(r2)
+
+
 class _Stepper:
     """Mutable integration state for one run (internal; arrays are (N, 3))."""
 
@@ -271,6 +285,8 @@ class _Stepper:
         self.skin_steps = skin_steps
         self.h = h
         self.rebuilds = 0
+        self.rebuild_cpu = 0.0
+        self.skin_sum = 0.0
         self.pair_count = 0
         self.steps = 0
         self.substeps = 0
@@ -290,18 +306,22 @@ class _Stepper:
             self.a_bound = gains.max_acceleration
 
     def _rebuild(self) -> None:
+        c0 = _time.process_time()
         if self.n < 2 or not self.gains.avoidance:
             pairs = np.zeros((0, 2), dtype=np.int64)
         else:
             if self.skin_steps > 0:  # adaptive: about skin_steps steps at the current speed
-                vmax = math.sqrt(float(np.max(np.sum(self.v * self.v, axis=1))))
-                self.skin = min(max(self.skin_steps * vmax * self.h, self.skin_min), self.skin_max)
+                vrel = _half_range(self.v)
+                self.skin = min(max(self.skin_steps * vrel * self.h, self.skin_min), self.skin_max)
             tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
             pairs = tree.query_pairs(self.gains.d + self.skin, output_type="ndarray")
         self.pairs = (np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
         self.q_build = self.q.copy()
+        self.moved_bound = 0.0
         self.rebuilds += 1
+        self.skin_sum += self.skin
         self.pair_count += len(pairs)
+        self.rebuild_cpu += _time.process_time() - c0
 
     def _pairs_now(self) -> PairState | None:
         if self.pairs[0].size == 0:
@@ -310,15 +330,30 @@ class _Stepper:
         self.min_distance = min(self.min_distance, float(ps.rho.min()))
         return ps
 
-    def _check_list(self) -> None:
+    def _check_list(self, vrel: float, h: float) -> None:
+        """Rebuild the list once some pair may have closed by more than the skin.
+
+        Distances are translation invariant, so what counts is each drone's displacement
+        since the build relative to a common shift c (the mid-range of all displacements):
+        |dq_i - dq_j| <= 2 max_i |dq_i - c|. A formation climbing or translating together
+        then never triggers a rebuild. A running bound (relative speed * h + a h^2 / 2 per
+        step) spares the exact check until it could matter."""
         if not self.gains.avoidance or self.n < 2:
             return
+        self.moved_bound += vrel * h + 0.5 * self.a_bound * h * h
+        if self.moved_bound <= 0.5 * self.skin:
+            return
         dq = self.q - self.q_build
-        if float(np.max(dq[:, 0] ** 2 + dq[:, 1] ** 2 + dq[:, 2] ** 2)) > (0.5 * self.skin) ** 2:
+        for c in range(3):  # remove the common shift (mid-range), component by component
+            col = dq[:, c]
+            col -= 0.5 * (float(col.max()) + float(col.min()))
+        moved = math.sqrt(float(np.max(row_norms2(dq))))
+        self.moved_bound = moved
+        if moved > 0.5 * self.skin:
             self._rebuild()
             self.ps = self._pairs_now()
 
-    def _substeps(self, h: float) -> int:
+    def _substeps(self, h: float, vrel: float) -> int:
         """Sub-steps so that no listed pair closes more than ``gap_fraction`` of its gap
         to rho_min within one: worst closing = current closing speed + 2 a h (both drones
         accelerating at the bound a toward each other)."""
@@ -327,9 +362,8 @@ class _Stepper:
             return 1
         gap = ps.rho - self.gains.rho_min
         grow = 2.0 * self.a_bound * h
-        # Cheap screen: no pair closes faster than 2 max|v|.
-        vmax = math.sqrt(float(np.max(self.v[:, 0] ** 2 + self.v[:, 1] ** 2 + self.v[:, 2] ** 2)))
-        risky = np.flatnonzero(gap * self.gap_fraction < (2.0 * vmax + grow) * h)
+        # Cheap screen: no pair closes faster than |v_i - v_j| <= 2 vrel.
+        risky = np.flatnonzero(gap * self.gap_fraction < (2.0 * vrel + grow) * h)
         if risky.size == 0:
             return 1
         g = gap[risky]
@@ -338,7 +372,7 @@ class _Stepper:
         i, j = ps.i[risky], ps.j[risky]
         dv = np.take(self.v, i, axis=0) - np.take(self.v, j, axis=0)
         dq = ps.dq[risky]
-        closing = -(dq[:, 0] * dv[:, 0] + dq[:, 1] * dv[:, 1] + dq[:, 2] * dv[:, 2])
+        closing = -np.einsum("ij,ij->i", dq, dv)
         closing /= np.maximum(ps.rho[risky], 1e-12)
         worst = np.maximum(closing, 0.0) + grow
         need = float(np.max(worst * h / (self.gap_fraction * g)))
@@ -351,21 +385,25 @@ class _Stepper:
         reference: Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray | None]],
     ) -> None:
         """Advance from t by h (s). ``reference(t, h)`` -> r, rv at t and ra over [t, t+h]."""
-        self._check_list()
-        nsub = self._substeps(h)
+        vrel = _half_range(self.v)  # bounds |v_i - c| for a common c: |v_i - v_j| <= 2 vrel
+        self._check_list(vrel, h)
+        nsub = self._substeps(h, vrel)
         hs = h / nsub
         self.steps += 1
         self.substeps += nsub - 1
         any_active = False
         for m in range(nsub):  # sub-steps of one time step (usually one)
             if m:
-                self._check_list()
+                self._check_list(_half_range(self.v), hs)
             r, rv, ra = reference(t, hs)
             u, active = control(self.q, self.v, r, rv, ra, self.graph, self.gains, self.ps)
             if not math.isfinite(self.gains.max_acceleration):
-                self.a_bound = float(np.sqrt(np.max(np.einsum("ij,ij->i", u, u), initial=0.0)))
-            self.q += self.v * hs + 0.5 * hs * hs * u
-            self.v += u * hs
+                self.a_bound = math.sqrt(float(np.max(row_norms2(u), initial=0.0)))
+            self.q += self.v * hs
+            u *= hs
+            self.v += u
+            u *= 0.5 * hs
+            self.q += u
             t += hs
             na = int(np.count_nonzero(active))
             any_active |= na > 0
@@ -492,6 +530,7 @@ def simulate(
     every = max(1, len(ends) // 100)
     t = 0.0
     loop0 = _time.perf_counter()
+    cpu0 = _time.process_time()
     for s_idx, t_end in enumerate(ends):  # the only loop: over time steps
         if seg_gains:
             stepper.set_gains(seg_gains.get(reference.segment(t), gains))
@@ -505,6 +544,7 @@ def simulate(
         if progress is not None and (s_idx % every == 0 or s_idx == len(ends) - 1):
             progress((s_idx + 1) / len(ends))
     loop_time = _time.perf_counter() - loop0
+    loop_cpu = _time.process_time() - cpu0
     findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
     findings.extend(arrival_findings)
     wall = _time.perf_counter() - wall0
@@ -525,14 +565,17 @@ def simulate(
         "steps": float(stepper.steps),
         "substeps": float(stepper.substeps),
         "neighbour_rebuilds": float(stepper.rebuilds),
-        "skin": settings.skin,
+        "skin": stepper.skin_sum / max(stepper.rebuilds, 1),
         "avoidance_active_fraction": stepper.active_steps / steps,
-        "avoidance_drone_fraction": stepper.active_drone_steps / (steps * max(n, 1)),
+        "avoidance_drone_fraction": stepper.active_drone_steps
+        / ((steps + stepper.substeps) * max(n, 1)),
         "min_distance": stepper.min_distance if math.isfinite(stepper.min_distance) else math.nan,
         "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
         "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
         "wall_time": wall,
         "loop_time": loop_time,
+        "loop_cpu_time": loop_cpu,
+        "rebuild_cpu_time": stepper.rebuild_cpu,
         "setup_time": loop0 - wall0,
         "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
