@@ -7,9 +7,9 @@ continuous-time trajectory, not only at the samples.
 
 * ``min_separation``: the exact closest approach of every pair of linearly moving drones
   inside every interval. A broad phase (a ``cKDTree`` built once per *epoch*) finds the
-  candidate pairs; an epoch lasts as long as no drone moves more than ``skin / 2`` away from
-  where it was when the tree was built (after removing the fleet's common translation), so
-  the pair list stays valid and the tree is rebuilt only every few frames.
+  candidate pairs. The fleet's common motion (translation, rotation, uniform scaling) is
+  modelled and removed; an epoch lasts while what is left stays within ``skin``, so the
+  pair list provably stays valid and the tree is rebuilt only every few dozen frames.
 * ``max_speed_xy`` / ``max_speed_up`` / ``max_speed_down``: segment velocities.
 * ``max_acceleration``: second differences at the frames (norm of the 3D vector).
 * ``max_altitude``: height above the home plane (the plan's home grid, else z = 0).
@@ -34,8 +34,9 @@ import html
 import io
 import json
 import math
+import time
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -74,15 +75,16 @@ class VerifyOptions:
     drone has moved ``skin / 2`` (relative to the fleet's mean motion). ``horizon`` (m, None
     for ``2 * min_separation``): separations below it are reported exactly in the per-frame
     series and the closest approach; above it the series is clipped to ``horizon`` (the true
-    value is at least that). ``chunk``: frames processed per vectorised block.
+    value is at least that). ``chunk``: frames processed per vectorised block of the per-drone checks; ``block``:
+    pair-intervals per vectorised block of the separation narrow phase (sized for cache).
     ``float32_screen``: run the pair narrow phase in float32 and re-evaluate every pair
     within ``screen_margin`` of a limit in float64.
     """
 
-    skin: float = 3.0
+    skin: float = 2.0
     horizon: float | None = None
     chunk: int = 128
-    pair_budget: int = 4_000_000
+    block: int = 1 << 15
     max_epoch: int = 600
     float32_screen: bool = True
     screen_margin: float = 1e-3
@@ -633,6 +635,37 @@ def _closest(r0: np.ndarray, r1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.einsum("...i,...i->...", c, c)), s
 
 
+def _closest2(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Squared closest approach per interval of component-major relative positions.
+
+    ``r`` (3, M, F+1): relative position of M pairs at F+1 frames. Returns
+    ``(d2 (M, F), s (M, F))``: squared minimum distance on each interval's segment and the
+    fraction of the interval where it is reached. Written as a few in-place passes over
+    contiguous arrays (q_k = |r_k|^2, c_k = r_k . r_k+1) because this is the hot loop.
+    """
+    q = r[0] * r[0]
+    q += r[1] * r[1]
+    q += r[2] * r[2]
+    c = r[0, :, :-1] * r[0, :, 1:]
+    c += r[1, :, :-1] * r[1, :, 1:]
+    c += r[2, :, :-1] * r[2, :, 1:]
+    q0 = q[:, :-1]
+    b = c - q0  # r0 . (r1 - r0)
+    aa = q0 + q[:, 1:]
+    aa -= 2 * c  # |r1 - r0|^2
+    np.maximum(aa, np.finfo(r.dtype).tiny, out=aa)
+    s = np.negative(b)
+    s /= aa
+    np.clip(s, 0, 1, out=s)
+    aa *= s  # d2 = q0 + s (2 b + s aa)
+    aa += b
+    aa += b
+    aa *= s
+    aa += q0
+    np.maximum(aa, 0, out=aa)
+    return aa, s
+
+
 def _below_interval(r0: np.ndarray, r1: np.ndarray, m: float) -> tuple[np.ndarray, np.ndarray]:
     """Sub-interval [s_in, s_out] of [0, 1] where |r0 + s (r1 - r0)| < m (float64 (M, 3)).
 
@@ -660,51 +693,129 @@ class _Sep:
     stats: dict[str, float]
 
 
-def _epoch_end(P: np.ndarray, a: int, skin: float, max_epoch: int, chunk: int):
-    """Last frame b > a of the epoch starting at frame a, and each drone's displacement bound.
+def _epoch(
+    P: np.ndarray, a: int, horizon: float, skin: float, max_epoch: int, chunk: int
+) -> tuple[int, np.ndarray, float]:
+    """Extent of the epoch that starts at frame a and the bounds that make it sound.
 
-    Returns ``(b, D)`` with ``D`` (N,) the largest distance of each drone from its position at
-    frame a after removing the fleet's mean displacement, over frames a..b. Frames are added
-    while max(D) <= skin / 2; the first interval is always included.
+    The fleet's common motion from frame a is modelled as a similarity (uniform scale x
+    rotation ``M(t)`` plus offset ``m(t)``: formations that move, turn, grow or shrink), fitted
+    per frame and linearly interpolated between frames like the trajectory itself. With
+    ``y_i = x_i(a) - c`` and residual ``u_i(t) = x_i(t) - M(t) y_i - m(t)`` (linear on each
+    interval, so bounded by its values at the frames),
+
+        |x_i(t) - x_j(t)| >= sigma |x_i(a) - x_j(a)| - D_i - D_j   for all t in [t_a, t_b],
+
+    where ``sigma`` bounds the smallest singular value of M(t) (Weyl: on an interval it is at
+    least min over the ends minus half of |M_k+1 - M_k|_F) and ``D`` bounds |u|. Frames are
+    added while (horizon + 2 max D) / sigma <= horizon + skin. If even the first interval
+    fails, it is taken alone with the pure-translation model (M = I, sigma = 1).
+
+    Returns ``(b, D (N,) float64 m, sigma)``.
     """
-    T = P.shape[0]
-    Pa = P[a].astype(np.float64)
-    D = np.zeros(P.shape[1])
-    b = a
-    step = 4
+    T, N = P.shape[:2]
+    work = np.float32 if P.dtype == np.float32 else np.float64
+    eps = float(np.finfo(work).eps)
+    Xa = P[a].astype(np.float64)
+    c = Xa.mean(axis=0)
+    Y = (Xa - c).astype(work)
+    Y64 = Y.astype(np.float64)
+    var = float(np.einsum("ni,ni->", Y64, Y64)) / N
+    ymax = float(np.abs(Y64).max(initial=0.0))
+    limit = horizon + skin
+    D2 = np.zeros(N, dtype=work)
+    sigma, pad = 1.0, 0.0
+    M_prev, sv_prev = np.eye(3), 1.0
+    b, step = a, 2
     while b < T - 1 and b - a < max_epoch:
-        c = min(step, T - 1 - b, max_epoch - (b - a))
-        U = P[b + 1 : b + 1 + c].astype(np.float64) - Pa
-        U -= U.mean(axis=1, keepdims=True)
-        disp = np.sqrt(np.einsum("fni,fni->fn", U, U))
-        fmax = disp.max(axis=1)
-        over = np.flatnonzero(fmax > skin / 2)
-        if over.size:
-            first = int(over[0])
-            if first == 0 and b == a:
-                first = 1  # always progress by one interval, with whatever radius it needs
-            if first:
-                D = np.maximum(D, disp[:first].max(axis=0))
-            return b + first, D
-        D = np.maximum(D, disp.max(axis=0))
-        b += c
+        n = min(step, T - 1 - b, max_epoch - (b - a))
+        X = P[b + 1 : b + 1 + n]
+        mX = X.mean(axis=1, dtype=np.float64)  # (n, 3): the offset m(t)
+        if var > 0:
+            cov = np.matmul(X.transpose(0, 2, 1), Y).astype(np.float64) / N
+            Uu, S, Vt = np.linalg.svd(cov)
+            dg = np.ones((n, 3))
+            dg[:, 2] = np.where(np.linalg.det(Uu @ Vt) < 0, -1.0, 1.0)
+            scale = np.maximum((S * dg).sum(axis=1) / var, 0.0)
+            M = (scale[:, None, None] * (Uu @ (dg[:, :, None] * Vt))).astype(work)
+        else:
+            scale = np.ones(n)
+            M = np.broadcast_to(np.eye(3, dtype=work), (n, 3, 3))
+        M64 = M.astype(np.float64)  # exactly the matrices used for the residuals
+        Ur = X - np.matmul(Y, M.transpose(0, 2, 1))
+        Ur -= mX.astype(work)[:, None, :]
+        u2 = np.einsum("fni,fni->fn", Ur, Ur)
+        fpad = 32 * eps * (float(np.abs(X).max()) + ymax * (1 + float(scale.max())) + 1.0)
+        sv = np.linalg.svd(M64, compute_uv=False)[:, -1]
+        dM = np.linalg.norm(np.diff(np.concatenate([M_prev[None], M64]), axis=0), axis=(1, 2))
+        svs = np.concatenate([[sv_prev], sv])
+        sig_run = np.minimum.accumulate(np.minimum(np.minimum(svs[:-1], svs[1:]) - dM / 2, sigma))
+        d_run = np.sqrt(np.maximum.accumulate(np.maximum(u2.max(axis=1), D2.max()))) + max(
+            pad, fpad
+        )
+        ok = (sig_run > 0) & (horizon + 2 * d_run <= limit * np.maximum(sig_run, 0.0))
+        take = n if ok.all() else int(np.argmin(ok))
+        if take == 0:
+            if b == a:  # the first interval alone, pure translation (sigma = 1)
+                U1 = P[a + 1] - Y - mX[0].astype(work)
+                D = np.sqrt(np.einsum("ni,ni->n", U1, U1).astype(np.float64)) + fpad
+                return a + 1, D, 1.0
+            break
+        D2 = np.maximum(D2, u2[:take].max(axis=0))
+        sigma, pad = float(sig_run[take - 1]), max(pad, fpad)
+        M_prev, sv_prev = M64[take - 1], float(sv[take - 1])
+        b += take
+        if take < n:
+            break
         step = min(step * 2, chunk)
-    return b, D
+    return b, np.sqrt(D2.astype(np.float64)) + pad, sigma
+
+
+def _candidates(
+    Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i < j) with sigma |Pa_i - Pa_j| - D_i - D_j < horizon: (M,), (M,) int64.
+
+    Drones with D <= skin / 2 ("slow") are paired by one fixed-radius tree query; the few
+    fast ones (a drone that jumps) query with their own radius, so one outlier cannot blow
+    the radius up for the whole fleet.
+    """
+    tree = cKDTree(Pa)
+    slow = D <= skin / 2
+    d_slow = float(D[slow].max(initial=0.0))
+    pairs = tree.query_pairs((horizon + 2 * d_slow) / sigma, output_type="ndarray")
+    pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    fast = np.flatnonzero(~slow)
+    if fast.size:
+        both = slow[pi_] & slow[pj_]
+        pi_, pj_ = pi_[both], pj_[both]
+        r = (horizon + D[fast] + float(D.max())) / sigma
+        lists = tree.query_ball_point(Pa[fast], r, return_sorted=False)
+        cnt = np.array([len(x) for x in lists], dtype=np.int64)
+        other = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists])
+        me = np.repeat(fast, cnt)
+        sel = (other != me) & (slow[other] | (me < other))  # each fast-fast pair once
+        lo, hi = np.minimum(me[sel], other[sel]), np.maximum(me[sel], other[sel])
+        pi_, pj_ = np.concatenate([pi_, lo]), np.concatenate([pj_, hi])
+    da = np.linalg.norm(Pa[pi_] - Pa[pj_], axis=1)
+    keep = sigma * da - D[pi_] - D[pj_] < horizon
+    return pi_[keep], pj_[keep]
 
 
 def _separation(
     times: np.ndarray, P: np.ndarray, min_sep: float, horizon: float, opt: VerifyOptions
 ) -> _Sep:
-    """Exact continuous-time minimum separation over every interval (see module docstring).
+    """Exact continuous-time minimum separation over every interval.
 
-    Soundness: a pair (i, j) left out of an epoch's candidate list has
-    |x_i(a) - x_j(a)| - D_i - D_j >= horizon, and for any common vector c(t),
-    |x_i(t) - x_j(t)| >= |x_i(a) - x_j(a)| - |u_i(t)| - |u_j(t)| with u = x(t) - x(a) - c(t);
-    u is linear on each interval so |u| is bounded by its values at the frames (D).
+    Epochs (see ``_epoch``) bound how far every pair can come closer than it was at the
+    epoch's first frame; ``_candidates`` keeps the pairs that could come within ``horizon``
+    and each is evaluated exactly on every interval of the epoch: in float32 for float32
+    input, with anything within ``screen_margin`` of ``min_separation`` re-evaluated in
+    float64 (which also gives the exact entry and exit times).
     """
     T, N = P.shape[:2]
     n_int = max(T - 1, 0)
-    imin = np.full(n_int, np.inf)
+    imin2 = np.full(n_int, np.inf)  # squared per-interval minimum
     ipair = np.full((n_int, 2), -1, dtype=np.int64)
     itime = np.full(n_int, np.nan)
     hits: list[tuple[np.ndarray, ...]] = []
@@ -712,62 +823,74 @@ def _separation(
     pair_frames = 0
     dt = np.diff(times)
     work = np.float32 if (opt.float32_screen and P.dtype == np.float32) else np.float64
+    margin = opt.screen_margin if work == np.float32 else 0.0
+    lim2 = (min_sep + margin) ** 2
+    clock = time.perf_counter()
+
     a = 0
     while a < n_int:
-        b, D = _epoch_end(P, a, opt.skin, opt.max_epoch, opt.chunk)
-        Pa = P[a].astype(np.float64)
-        R = horizon + 2.0 * float(D.max())
-        tree = cKDTree(Pa)
-        pairs = tree.query_pairs(R, output_type="ndarray")
+        b, D, sigma = _epoch(P, a, horizon, opt.skin, opt.max_epoch, 32)
+        pi_, pj_ = _candidates(P[a].astype(np.float64), D, sigma, horizon, opt.skin)
         builds += 1
-        if len(pairs):
-            pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
-            da = np.linalg.norm(Pa[pi_] - Pa[pj_], axis=1)
-            keep = da - D[pi_] - D[pj_] < horizon
-            pi_, pj_ = pi_[keep], pj_[keep]
-        else:
-            pi_ = pj_ = np.zeros(0, dtype=np.int64)
         M = len(pi_)
-        if M:
-            per = max(1, opt.pair_budget // M)
-            for f0 in range(a, b, per):
-                f1 = min(b, f0 + per)
-                block = P[f0 : f1 + 1]
-                Rel = (block[:, pi_] - block[:, pj_]).astype(work, copy=False)  # (F+1, M, 3)
-                d, s = _closest(Rel[:-1], Rel[1:])  # (F, M)
-                pair_frames += d.size
-                k = np.argmin(d, axis=1)
-                rows = np.arange(d.shape[0])
-                dk = d[rows, k].astype(np.float64)
+        if M == 0:
+            a = b
+            continue
+        order = np.argsort(pi_, kind="stable")
+        pi_, pj_ = pi_[order], pj_[order]
+        fper = int(min(b - a, max(8, opt.block // M)))
+        mper = int(min(M, max(1, opt.block // fper)))
+        for f0 in range(a, b, fper):
+            f1 = min(b, f0 + fper)
+            F = f1 - f0
+            Ct = np.ascontiguousarray(P[f0 : f1 + 1].transpose(1, 0, 2), dtype=work)  # (N,F+1,3)
+            cols = np.arange(F)
+            for m0 in range(0, M, mper):
+                ci, cj = pi_[m0 : m0 + mper], pj_[m0 : m0 + mper]
+                g = np.take(Ct, ci, axis=0)
+                g -= np.take(Ct, cj, axis=0)
+                d2, s = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)))  # (Mc, F)
+                pair_frames += d2.size
+                k = np.argmin(d2, axis=0)
+                best = d2[k, cols].astype(np.float64)
                 sl = slice(f0, f1)
-                better = dk < imin[sl]
-                imin[sl] = np.where(better, dk, imin[sl])
-                ipair[sl] = np.where(better[:, None], np.stack([pi_[k], pj_[k]], axis=1), ipair[sl])
-                itime[sl] = np.where(better, times[f0:f1] + s[rows, k] * dt[sl], itime[sl])
-                lim = min_sep + (opt.screen_margin if work == np.float32 else 0.0)
-                fk, mk = np.nonzero(d < lim)
-                if fk.size:
-                    kk = fk + f0
-                    ii, jj = pi_[mk], pj_[mk]
-                    r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
-                    r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
-                    d64, s64 = _closest(r0, r1)
-                    v = d64 < min_sep
-                    if v.any():
-                        lo, hi = _below_interval(r0[v], r1[v], min_sep)
-                        kv = kk[v]
-                        hits.append(
-                            (
-                                ii[v],
-                                jj[v],
-                                kv,
-                                d64[v],
-                                times[kv] + s64[v] * dt[kv],
-                                times[kv] + lo * dt[kv],
-                                times[kv] + hi * dt[kv],
-                            )
+                better = best < imin2[sl]
+                if better.any():
+                    imin2[sl] = np.where(better, best, imin2[sl])
+                    ipair[sl] = np.where(
+                        better[:, None], np.stack([ci[k], cj[k]], axis=1), ipair[sl]
+                    )
+                    itime[sl] = np.where(better, times[sl] + s[k, cols] * dt[sl], itime[sl])
+                if best.min() >= lim2:
+                    continue
+                mk, fk = np.nonzero(d2 < lim2)
+                kk = fk + f0
+                ii, jj = ci[mk], cj[mk]
+                r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
+                r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
+                d64, s64 = _closest(r0, r1)
+                v = d64 < min_sep
+                if v.any():
+                    lo, hi = _below_interval(r0[v], r1[v], min_sep)
+                    kv = kk[v]
+                    hits.append(
+                        (
+                            ii[v],
+                            jj[v],
+                            kv,
+                            d64[v],
+                            times[kv] + s64[v] * dt[kv],
+                            times[kv] + lo * dt[kv],
+                            times[kv] + hi * dt[kv],
                         )
+                    )
         a = b
+    imin = np.sqrt(imin2)
+    stats = {
+        "tree_builds": float(builds),
+        "pair_intervals": float(pair_frames),
+        "seconds": time.perf_counter() - clock,
+    }
 
     # Per-frame series: frame k touches intervals k-1 and k.
     ser = np.full(T, np.inf)
@@ -843,7 +966,6 @@ def _separation(
         len(findings),
         exact,
     )
-    stats = {"tree_builds": float(builds), "pair_intervals": float(pair_frames)}
     return _Sep(check, findings, ser, pr, stats)
 
 
@@ -886,21 +1008,52 @@ class _Tracker:
         self.max_hits = max_hits
         self.dropped = 0
 
-    def feed(self, vals: np.ndarray, k0: int) -> None:
-        """``vals`` (F, N): values at indices k0..k0+F-1 for every drone."""
+    def feed(
+        self,
+        vals: np.ndarray,
+        k0: int,
+        *,
+        fn: Callable[[np.ndarray], np.ndarray] | None = None,
+        margin: float = 0.0,
+        exact: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
+        """Screen ``vals`` (F, N) for indices k0..k0+F-1.
+
+        ``fn`` maps the screening values to the checked quantity (monotone increasing, e.g.
+        ``sqrt`` of squared speeds; identity when None). Rows whose peak is within ``margin``
+        of the limit are recomputed by ``exact(indices) -> (len, N) float64`` when given,
+        so float32 screening never decides a pass or a fail.
+        """
         if vals.size == 0:
             return
-        arg = np.argmax(vals, axis=1)
         rows = np.arange(vals.shape[0])
-        self.peak[k0 : k0 + len(rows)] = vals[rows, arg]
+        arg = np.argmax(vals, axis=1)
+        pk = vals[rows, arg].astype(np.float64)
+        if fn is not None:
+            pk = fn(pk)
+        sus = np.flatnonzero(pk > self.limit - margin)
+        f = n = np.zeros(0, dtype=np.int64)
+        hv = np.zeros(0)
+        if sus.size:
+            if exact is not None:
+                ev = exact(sus + k0)
+            else:
+                ev = vals[sus].astype(np.float64)
+                if fn is not None:
+                    ev = fn(ev)
+            a2 = np.argmax(ev, axis=1)
+            pk[sus] = ev[np.arange(len(sus)), a2]
+            arg[sus] = a2
+            fi, n = np.nonzero(ev > self.limit)
+            f, hv = sus[fi], ev[fi, n]
+        self.peak[k0 : k0 + len(rows)] = pk
         self.arg[k0 : k0 + len(rows)] = arg
-        f, n = np.nonzero(vals > self.limit)
         if f.size:
-            room = self.max_hits - self.n_hits
+            room = max(self.max_hits - self.n_hits, 0)
             if f.size > room:
-                self.dropped += f.size - max(room, 0)
-                f, n = f[: max(room, 0)], n[: max(room, 0)]
-            self.hits.append((n.astype(np.int64), f + k0, vals[f, n].astype(np.float64)))
+                self.dropped += f.size - room
+                f, n, hv = f[:room], n[:room], hv[:room]
+            self.hits.append((n.astype(np.int64), f + k0, hv))
             self.n_hits += f.size
 
     def result(self, times: np.ndarray, span: int, what: str) -> tuple[Check, list[Finding]]:
@@ -953,37 +1106,92 @@ def _kinematics(
     opt: VerifyOptions,
     max_hits: int = 2_000_000,
 ) -> _Kin:
-    """Segment speeds, frame accelerations and altitudes, block by block over frames."""
+    """Segment speeds, frame accelerations and altitudes, block by block over frames.
+
+    Float32 input is screened in float32; every frame whose worst value is within a small
+    margin of a limit is recomputed in float64 before anything is decided.
+    """
     T, N = P.shape[:2]
     nseg = max(T - 1, 0)
-    dt = np.diff(times)
+    inv_dt = 1.0 / np.diff(times)
+    # accelerations at frames 1..T-2: (v_k - v_{k-1}) / h_k
+    inv_h = np.zeros(T)
+    if T >= 3:
+        inv_h[1:-1] = 2.0 / (times[2:] - times[:-2])
+    work = np.float32 if P.dtype == np.float32 else np.float64
+    f32 = work == np.float32
+    rel = 1e-4 if f32 else 0.0
     sxy = _Tracker("max_speed_xy", limits.max_speed_xy, "m/s", nseg, max_hits)
     sup = _Tracker("max_speed_up", limits.max_speed_up, "m/s", nseg, max_hits)
     sdn = _Tracker("max_speed_down", limits.max_speed_down, "m/s", nseg, max_hits)
     acc = _Tracker("max_acceleration", limits.max_acceleration, "m/s^2", T, max_hits)
     alt = _Tracker("max_altitude", limits.max_altitude, "m", T, max_hits)
+
+    def vel64(k: np.ndarray) -> np.ndarray:  # segments k -> (len, N, 3) float64
+        return (P[k + 1].astype(np.float64) - P[k].astype(np.float64)) * inv_dt[k, None, None]
+
+    def acc64(k: np.ndarray) -> np.ndarray:  # frames k (1..T-2) -> (len, N)
+        A = (vel64(k) - vel64(k - 1)) * inv_h[k, None, None]
+        return np.sqrt(np.einsum("fni,fni->fn", A, A))
+
+    ex = (lambda f: None) if not f32 else (lambda f: f)  # noqa: E731 - exact only for float32
     prev_v = None
     for f0 in range(0, max(nseg, 1), opt.chunk):
         f1 = min(nseg, f0 + opt.chunk)
-        X = P[f0 : f1 + 1].astype(np.float64)  # frames f0..f1
-        alt.feed(X[: max(f1 - f0, 1), :, 2] - home_z, f0)
+        X = P[f0 : f1 + 1]  # frames f0..f1
+        alt.feed(
+            X[: max(f1 - f0, 1), :, 2],
+            f0,
+            fn=lambda z: z - home_z,
+            exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
+        )
         if nseg == 0:
             break
-        V = np.diff(X, axis=0) / dt[f0:f1, None, None]  # segments f0..f1-1
-        sxy.feed(np.hypot(V[..., 0], V[..., 1]), f0)
-        sup.feed(V[..., 2], f0)
-        sdn.feed(-V[..., 2], f0)
+        V = np.diff(X, axis=0)
+        V *= inv_dt[f0:f1, None, None].astype(work)  # segments f0..f1-1
+        vmax = float(np.abs(V).max(initial=0.0))
+        h2 = V[..., 0] * V[..., 0]
+        h2 += V[..., 1] * V[..., 1]
+        m_v = rel * limits.max_speed_xy + 1e-6 * f32
+        sxy.feed(
+            h2,
+            f0,
+            fn=np.sqrt,
+            margin=m_v,
+            exact=ex(lambda k: np.hypot(*np.moveaxis(vel64(k)[..., :2], -1, 0))),
+        )
+        vz = np.ascontiguousarray(V[..., 2])
+        sup.feed(
+            vz,
+            f0,
+            margin=rel * limits.max_speed_up + 1e-6 * f32,
+            exact=ex(lambda k: vel64(k)[..., 2]),
+        )
+        np.negative(vz, out=vz)
+        sdn.feed(
+            vz,
+            f0,
+            margin=rel * limits.max_speed_down + 1e-6 * f32,
+            exact=ex(lambda k: -vel64(k)[..., 2]),
+        )
         # accelerations at frames max(f0, 1)..f1-1
         Vx = V if prev_v is None else np.concatenate([prev_v[None], V])
         k0 = f0 if prev_v is None else f0 - 1  # segment index of Vx[0]
         if len(Vx) >= 2:
             kf = np.arange(k0 + 1, k0 + len(Vx))  # frames between consecutive segments
-            h = 0.5 * (times[kf + 1] - times[kf - 1])
-            A = np.diff(Vx, axis=0) / h[:, None, None]
-            acc.feed(np.sqrt(np.einsum("fni,fni->fn", A, A)), int(kf[0]))
+            A = np.diff(Vx, axis=0)
+            A *= inv_h[kf, None, None].astype(work)
+            a2 = np.einsum("fni,fni->fn", A, A)
+            m_a = rel * limits.max_acceleration + 16 * 1.2e-7 * vmax * float(inv_h[kf].max()) * f32
+            acc.feed(a2, int(kf[0]), fn=np.sqrt, margin=m_a, exact=ex(acc64))
         prev_v = V[-1]
     if nseg:
-        alt.feed(P[T - 1 : T, :, 2].astype(np.float64) - home_z, T - 1)
+        alt.feed(
+            P[T - 1 : T, :, 2],
+            T - 1,
+            fn=lambda z: z - home_z,
+            exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
+        )
     checks, findings = [], []
     for tr, span, what in (
         (sxy, 1, "horizontal speed"),

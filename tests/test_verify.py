@@ -357,3 +357,74 @@ def test_broad_phase_matches_all_pairs(seed, n, skin, dtype):
     assert found <= {
         tuple(int(x) for x in (i[m], j[m])) for m in np.flatnonzero((d < 1.5 + tol).any(0))
     }
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(2, 30),
+    st.floats(-0.6, 0.6),
+    st.floats(-0.04, 0.04),
+    st.floats(0.0, 0.3),
+    st.sampled_from([np.float64, np.float32]),
+)
+def test_broad_phase_sound_under_rigid_and_scaling_motion(seed, n, turn, grow, noise, dtype):
+    """Formations that turn, shrink/grow and translate (what the similarity model of the
+    broad phase removes), plus per-drone noise and an occasional jump: per-interval minimum
+    still equals the all-pairs brute force."""
+    rng = np.random.default_rng(seed)
+    T = 40
+    base = rng.uniform(-5, 5, size=(n, 3))
+    ang = np.cumsum(rng.normal(turn / T * 4, 0.05, size=T))
+    scale = np.exp(np.cumsum(np.full(T, grow)))
+    shift = np.cumsum(rng.normal(0, 0.8, size=(T, 3)), axis=0)
+    c, s = np.cos(ang), np.sin(ang)
+    R = np.zeros((T, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1
+    pos = scale[:, None, None] * np.einsum("tij,nj->tni", R, base) + shift[:, None]
+    pos += rng.normal(0, noise, size=pos.shape)
+    if n > 2:
+        pos[T // 2, rng.integers(n)] += rng.normal(0, 6, size=3)  # a jump
+    pos = pos.astype(dtype)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(), plan=None, options=VerifyOptions(skin=1.0))
+    i, j = np.array(list(combinations(range(n), 2))).T
+    p = pos.astype(np.float64)
+    d, _ = closest_approach(p[:-1, i], p[1:, i], p[:-1, j], p[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    tol = 1e-4 if dtype == np.float32 else 1e-9
+    np.testing.assert_allclose(
+        rep.series.min_separation, np.minimum(per_frame, rep.series.horizon), atol=tol
+    )
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_shrinking_turning_formation(dtype):
+    """A 4 m lattice that shrinks to 1.2 m while turning: the broad phase reuses its pairs
+    over long epochs (the similarity model) and still sees every pair come close."""
+    T = 61
+    g = np.stack(np.meshgrid(np.arange(6), np.arange(6), [0.0], indexing="ij"), -1).reshape(-1, 3)
+    base = (g - g.mean(axis=0)) * 4.0
+    s = np.linspace(1.0, 0.3, T)
+    ang = np.linspace(0, 1.0, T)
+    c, sn = np.cos(ang), np.sin(ang)
+    R = np.zeros((T, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1
+    pos = (s[:, None, None] * np.einsum("tij,nj->tni", R, base) + [50.0, -20.0, 30.0]).astype(dtype)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(max_speed_xy=100), plan=None)
+    # segment chords of a turning lattice are a hair shorter than the spacing at the frames
+    i, j = np.array(list(combinations(range(len(base)), 2))).T
+    p = pos.astype(np.float64)
+    d, _ = closest_approach(p[:-1, i], p[1:, i], p[:-1, j], p[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    tol = 1e-4 if dtype == np.float32 else 1e-9
+    np.testing.assert_allclose(rep.series.min_separation, np.minimum(per_frame, 3.0), atol=tol)
+    assert rep.extra["separation_stats"]["tree_builds"] < T / 3  # candidates were reused
+    first = min(f.time for f in rep.findings if f.check == "min_separation")
+    t_cross = np.interp(1.5, (4 * s)[::-1], times[::-1])
+    assert abs(first - t_cross) < 0.1
+    n_close = len(rep.findings)
+    assert n_close == 60  # every lattice-neighbour pair (2 * 6 * 5), once each
