@@ -47,6 +47,17 @@ from scipy.spatial import cKDTree
 from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
 
 SCHEMA = "showc.verify.report"
+_WINDOWED = {
+    "min_separation",
+    "max_speed_xy",
+    "max_speed_up",
+    "max_speed_down",
+    "max_acceleration",
+    "max_altitude",
+    "geofence",
+    "arrival",
+    "hold",
+}
 SCHEMA_VERSION = 1
 
 # Check names in report order, with their unit and sense ("max": value must stay <= limit,
@@ -293,8 +304,11 @@ class Report:
     def to_junit(self) -> str:
         """JUnit XML: one testcase per check per formation/transition window.
 
-        A testcase fails when a violation of that check overlaps the window (or names it);
-        findings without a time are reported on a whole-show testcase.
+        Testcases are named ``"<check> [<window>]"`` with the plan's labels (``"ring"``,
+        ``"ring -> star"``): the time-based checks get one per window, ``arrival``/``hold``
+        one per formation, the others (``land``, ``max_flight_time``, findings from earlier
+        stages) one ``[show]`` testcase. A testcase fails when a violation of its check
+        overlaps its window; violations outside every window land on a ``[show]`` testcase.
         """
         name = self.name or "show"
         suite = ET.Element("testsuite", name=f"showc check {name}")
@@ -306,14 +320,20 @@ class Report:
             by_check.setdefault(f.check, []).append(f)
         for c in self.checks:
             fs = by_check.get(c.name, [])
+            if c.skipped or c.name not in _WINDOWED:
+                mine: tuple[Window, ...] = ()
+            elif c.name in ("arrival", "hold"):
+                mine = tuple(w for w in windows if w.kind == "formation")
+            else:
+                mine = windows
             placed: set[int] = set()
             per_window = []
-            for w in windows:
+            for w in mine:
                 hit = [f for f in fs if _in_window(f, w, last=w is windows[-1])]
                 placed.update(id(f) for f in hit)
                 per_window.append((w.label, hit))
             rest = [f for f in fs if id(f) not in placed]
-            if rest or not self.windows:
+            if rest or not mine:
                 per_window.append(("show", rest))
             for label, hit in per_window:
                 case = ET.SubElement(
@@ -404,7 +424,22 @@ class Report:
         ax.axhline(lim.max_acceleration, color="tab:purple", ls="--", lw=0.8, label="limit")
         ax.set_ylabel("peak accel (m/s²)")
         ax.set_xlabel("show time (s)")
+        ax0 = axes[0]
+        ax0.axhline(s.horizon, color="0.5", ls=":", lw=0.8, label="series clipped above")
         for w in self.windows:
+            if w.kind == "formation" and w.end <= w.start:
+                for a in axes:
+                    a.axvline(w.start, color="0.6", lw=0.8)
+                ax0.text(
+                    w.start,
+                    0.02,
+                    w.label,
+                    transform=ax0.get_xaxis_transform(),
+                    ha="center",
+                    va="bottom",
+                    fontsize=7,
+                    color="0.3",
+                )
             if w.kind == "formation" and w.end > w.start:
                 for a in axes:
                     a.axvspan(w.start, w.end, color="0.85", alpha=0.6, lw=0)
@@ -1227,20 +1262,14 @@ def _kinematics(
 
 # ====================================================================== geofence
 def _box_excess(X: np.ndarray, g: Geofence) -> np.ndarray:
-    """Distance outside the box/floor/ceiling per point: X (..., 3) -> (...,) m, 0 inside."""
+    """Signed distance outside the box/floor/ceiling per point: X (..., 3) -> (...,) m.
+
+    Positive outside (by how much, along the worst axis), negative inside (the clearance to
+    the nearest face), -inf for an unbounded fence."""
     x, y, z = X[..., 0], X[..., 1], X[..., 2]
-    e = np.maximum.reduce(
-        [
-            g.xmin - x,
-            x - g.xmax,
-            g.ymin - y,
-            y - g.ymax,
-            g.floor - z,
-            z - g.ceiling,
-            np.zeros_like(x),
-        ]
+    return np.maximum.reduce(
+        [g.xmin - x, x - g.xmax, g.ymin - y, y - g.ymax, g.floor - z, z - g.ceiling]
     )
-    return e
 
 
 def _point_seg_dist(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -1305,6 +1334,7 @@ def _geofence(
         X = P[f0:f1].astype(np.float64)
         ex = _box_excess(X, g)
         if g.polygon is not None:
+            np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
             Xs = P[f0 : min(T, f1 + 1)].astype(np.float64)  # include next frame for segments
             lo, hi = Xs[..., :2].min(axis=0), Xs[..., :2].max(axis=0)
             c = 0.5 * (lo + hi)
@@ -1586,6 +1616,15 @@ def _fmt(v: float | None) -> str:
 def _worst_text(c: Check) -> str:
     if c.skipped:
         return "not configured"
+    if c.name == "finite":
+        n = int(c.value or 0)
+        return f"{n} drone(s) with NaN/inf positions" + (
+            " (" + ",".join(str(d) for d in c.drones[:6]) + ")" if n else ""
+        )
+    if c.name == "geofence" and c.passed and c.value is not None and c.value <= 0:
+        if c.value < 0:
+            return f"all inside; closest {-c.value:.3f} m from the fence (drone {c.drones[0]} at t={c.time:.2f} s)"
+        return "all inside"
     if c.value is None:
         return "no data" + (f"; {c.count} violation(s)" if c.count else "")
     op = ">=" if c.sense == "min" else "<="
