@@ -12,10 +12,15 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import signal
+import subprocess
+import sys
 import threading
 import time
 import urllib.request
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -233,9 +238,61 @@ def test_findings_list_jumps_to_each(preview, show):
     preview.play()
     preview.findings_dropdown.value = preview.findings_dropdown.options[0]
     assert not preview.playing
-    assert preview.time == pytest.approx(15.0)
+    assert preview.time == pytest.approx(15.25)  # the middle of its interval 15.0-15.5 s
     np.testing.assert_array_equal(preview.focus_cloud.points, preview.scene_points()[[0, 1]])
     assert "FAILED" in preview.safety_md.content and "2 finding" in preview.safety_md.content
+
+
+def test_highlights_equal_what_the_verifier_reports(server):
+    """Run the real verifier on the show and compare with the overlay frame by frame."""
+    from showc.verify import verify
+
+    show = make_show(300, near_miss=True)
+    report = verify(show.times, show.positions, limits=show.limits, plan=show.plan)
+    seps = [f for f in report.findings if f.check == "min_separation"]
+    assert not report.ok and len(seps) > 100  # straight-line transitions cross a lot
+    intervals: dict[tuple[int, int], list[tuple[float, float]]] = {}
+    for f in seps:
+        intervals.setdefault(tuple(sorted(f.drones)), []).append((f.time, f.end))
+    server.scene.reset()
+    server.gui.reset()
+    preview = Preview(replace(show, report=report), server, settings=PreviewSettings(stars=0))
+    eps = 1e-3  # s: at an interval's ends the distance is min_separation itself
+    checked = 0
+    for t in show.times[::4]:
+        preview.set_time(float(t))
+        red = set(map(tuple, preview.near.pairs[preview.near.danger].tolist()))
+        inside = {p for p, ivs in intervals.items() if any(a + eps < t < b - eps for a, b in ivs)}
+        edge = {
+            p
+            for p, ivs in intervals.items()
+            if any(abs(t - a) <= eps or abs(t - b) <= eps for a, b in ivs)
+        }
+        assert inside <= red <= inside | edge, t
+        checked += len(red)
+    assert checked > 1000
+    # The list holds the first 200 findings (by time) and each jump shows its pair in red.
+    assert len(preview.findings_dropdown.options) == 200
+    assert "first 200 of a kind listed" in preview.safety_md.content
+    # Separation findings come first in the filter; choosing it lists only them.
+    first = preview.check_dropdown.options[1]
+    assert first == f"min_separation ({len(seps)})"
+    preview.set_time(33.0)
+    preview.check_dropdown.value = first
+    assert preview.time == 33.0  # refilling the list does not jump
+    options = preview.findings_dropdown.options
+    assert len(options) == 200 and all(" min_separation " in o for o in options)
+    for option in options[::23]:
+        preview.findings_dropdown.value = option
+        preview.finding_button.value = True  # "Go to finding" (the first is already selected)
+        f = preview.findings[int(option.split(".")[0]) - 1]
+        assert preview.time == pytest.approx(0.5 * (f.time + f.end))
+        assert tuple(sorted(f.drones)) in set(
+            map(tuple, preview.near.pairs[preview.near.danger].tolist())
+        )
+        np.testing.assert_array_equal(
+            preview.focus_cloud.points, preview.scene_points()[list(f.drones)]
+        )
 
 
 # --------------------------------------------------------------------------- timeline
@@ -305,7 +362,7 @@ def test_jump_to_formation_by_name(preview, show):
     preview.set_time(5.0)
     assert preview.formation == "home -> ring"
     assert "`home -> ring`" in preview.status_md.content
-    assert preview.formation_dropdown.value == "square"  # a transition leaves it alone
+    assert preview.formation_dropdown.value == "ring"  # in a transition: the next formation
     preview.set_time(14.0)  # the dropdown follows the show without jumping
     assert preview.formation_dropdown.value == "ring" and preview.time == pytest.approx(14.0)
 
@@ -353,13 +410,26 @@ def test_camera_starts_on_the_audience_side(preview, show):
     assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
 
 
-def test_bad_arrays_are_input_errors(server, show):
-    from dataclasses import replace
+def test_a_single_frame_show_still_works(server, show):
+    one = replace(show, times=show.times[:1], positions=show.positions[:1], colors=show.colors[:1])
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(one, server, settings=PreviewSettings(stars=0))
+    p.play()
+    p.advance(1.0)
+    p.step(+1)
+    p.step(-1)
+    assert p.time == 0.0 and not p.playing and p.frame == 0
+    np.testing.assert_array_equal(p.scene_points(), show.positions[0])
 
+
+def test_bad_arrays_are_input_errors(server, show):
     with pytest.raises(InputError, match="positions must be"):
         Preview(replace(show, positions=show.positions[:, :, :2]), server)
     with pytest.raises(InputError, match="colors must be"):
         Preview(replace(show, colors=show.colors[:-1]), server)
+    with pytest.raises(InputError, match="no drones"):
+        Preview(replace(show, positions=show.positions[:, :0], colors=show.colors[:, :0]), server)
     with pytest.raises(InputError, match="strictly increasing"):
         Preview(replace(show, times=show.times[::-1].copy()), server)
 
@@ -383,6 +453,39 @@ def test_serve_reports_its_url_serves_the_client_and_stops(show):
         stop.set()
         thread.join(timeout=20)
     assert not thread.is_alive()
+
+
+def test_ctrl_c_shuts_down_cleanly_and_quietly(tmp_path):
+    """A real process: serve() prints nothing itself, and SIGINT ends it with exit code 0."""
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "from tests.test_preview import make_show\n"
+        "from showc.preview import serve\n"
+        "serve(make_show(40), port=0, on_ready=lambda url: print('READY', url, flush=True))\n"
+        "print('RETURNED', flush=True)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        cwd=root,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith("READY http://127.0.0.1:"), line + proc.stderr.read()
+        url = line.split()[1]
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert resp.status == 200
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert out == "RETURNED\n"  # viser's own banner and "Server stopped" are swallowed
+    assert "Traceback" not in err
 
 
 # --------------------------------------------------------------------------- pure helpers
