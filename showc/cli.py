@@ -46,11 +46,14 @@ def _progress(args: argparse.Namespace) -> _Progress:
 
 
 def _compile(path: str, args: argparse.Namespace):
+    from showc.parse import load_show
+
+    show = load_show(path)  # validate before importing the heavier stages
     from showc.pipeline import compile_show
 
     prog = _progress(args)
     try:
-        return compile_show(path, progress=prog)
+        return compile_show(show, progress=prog)
     finally:
         prog.done()
 
@@ -60,11 +63,21 @@ def _is_mcap(path: str) -> bool:
 
 
 def _load(path: str, args: argparse.Namespace):
-    """A compiled show (YAML) or a recording (MCAP), both with times/positions/plan/limits."""
-    if _is_mcap(path):
-        from showc.export import read_mcap
+    """A compiled show (YAML) or a recording (MCAP) with a fresh verification report.
 
-        return read_mcap(path)
+    Both have ``name, limits, plan, times, positions, colors, report``. An MCAP is checked
+    against the limits in its own metadata, from the frames it actually holds.
+    """
+    if _is_mcap(path):
+        from dataclasses import replace
+
+        from showc.export import read_mcap
+        from showc.verify import verify
+
+        rec = read_mcap(path)
+        return replace(
+            rec, report=verify(rec.times, rec.positions, limits=rec.limits, plan=rec.plan)
+        )
     return _compile(path, args)
 
 
@@ -79,28 +92,37 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
     compiled = _compile(args.show, args)
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
-    write_mcap(out, compiled)
+    prog = _progress(args)
+    try:
+        write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
+    finally:
+        prog.done()
     print(_header(compiled))
     for t in compiled.transitions:
         a = t.assignment
         print(
             f"  assign {t.label:<28} total {a.total_distance:9.1f} m   longest {a.max_distance:6.1f} m"
         )
+    _print_planning(compiled)
     print(compiled.report.summary())
     size = out.stat().st_size / 1e6
     print(f"wrote {out} ({size:.1f} MB)")
     return EXIT_OK if compiled.ok else EXIT_UNSAFE
 
 
-def _check_one(path: str, args: argparse.Namespace):
-    data = _load(path, args)
-    if _is_mcap(path):
-        from showc.verify import verify
-
-        report = verify(data.times, data.positions, limits=data.limits, plan=data.plan)
-    else:
-        report = data.report
-    return data, report
+def _print_planning(compiled) -> None:
+    """Problems found before verification (shape spacing, infeasible timing...) come first:
+    they are usually the cause of the violations the verifier lists after them."""
+    if compiled.findings:
+        print(f"{len(compiled.findings)} problem(s) found while planning:")
+        for f in compiled.findings[:10]:
+            print(
+                f"  - {f.check} [{f.where}]: {f.message}"
+                if f.where
+                else f"  - {f.check}: {f.message}"
+            )
+        if len(compiled.findings) > 10:
+            print(f"  ... and {len(compiled.findings) - 10} more")
 
 
 def _merge_junit(parts: list[tuple[str, str]]) -> str:
@@ -119,8 +141,8 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
 def cmd_check(args: argparse.Namespace) -> int:
     results = []
     for path in args.files:
-        data, report = _check_one(path, args)
-        results.append((path, data, report))
+        data = _load(path, args)
+        results.append((path, data, data.report))
     if args.json:
         docs = []
         for path, _, report in results:
@@ -131,6 +153,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     else:
         for path, data, report in results:
             print(f"{path}: {_header(data)}")
+            if not _is_mcap(path):
+                _print_planning(data)
             print(report.summary())
     if args.junit:
         _write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
@@ -164,10 +188,19 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from showc.export import write_csv, write_npz
+    from showc.export import extract_attachments, read_mcap, write_csv, write_npz
 
-    if not (args.csv or args.npz):
-        raise ShowcError("nothing to export: give --csv DIR and/or --npz FILE")
+    if not (args.csv or args.npz or args.extract):
+        raise ShowcError("nothing to export: give --csv DIR, --npz FILE and/or --extract DIR")
+    if args.extract:
+        if not _is_mcap(args.file):
+            raise ShowcError("--extract takes a compiled SHOW.mcap")
+        shown = extract_attachments(read_mcap(args.file), Path(args.extract))
+        print(
+            f"extracted the show and its assets to {args.extract}" + (f": {shown}" if shown else "")
+        )
+        if not (args.csv or args.npz):
+            return EXIT_OK
     data = _load(args.file, args)
     if args.csv:
         write_csv(data, Path(args.csv))
@@ -211,6 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("file", metavar="SHOW.mcap|SHOW.yaml")
     e.add_argument("--csv", metavar="DIR", help="one CSV per drone: t_ms,x,y,z,r,g,b")
     e.add_argument("--npz", metavar="FILE", help="times, positions, colors as NumPy arrays")
+    e.add_argument("--extract", metavar="DIR", help="write the show file and assets it carries")
     e.set_defaults(func=cmd_export)
     return p
 

@@ -30,6 +30,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 
+SQRT3 = math.sqrt(3.0)
+ONES3 = np.ones(3)
 A_DI = np.array([[0.0, 1.0], [0.0, 0.0]])
 B_DI = np.array([[0.0], [1.0]])
 
@@ -43,6 +45,7 @@ class Graph:
     ``adjacency`` (N, N) csr: a_ij > 0 when i receives from j. ``laplacian`` = D - A (csr).
     ``gather`` (N, E) csr sums weighted edge terms into their receiving drone.
     ``eigenvalues`` (N,) complex Laplacian spectrum when known in closed form.
+    ``offsets`` is set for circulant graphs, whose edge terms are computed with rolls.
     """
 
     n: int
@@ -53,6 +56,8 @@ class Graph:
     laplacian: sp.csr_matrix
     gather: sp.csr_matrix
     eigenvalues: np.ndarray
+    offsets: tuple[int, ...] | None = None  # circulant: i receives from i - o (fast path)
+    weight_value: float = 1.0  # the common edge weight of a circulant graph
 
     @property
     def alpha(self) -> float:
@@ -83,7 +88,18 @@ def circulant_graph(n: int, offsets: tuple[int, ...] = (1,), weight: float = 1.0
     lam = np.zeros(n, dtype=complex)
     for o in offs:  # a handful of offsets, vectorised over the n eigenvalues
         lam += weight * (1.0 - np.exp(-2j * np.pi * k * o / n))
-    return Graph(n, src.astype(np.int64), dst.astype(np.int64), w, adj, lap, gather, lam)
+    return Graph(
+        n,
+        src.astype(np.int64),
+        dst.astype(np.int64),
+        w,
+        adj,
+        lap,
+        gather,
+        lam,
+        tuple(offs),
+        float(weight),
+    )
 
 
 def directed_ring(n: int, weight: float = 1.0) -> Graph:
@@ -147,11 +163,30 @@ class Gains:
 
 
 # --------------------------------------------------------------------------- terms
+def row_norms(x: np.ndarray) -> np.ndarray:
+    """|x_m| for the rows of x (M, 3)."""
+    return np.sqrt(row_norms2(x))
+
+
+def row_norms2(x: np.ndarray) -> np.ndarray:
+    """|x_m|^2 for the rows of x (M, 3) (a gemv: faster than strided column sums)."""
+    return np.square(x) @ ONES3
+
+
+def max_abs(x: np.ndarray) -> float:
+    """max |x| over all entries (two reductions, no temporary array)."""
+    return max(float(x.max()), -float(x.min())) if x.size else 0.0
+
+
 def sat(x: np.ndarray, level: float) -> np.ndarray:
     """Norm saturation of the rows of x (M, 3): x * min(1, level / |x|)."""
-    if math.isinf(level):
+    if math.isinf(level) or x.size == 0:
         return x
-    n = np.sqrt(np.einsum("ij,ij->i", x, x))
+    if max_abs(x) * SQRT3 <= level:  # cheap screen: no row can exceed the level
+        return x
+    n = row_norms(x)
+    if float(n.max()) <= level:
+        return x
     scale = np.minimum(1.0, level / np.maximum(n, 1e-300))
     return x * scale[:, None]
 
@@ -163,8 +198,28 @@ def consensus_term(e: np.ndarray, ev: np.ndarray, graph: Graph, gains: Gains) ->
     """
     if graph.src.size == 0:
         return np.zeros_like(e)
-    dp = e[graph.src] - e[graph.dst]
-    dv = ev[graph.src] - ev[graph.dst]
+    if graph.offsets is not None:  # circulant: edge (i - o -> i) is a roll by o
+        u: np.ndarray | None = None
+        for o in graph.offsets:  # a handful of offsets, vectorised over drones
+            dp = np.roll(e, o, axis=0)
+            dp -= e
+            dp = sat(dp, gains.sat_position)
+            dp *= gains.k1
+            dv = np.roll(ev, o, axis=0)
+            dv -= ev
+            dv = sat(dv, gains.sat_velocity)
+            dv *= gains.k2
+            dp += dv
+            if u is None:
+                u = dp
+            else:
+                u += dp
+        assert u is not None
+        if graph.weight_value != 1.0:
+            u *= graph.weight_value
+        return u
+    dp = np.take(e, graph.src, axis=0) - np.take(e, graph.dst, axis=0)
+    dv = np.take(ev, graph.src, axis=0) - np.take(ev, graph.dst, axis=0)
     edge = gains.k1 * sat(dp, gains.sat_position) + gains.k2 * sat(dv, gains.sat_velocity)
     return graph.gather @ edge
 
@@ -173,9 +228,9 @@ def pinning_term(e: np.ndarray, ev: np.ndarray, gains: Gains) -> np.ndarray:
     """-g [k1 sat(e_i) + k2 sat(ev_i)]: the virtual leader's pull, (N, 3) m/s^2."""
     if gains.pinning == 0.0:
         return np.zeros_like(e)
-    return -gains.pinning * (
-        gains.k1 * sat(e, gains.sat_position) + gains.k2 * sat(ev, gains.sat_velocity)
-    )
+    u = sat(e, gains.sat_position) * (-gains.pinning * gains.k1)
+    u -= sat(ev, gains.sat_velocity) * (gains.pinning * gains.k2)
+    return u
 
 
 def lateral(v: np.ndarray) -> np.ndarray:
@@ -196,12 +251,12 @@ class PairState:
     rho: np.ndarray
 
 
-def pair_state(q: np.ndarray, pairs: np.ndarray) -> PairState:
-    """Distances of the candidate ``pairs`` (M, 2) int at positions q (N, 3)."""
-    i, j = pairs[:, 0], pairs[:, 1]
-    dq = q[i] - q[j]
-    rho = np.sqrt(np.einsum("ij,ij->i", dq, dq))
-    return PairState(i, j, dq, rho)
+def pair_state(q: np.ndarray, pairs: np.ndarray | tuple[np.ndarray, np.ndarray]) -> PairState:
+    """Distances of the candidate ``pairs`` ((M, 2) int, or contiguous (i, j)) at q (N, 3)."""
+    i, j = (pairs[:, 0], pairs[:, 1]) if isinstance(pairs, np.ndarray) else pairs
+    dq = np.take(q, i, axis=0)
+    dq -= np.take(q, j, axis=0)
+    return PairState(i, j, dq, row_norms(dq))
 
 
 def avoidance_term(
@@ -260,7 +315,8 @@ def control(
     """
     e = q - r
     ev = v - rv
-    u = consensus_term(e, ev, graph, gains) + pinning_term(e, ev, gains)
+    u = consensus_term(e, ev, graph, gains)
+    u += pinning_term(e, ev, gains)
     if ra is not None:
         u += ra
     if ps is not None:
