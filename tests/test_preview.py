@@ -117,6 +117,9 @@ def make_show(n: int = 300, *, rate: float = 10.0, near_miss: bool = False) -> F
     return FakeShow("synthetic ring", Limits(), plan, times, positions, colors, report)
 
 
+SMALL = make_show(12)
+
+
 # --------------------------------------------------------------------------- fixtures
 @contextlib.contextmanager
 def viser_server():
@@ -135,6 +138,13 @@ def viser_server():
 def server():
     with viser_server() as s:
         yield s
+
+
+@pytest.fixture(scope="module")
+def player():
+    """A Preview of SMALL on its own server, for property tests (module scope)."""
+    with viser_server() as s:
+        yield Preview(SMALL, s, settings=PreviewSettings(stars=0))
 
 
 @pytest.fixture(scope="module")
@@ -324,6 +334,39 @@ def test_play_advance_speed_and_loop(preview, show):
     assert not preview.playing
     preview.advance(1.0)
     assert preview.time == pytest.approx(0.0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    start=st.floats(0.0, 40.0),
+    speed=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
+    steps=st.lists(st.floats(0.0, 3.0), min_size=1, max_size=8),
+    loop=st.booleans(),
+)
+def test_playback_is_wall_time_times_speed(player, start, speed, steps, loop):
+    """Property: however the wall time is chopped into steps, the show time is the same."""
+    p = player
+    p.set_loop(loop)
+    p.set_speed(speed)
+    p.set_time(start)
+    p.play()
+    for dt in steps:
+        p.advance(dt)
+    total = start + speed * sum(steps)
+    if loop:
+        expected = total % 40.0 if total >= 40.0 else total
+        # A wrap lands the same place whatever the chopping, up to float rounding.
+        assert (
+            p.time == pytest.approx(expected, abs=1e-6) or abs(abs(p.time - expected) - 40.0) < 1e-6
+        )
+        assert p.playing
+    else:
+        assert p.time == pytest.approx(min(total, 40.0), abs=1e-9)
+        assert p.playing == (total < 40.0)
+    assert 0.0 <= p.time <= 40.0
+    np.testing.assert_array_equal(
+        p.scene_points(), frame_at(SMALL.times, SMALL.positions, SMALL.colors, p.time)[0]
+    )
 
 
 def test_speed_is_clamped_to_the_supported_range(preview):
@@ -539,9 +582,6 @@ def test_frame_at_lies_on_the_segment_and_hits_frames(t):
     pk, _, kk = frame_at(show.times, show.positions, show.colors, float(show.times[k]))
     assert kk == k
     np.testing.assert_array_equal(pk, show.positions[k])
-
-
-SMALL = make_show(12)
 
 
 def test_alpha_is_brightness():
