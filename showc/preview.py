@@ -318,6 +318,8 @@ class Preview:
         self.frames_rendered = 0
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self._scrub_lock = threading.Lock()
+        self._scrub_target = self._time
 
         self._lo, self._hi = _bounds(self.positions, self.plan)
         self._fov = math.radians(50.0)
@@ -551,7 +553,7 @@ class Preview:
             self.home_checkbox = gui.add_checkbox("Ground and home grid", initial_value=True)
             self.camera_button = gui.add_button("Audience view", icon=viser.Icon.CAMERA)
 
-        self.time_slider.on_update(self._guard(lambda ev: self.set_time(ev.target.value)))
+        self.time_slider.on_update(self._guard(lambda ev: self.scrub(ev.target.value)))
         self.play_button.on_click(self._guard(lambda ev: self.toggle()))
         self.step_buttons.on_click(
             self._guard(lambda ev: self.step(-1 if ev.target.value == STEP_OPTIONS[0] else +1))
@@ -654,6 +656,23 @@ class Preview:
             self._time = float(min(max(float(t), self.times[0]), self.times[-1]))
             self._anchor()
             self._render()
+
+    def scrub(self, t: float) -> None:
+        """``set_time`` for a stream of slider events: only the newest waiting one renders.
+
+        A browser sends slider positions faster than a large show renders; events that
+        arrive while a render is in progress are coalesced instead of queueing up.
+        """
+        self._scrub_target = float(t)
+        while self._scrub_lock.acquire(blocking=False):
+            try:
+                target = self._scrub_target
+                self.set_time(target)
+            finally:
+                self._scrub_lock.release()
+            if self._scrub_target == target:
+                return
+        # Another thread is rendering; it re-reads _scrub_target when it finishes.
 
     def play(self) -> None:
         """Start playing from the current time (from the start when at the end)."""

@@ -369,6 +369,28 @@ def test_playback_is_wall_time_times_speed(player, start, speed, steps, loop):
     )
 
 
+def test_slider_events_during_a_slow_render_are_coalesced(preview, monkeypatch):
+    """Events arriving while a frame renders collapse to the newest: no backlog, no lag."""
+    rendered: list[float] = []
+    real = Preview.set_time
+
+    def slow(self, t):
+        rendered.append(t)
+        time.sleep(0.3)
+        real(self, t)
+
+    monkeypatch.setattr(Preview, "set_time", slow)
+    first = threading.Thread(target=preview.scrub, args=(1.0,))
+    first.start()
+    while not rendered:
+        time.sleep(0.005)
+    for t in (2.0, 3.0, 4.0, 5.0):  # a drag, while frame 1.0 is still rendering
+        preview.time_slider.value = t
+    first.join(timeout=10)
+    assert rendered == [1.0, 5.0]
+    assert preview.time == 5.0
+
+
 def test_speed_is_clamped_to_the_supported_range(preview):
     preview.set_speed(100.0)
     assert preview.speed == 8.0 and preview.speed_dropdown.value == "8x"
