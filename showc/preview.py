@@ -52,6 +52,7 @@ WARNING_RGB = (255, 176, 0)  # pairs closer than the warning margin
 FOCUS_RGB = (255, 255, 255)  # drones of the finding last jumped to
 MAX_FINDINGS_LISTED = 200
 MAX_DRAWN_PAIRS = 5000  # closest pairs drawn as lines; every flagged drone gets a halo
+TRAIL_SEGMENT_BUDGET = 120_000  # trail segments per frame: big fleets get fewer per drone
 STEP_OPTIONS = ("\u25c0 frame", "frame \u25b6")
 
 
@@ -63,7 +64,8 @@ class PreviewSettings:
     of a drone's light in m (None: from the show's extent so drones stay visible from the
     audience camera, at most 0.6 x the formations' typical spacing so neighbours stay apart). ``warn_factor``: the amber margin is
     ``min_separation * warn_factor``. ``trail_seconds`` / ``trail_samples``: length of the
-    optional trails in s and how many segments each has. ``stars``: faint stars in the sky.
+    optional trails in s and how many segments each has (fewer for big fleets, at most
+    ``TRAIL_SEGMENT_BUDGET`` in all). ``stars``: faint stars in the sky.
     """
 
     fps: float = 30.0
@@ -313,6 +315,8 @@ class Preview:
         self._trail_seconds = float(settings.trail_seconds)
         self._focus: tuple[int, ...] = ()
         self._sent_colors: np.ndarray | None = None
+        self._trail_colors_for: np.ndarray | None = None
+        self._trail_colors_len = 0
         self._status_text = ""
         self.near = near_misses(np.zeros((0, 3)), 1.0, 1.0)
         self.frames_rendered = 0
@@ -909,20 +913,23 @@ class Preview:
         if not self._trails:
             self.trail_lines.visible = False
             return
-        k = max(int(self.settings.trail_samples), 1)
+        n = self.n_drones
+        k = max(1, min(int(self.settings.trail_samples), TRAIL_SEGMENT_BUDGET // n))
         ts = self._time - np.linspace(0.0, self._trail_seconds, k + 1)
         ts = ts[ts >= self.times[0]]
         if len(ts) < 2:
             self.trail_lines.visible = False
             return
         frames = np.stack([frame_at(self.times, self.positions, self.colors, t)[0] for t in ts])
-        n = self.n_drones
         seg = np.stack([frames[:-1], frames[1:]], axis=2).reshape(-1, 2, 3)  # (k*n, 2, 3)
-        fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
-        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3))
-        col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
         self.trail_lines.points = seg
-        self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3), np.uint8)
+        if self._trail_colors_for is not rgb or self._trail_colors_len != len(ts):
+            # Fading colours change only with the LEDs (or the trail length): not every frame.
+            fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
+            col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
+            self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+            self._trail_colors_for, self._trail_colors_len = rgb, len(ts)
         self.trail_lines.visible = True
 
     def _render_gui(self) -> None:

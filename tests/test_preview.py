@@ -440,6 +440,13 @@ def test_trails_follow_the_last_seconds(preview, show):
     assert preview.trail_lines.visible and seg.shape == (k * show.positions.shape[1], 2, 3)
     # The newest segment of each drone starts at its current position.
     np.testing.assert_allclose(seg[: show.positions.shape[1], 0], preview.scene_points(), atol=1e-5)
+    # Trails fade from 80 % of the LED colour at the drone to black at the tail.
+    n = show.positions.shape[1]
+    cols = preview.trail_lines.colors
+    np.testing.assert_array_equal(
+        cols[:n, 0], (0.8 * preview.scene_colors().astype(float)).astype(np.uint8)
+    )
+    np.testing.assert_array_equal(cols[-n:, 1], 0)
     preview.trail_slider.value = 1.0
     np.testing.assert_allclose(
         preview.trail_lines.points[-show.positions.shape[1] :, 1],
