@@ -1,0 +1,47 @@
+"""Per-frame cost of the viser preview (interpolation, cKDTree near misses, viser messages).
+
+Usage: python benchmarks/preview.py [N ...]  (default 2000 20000)
+"""
+
+import contextlib
+import io
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import viser  # noqa: E402
+
+from showc.preview import Preview  # noqa: E402
+from tests.test_preview import make_show  # noqa: E402
+
+
+def per_frame(p: Preview, times: np.ndarray, repeats: int = 3) -> float:
+    """Median over ``repeats`` passes of the mean ms per scene update."""
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for t in times:
+            p.set_time(float(t))
+        runs.append((time.perf_counter() - t0) / len(times) * 1e3)
+    return float(np.median(runs))
+
+
+print("| drones | overlay on, ms/frame | overlay off | overlay + trails |")
+print("| ---: | ---: | ---: | ---: |")
+for n in [int(a) for a in sys.argv[1:]] or [2000, 20000]:
+    show = make_show(n)
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        p = Preview(show, server)
+        ts = np.linspace(1, 39, 60) + 0.033
+        on = per_frame(p, ts)
+        p.set_overlay(False)
+        off = per_frame(p, ts)
+        p.set_overlay(True)
+        p.set_trails(True)
+        trails = per_frame(p, ts[:20])
+        server.stop()
+    print(f"| {n:,} | {on:.1f} | {off:.1f} | {trails:.1f} |")
