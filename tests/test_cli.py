@@ -171,17 +171,38 @@ def test_crowded_formation_exits_1_naming_formation_pair_time_amount(tmp_path):
 
 
 def test_too_short_transition_exits_1_naming_the_limit(tmp_path):
-    # 30 m to fly in 4 s needs 7.5+ m/s average, far above max_speed_xy 2.
+    # 120 m east in 8 s at one altitude: only the horizontal limit can be broken.
     show = _write(
         tmp_path,
-        BASE.replace("at: 20", "at: 4").replace("land: 45", "land: 60")
-        + "limits: {max_speed_xy: 2.0}\n",
+        """\
+        show: fast
+        drones: 16
+        limits: {max_speed_xy: 4.0, max_acceleration: 20.0}
+        formations:
+          - name: west
+            at: 30
+            hold: 2
+            shape: {grid: {width: 12, height: 12}, plane: xz}
+            center: [-60, 0, 25]
+          - name: east
+            at: 40
+            shape: {grid: {width: 12, height: 12}, plane: xz}
+            center: [60, 0, 25]
+        land: 90
+        """,
     )
     proc = showc("compile", show, "-o", tmp_path / "o.mcap")
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "FAIL" in proc.stdout
-    assert re.search(r"max_speed_xy|max_speed_up|max_acceleration", proc.stdout)
-    assert "home -> ring" in proc.stdout or "ring" in proc.stdout
+    out = proc.stdout
+    # The planner names the transition, the window it has and the one it needs...
+    assert re.search(
+        r"max_speed_xy \[west -> east\]: .*has 8\.00 s but needs at least \d+\.\d+ s", out
+    )
+    # ...and the verifier the drones, the time and the amount.
+    assert re.search(
+        r"FAIL max_speed_xy +worst \d+\.\d+ m/s \(limit <= 4 m/s\) drones \d+ at t=3\d\.\d+ s", out
+    )
+    assert "PASS max_speed_up" in out and "PASS min_separation" in out
 
 
 def test_export_csv_npz_and_extract(hello_mcap, tmp_path):
