@@ -3,8 +3,8 @@
 Coordinates are the drawing's local ``(u, v)`` with ``v`` up (callers flip SVG's y).
 ``outline`` spreads drones by arc length along every visible stroke and outline
 (overlapping curves merged first, so duplicated geometry does not double up drones);
-``fill`` puts them on a hexagonal lattice inside the filled regions, honouring each
-item's fill rule (``nonzero`` or ``evenodd``).
+``fill`` lines each filled region's outline with drones and fills its inside with a
+hexagonal lattice, honouring each item's fill rule (``nonzero`` or ``evenodd``).
 """
 
 from __future__ import annotations
@@ -135,7 +135,7 @@ def _stroke_region(it: Item) -> shapely.Geometry:
 
 
 def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` lattice points (n, 2) inside the filled regions and their colours (n, 4).
+    """``n`` points (n, 2) filling the painted regions and their colours (n, 4) uint8.
 
     Items with a fill are used; when none has one, the strokes' painted areas are
     filled instead. A point takes the colour of the topmost item covering it.

@@ -1,34 +1,115 @@
-"""Planar helpers: a hexagonal lattice inside a 2D region (shapely geometry)."""
+"""Planar helpers: evenly spaced points filling a 2D region (shapely geometry)."""
 
 from __future__ import annotations
 
 import numpy as np
 import shapely
 
-from showc.shapes.sampling import hex_lattice, lattice_fit
+from showc.shapes.sampling import (
+    Polyline,
+    curve_length,
+    hex_lattice,
+    lattice_fit,
+    min_spacing,
+    relax,
+    sample_curves,
+)
+
+INSET = 0.85  # the interior lattice keeps this many spacings away from the outline
 
 
-def fill_region(region: shapely.Geometry, n: int) -> np.ndarray:
-    """Exactly ``n`` points (n, 2) on a hexagonal lattice inside ``region``.
+def boundary_lines(region: shapely.Geometry) -> list[Polyline]:
+    """The region's outline (every exterior and hole ring) as closed polylines."""
+    polys = getattr(region, "geoms", [region])
+    out = []
+    for poly in polys:
+        if not isinstance(poly, shapely.Polygon) or poly.is_empty:
+            continue
+        for ring in [poly.exterior, *poly.interiors]:
+            c = np.asarray(ring.coords)[:-1]
+            if len(c) >= 3:
+                out.append(Polyline(c, True, 0))
+    return out
 
-    The lattice spacing is the largest that still fits ``n`` points; the few surplus
-    lattice points are dropped along the rim. Raises ValueError for an empty region.
+
+def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np.ndarray:
+    """Exactly ``n`` points (n, 2) filling ``region`` evenly, its outline included.
+
+    Drones line the outline (so tips, thin strokes and curved rims are covered) and a
+    hexagonal lattice fills the interior, inset by ``INSET`` spacings; the spacing is
+    the largest for which outline + lattice hold ``n`` points, the outline absorbing
+    the remainder. A short relaxation (points held inside the region) then evens out
+    the seam between outline and lattice. Raises ValueError for an empty region.
     """
     if region.is_empty or region.area <= 0:
         raise ValueError("empty region")
+    region = shapely.make_valid(region)
     shapely.prepare(region)
-    bounds = region.bounds
-    boundary = region.boundary
-    shapely.prepare(boundary)
-    a0 = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
-
-    def inside(p: np.ndarray) -> np.ndarray:
-        return shapely.contains_xy(region, p[:, 0], p[:, 1])
-
-    def rim(p: np.ndarray) -> np.ndarray:
-        return shapely.distance(boundary, shapely.points(p))
-
     if n == 1:
-        c = region.representative_point() if not region.centroid.within(region) else region.centroid
+        c = region.centroid if region.centroid.within(region) else region.representative_point()
         return np.array([[c.x, c.y]])
-    return lattice_fit(lambda a: hex_lattice(bounds, a), inside, n, a0, boundary_distance=rim)
+    lines = boundary_lines(region)
+    perimeter = sum(curve_length(ln) for ln in lines)
+    ideal = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
+
+    def interior(a: float) -> np.ndarray:
+        inner = region.buffer(-INSET * a)
+        if inner.is_empty:
+            return np.zeros((0, 2))
+        shapely.prepare(inner)
+        p = hex_lattice(inner.bounds, a)
+        return p[shapely.contains_xy(inner, p[:, 0], p[:, 1])]
+
+    def count(a: float) -> int:
+        return len(interior(a)) + max(len(lines), int(round(perimeter / a)))
+
+    lo, hi = ideal / 2.0, ideal * 2.0
+    while count(lo) < n and lo > 1e-9 * ideal:
+        lo /= 2.0
+    while count(hi) >= n:
+        hi *= 2.0
+    for _ in range(30):
+        mid = np.sqrt(lo * hi)
+        if count(mid) >= n:
+            lo = mid
+        else:
+            hi = mid
+        if hi / lo < 1.0 + 1e-4:
+            break
+    inner_pts = interior(lo)
+    ring_n = n - len(inner_pts)
+    if ring_n < max(1, len(lines)) or not lines:
+        # too few points for an outline: the plain lattice, trimmed along the rim
+        return lattice_only(region, n)
+    ring = sample_curves(lines, ring_n)
+    pts = np.vstack([ring, inner_pts])
+    if iterations <= 0 or n < 3:
+        return pts
+    boundary = region.boundary
+
+    def project(p: np.ndarray) -> np.ndarray:
+        out = ~shapely.contains_xy(region, p[:, 0], p[:, 1])
+        if out.any():
+            near = shapely.shortest_line(boundary, shapely.points(p[out]))
+            p = p.copy()
+            p[out] = shapely.get_coordinates(near).reshape(-1, 2, 2)[:, 0, :]
+        return p
+
+    return relax(pts, project, lo, iterations=iterations, target=1.0, omega=0.8)
+
+
+def lattice_only(region: shapely.Geometry, n: int) -> np.ndarray:
+    """Exactly ``n`` hexagonal-lattice points (n, 2) inside ``region`` (surplus dropped on the rim)."""
+    shapely.prepare(region)
+    boundary = region.boundary
+    ideal = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
+    return lattice_fit(
+        lambda a: hex_lattice(region.bounds, a),
+        lambda p: shapely.contains_xy(region, p[:, 0], p[:, 1]),
+        n,
+        ideal,
+        boundary_distance=lambda p: shapely.distance(boundary, shapely.points(p)),
+    )
+
+
+__all__ = ["boundary_lines", "fill_region", "lattice_only", "min_spacing"]

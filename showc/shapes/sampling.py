@@ -500,6 +500,7 @@ def relax(
     neighbours: int = 8,
     fixed: np.ndarray | None = None,
     tangent: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    keep_best: bool = True,
 ) -> np.ndarray:
     """Spread ``points`` (N, D) apart on the geometry; returns the best iterate (N, D).
 
@@ -542,10 +543,11 @@ def relax(
         p = project(p + move)
         if fixed is not None:
             p[fixed] = points[fixed]
-        sc = _score(p)
-        if sc > best_score:
-            best, best_score = p.copy(), sc
-    return best
+        if keep_best:
+            sc = _score(p)
+            if sc > best_score:
+                best, best_score = p.copy(), sc
+    return best if keep_best else p
 
 
 def _score(p: np.ndarray) -> tuple[float, float]:
