@@ -128,7 +128,7 @@ def surface_sample(m, n: int, rng: np.random.Generator):
     """(points (n, 3), nearest-candidate face (n,), barycentric (n, 3))."""
     area = float(m.area)
     spacing = float(np.sqrt(2.0 * area / (np.sqrt(3.0) * n)))
-    count = int(np.clip(30 * n, 20_000, 600_000))
+    count = int(np.clip(10 * n, 20_000, 200_000))
     cand, face, bary = _candidates(m, count, rng)
     tree = cKDTree(cand)
     triangles = m.triangles
@@ -136,8 +136,9 @@ def surface_sample(m, n: int, rng: np.random.Generator):
     # at least n voxels are occupied
     cell = spacing
     for _ in range(40):
-        key = np.floor(cand / cell).astype(np.int64)
-        _, first = np.unique(key, axis=0, return_index=True)
+        v = np.floor((cand - cand.min(axis=0)) / cell).astype(np.int64)
+        key = (v[:, 0] * 2_097_152 + v[:, 1]) * 2_097_152 + v[:, 2]
+        _, first = np.unique(key, return_index=True)
         if len(first) >= n:
             break
         cell *= 0.85
@@ -146,19 +147,29 @@ def surface_sample(m, n: int, rng: np.random.Generator):
     else:
         start = cand[rng.choice(count, size=n, replace=False)]
 
+    last: dict[str, np.ndarray] = {}
+
     def project(p: np.ndarray) -> np.ndarray:
         # exact closest point on the triangle of the nearest dense candidate
         _, i = tree.query(p)
-        return closest_point_on_triangles(triangles[face[i]], p)
+        q = closest_point_on_triangles(triangles[face[i]], p)
+        last["p"], last["i"] = q, i
+        return q
 
     normals = np.asarray(m.face_normals, dtype=float)
 
     def tangent(p: np.ndarray, move: np.ndarray) -> np.ndarray:
-        _, i = tree.query(p)
+        if "p" in last and last["p"] is p:
+            i = last["i"]  # p came straight from project: reuse its candidate
+        else:
+            _, i = tree.query(p)
         nrm = normals[face[i]]
         return move - np.einsum("ij,ij->i", move, nrm)[:, None] * nrm
 
-    pts = relax(project(start), project, spacing, iterations=40, tangent=tangent)
+    # spread toward 0.9 x the ideal spacing (evenness and coverage), then polish: push
+    # apart only the pairs still closer than 0.82 x, which raises the minimum
+    pts = relax(project(start), project, spacing, iterations=40, target=0.9, tangent=tangent)
+    pts = relax(pts, project, spacing, iterations=20, target=0.82, tangent=tangent)
     _, i = tree.query(pts)
     return pts, face[i], bary[i]
 

@@ -517,20 +517,27 @@ def relax(
         return p
     k = min(neighbours, n - 1)
     want = target * spacing
-    best, best_score = p.copy(), _score(p)
-    for _ in range(iterations):
+    best, best_score = p, (-1.0, -1.0)
+    ids = np.arange(n)[:, None]
+    for it in range(iterations + 1):
         d, j = cKDTree(p).query(p, k=k + 1)
         d, j = d[:, 1:], j[:, 1:]
+        # d[:, 0] is each point's nearest-neighbour distance: score this iterate
+        if keep_best:
+            nn = d[:, 0]
+            sc = (round(float(nn.min()), 12), float(nn.min() / nn.mean()) if nn.mean() > 0 else 0.0)
+            if sc > best_score:
+                best, best_score = p, sc
         over = np.clip(want - d, 0.0, None)
-        if not over.any():
+        if it == iterations or not over.any():
             break
         diff = p[:, None, :] - p[j]
         same = d < 1e-9 * spacing
         if same.any():
             # split coincident points along a direction fixed by the pair's ids
-            a = np.minimum(np.arange(n)[:, None], j)[same]
-            b = np.maximum(np.arange(n)[:, None], j)[same]
-            sign = np.where(np.arange(n)[:, None] < j, 1.0, -1.0)[same]
+            a = np.minimum(ids, j)[same]
+            b = np.maximum(ids, j)[same]
+            sign = np.where(ids < j, 1.0, -1.0)[same]
             dirs = np.sin(np.outer(a * 12.9898 + b * 78.233, np.arange(1, p.shape[1] + 1)))
             diff[same] = sign[:, None] * dirs
             d = np.where(same, np.linalg.norm(diff, axis=2), d)
@@ -543,11 +550,7 @@ def relax(
         p = project(p + move)
         if fixed is not None:
             p[fixed] = points[fixed]
-        if keep_best:
-            sc = _score(p)
-            if sc > best_score:
-                best, best_score = p.copy(), sc
-    return best if keep_best else p
+    return best.copy() if keep_best else p
 
 
 def _score(p: np.ndarray) -> tuple[float, float]:

@@ -55,7 +55,7 @@ def rocket() -> trimesh.Trimesh:
     nose.apply_translation([0, 0, 3.0])
     fins = []
     for k in range(3):
-        fin = trimesh.creation.box(extents=[1.6, 0.25, 2.0])
+        fin = trimesh.creation.box(extents=[1.6, 0.5, 2.0])
         fin.apply_translation([1.6, 0, -2.4])
         fin.apply_transform(trimesh.transformations.rotation_matrix(2 * np.pi * k / 3, [0, 0, 1]))
         fins.append(fin)
