@@ -19,13 +19,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import NegativeCycleError, shortest_path
+from scipy.sparse.csgraph import min_weight_full_bipartite_matching
 from scipy.spatial import cKDTree
 
 from showc.show import InputError
 
 #: Problems up to this many drones are solved by dense ``linear_sum_assignment``.
-DENSE_LIMIT = 1500
+DENSE_LIMIT = 1000
 #: Entries of one block of the all-pairs certificate check (64 MB of float64).
 _BLOCK_ENTRIES = 1 << 23
 _EPS = np.finfo(np.float64).eps
@@ -189,6 +189,41 @@ def certify(
     )
 
 
+class _NotOptimal(Exception):
+    """The residual graph has a negative cycle: the matching is not optimal on its edges."""
+
+
+def _relax(n_nodes: int, src: np.ndarray, dst: np.ndarray, w: np.ndarray, d0: np.ndarray):
+    """A potential d (n_nodes,) with d[dst] <= d[src] + w on every edge, d <= d0.
+
+    Bellman-Ford relaxation started from the guess d0 (any finite values: the constraints are
+    differences, so the fixed point is a feasible potential, not necessarily distances), only
+    re-scanning the edges leaving nodes that changed in the previous pass. Raises ``_NotOptimal``
+    on a negative cycle (more than n_nodes passes).
+    """
+    order = np.argsort(src, kind="stable")
+    src, dst, w = src[order], dst[order], w[order]
+    indptr = np.searchsorted(src, np.arange(n_nodes + 1))
+    d = d0.astype(np.float64, copy=True)
+    active = np.arange(n_nodes)
+    for _ in range(n_nodes + 2):
+        lo, hi = indptr[active], indptr[active + 1]
+        cnt = hi - lo
+        if cnt.sum() == 0:
+            return d
+        # Edge ids of all active nodes, vectorised: lo repeated + running offset within each node.
+        e = np.repeat(lo - np.cumsum(cnt) + cnt, cnt) + np.arange(cnt.sum())
+        cand = d[src[e]] + w[e]
+        t = dst[e]
+        better = cand < d[t]
+        if not better.any():
+            return d
+        t, cand = t[better], cand[better]
+        np.minimum.at(d, t, cand)
+        active = np.unique(t)
+    raise _NotOptimal
+
+
 def _duals(
     a: np.ndarray,
     g: np.ndarray,
@@ -196,14 +231,15 @@ def _duals(
     rows: np.ndarray,
     cols: np.ndarray,
     free_cost: np.ndarray | None,
+    u0: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Dual potentials (u (N,), v (M,)) for ``perm`` optimal on the candidate edges (rows, cols).
 
-    Shortest paths in the residual graph collapsed onto rows: with v_j = c_{mate(j) j} - u_mate(j),
-    the constraint u_i + v_j <= c_ij reads u_i <= u_mate(j) + c_ij - c_mate(j)j, an edge
-    mate(j) -> i. A virtual source s (potential 0) bounds every u_i (by 0 for M == N, by the
-    cheapest free goal ``free_cost`` for M > N, with edges i -> s of weight -c_i,perm(i) so that
-    v <= 0). Bellman-Ford handles the negative weights; a negative cycle means perm is not optimal.
+    The residual graph collapsed onto rows: with v_j = c_{mate(j) j} - u_mate(j), the constraint
+    u_i + v_j <= c_ij reads u_i <= u_mate(j) + c_ij - c_mate(j)j, an edge mate(j) -> i. For M > N
+    a virtual node s (potential 0) bounds u_i by the cheapest free goal ``free_cost`` (so free
+    goals keep v = 0) and edges i -> s of weight -c_i,perm(i) keep v <= 0. Relaxation starts from
+    the guess ``u0`` (N,); a negative cycle raises ``_NotOptimal``.
     """
     n, m = len(a), len(g)
     mate = np.full(m, -1, dtype=np.int64)
@@ -216,23 +252,18 @@ def _duals(
     src = [mate[c[matched]]]
     dst = [r[matched]]
     wt = [w[matched] - cm[src[0]]]
-    s = n
-    src.append(np.full(n, s))
-    dst.append(np.arange(n))
-    wt.append(np.zeros(n) if free_cost is None else free_cost)
+    d0 = np.asarray(u0, dtype=np.float64)
     if free_cost is not None:
-        src.append(np.arange(n))
-        dst.append(np.full(n, s))
-        wt.append(-cm)
+        s = n
+        src += [np.full(n, s), np.arange(n)]
+        dst += [np.arange(n), np.full(n, s)]
+        wt += [free_cost, -cm]
+        d0 = np.append(np.minimum(d0, free_cost), 0.0)
     # Rounding can make a zero-weight cycle (ties) look slightly negative: relax every edge by a
     # few ulps of the cost scale (the certificate's tolerance covers N such slacks).
     slack = 4.0 * _EPS * max(float(cm.max(initial=0.0)), float(w.max(initial=0.0)), 1.0)
-    graph = csr_matrix(
-        (np.concatenate(wt) + slack, (np.concatenate(src), np.concatenate(dst))),
-        shape=(n + 1, n + 1),
-    )
-    dist = shortest_path(graph, method="BF", directed=True, indices=s)
-    u = dist[:n] - dist[s]
+    d = _relax(len(d0), np.concatenate(src), np.concatenate(dst), np.concatenate(wt) + slack, d0)
+    u = d[:n] - (d[n] if free_cost is not None else 0.0)
     v = np.zeros(m)
     v[perm] = cm - u
     return u, v
@@ -242,10 +273,11 @@ def _free_cost(a: np.ndarray, g: np.ndarray, perm: np.ndarray) -> np.ndarray | N
     """(N,) squared distance from each start to its nearest unused goal, or None when M == N."""
     if len(g) == len(a):
         return None
-    free = np.ones(len(g), dtype=bool)
-    free[perm] = False
-    dist, _ = cKDTree(g[free]).query(a, k=1)
-    return dist**2
+    used = np.zeros(len(g), dtype=bool)
+    used[perm] = True
+    free = np.flatnonzero(~used)
+    _, j = cKDTree(g[free]).query(a, k=1)
+    return _pair_cost(a, g[free[j]])
 
 
 def _lifted_knn(a: np.ndarray, g: np.ndarray, v: np.ndarray, k: int) -> np.ndarray:
@@ -261,43 +293,93 @@ def _lifted_knn(a: np.ndarray, g: np.ndarray, v: np.ndarray, k: int) -> np.ndarr
     return np.asarray(idx, dtype=np.int64).reshape(len(a), k)
 
 
+def _c_min(a: np.ndarray, g: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fast ``min_j (c_ij - v_j)`` (N,) and its argmin, through the lifted 4-D tree."""
+    j = _lifted_knn(a, g, v, 1)[:, 0]
+    return _pair_cost(a, g[j]) - v[j], j
+
+
 def _edges_union(*pairs: tuple[np.ndarray, np.ndarray], m: int) -> tuple[np.ndarray, np.ndarray]:
     key = np.unique(np.concatenate([r.astype(np.int64) * m + c for r, c in pairs]))
     return key // m, key % m
 
 
-def _certified_duals(
+def _knn_edges(
+    a: np.ndarray, g: np.ndarray, u: np.ndarray, v: np.ndarray, k: int, rows: np.ndarray
+) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """Candidate edges: k best goals (under v) of ``rows`` and k best starts (under u) per goal."""
+    kr = _lifted_knn(a[rows], g, v, k)
+    by_row = (np.repeat(rows, kr.shape[1]), kr.ravel())
+    kc = _lifted_knn(g, a, u, k)
+    by_col = (kc.ravel(), np.repeat(np.arange(len(g)), kc.shape[1]))
+    return by_row, by_col
+
+
+def _sparse_perm(
+    a: np.ndarray, g: np.ndarray, rows: np.ndarray, cols: np.ndarray, u: np.ndarray, v: np.ndarray
+) -> np.ndarray:
+    """Optimal perm restricted to candidate edges (scipy LAPJVsp); ValueError if none is full.
+
+    For M == N the weights are reduced costs c_ij - u_i - v_j (the same optimum: every perfect
+    matching shifts by one constant), which gives LAPJVsp a near-optimal start.
+    """
+    n, m = len(a), len(g)
+    w = _pair_cost(a[rows], g[cols]) - u[rows]
+    if m == n:
+        w = w - v[cols]
+    w = w - w.min(initial=0.0) + 1.0  # strictly positive: no explicit zeros
+    r, c = min_weight_full_bipartite_matching(csr_matrix((w, (rows, cols)), shape=(n, m)))
+    perm = np.empty(n, dtype=np.int64)
+    perm[r] = c
+    return perm
+
+
+def _solve(
     a: np.ndarray,
     g: np.ndarray,
-    perm: np.ndarray,
-    rows: np.ndarray,
-    cols: np.ndarray,
-    rtol: float,
-    max_rounds: int = 50,
-) -> tuple[np.ndarray, np.ndarray, Certificate]:
-    """Grow the candidate edges until the duals of the (fixed, optimal) perm pass the check."""
+    u0: np.ndarray,
+    v0: np.ndarray,
+    perm: np.ndarray | None,
+    k: int = 8,
+    max_rounds: int = 40,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Optimal perm with duals feasible for all pairs (checked through the lifted tree).
+
+    Starts from guessed potentials (u0 (N,), v0 (M,)); ``perm`` given (already optimal, from the
+    dense solver) or found on a sparse candidate graph that grows wherever the recovered duals
+    are violated. Returns (perm, u, v, rounds).
+    """
     n, m = len(a), len(g)
-    free_cost = _free_cost(a, g, perm)
-    cert = Certificate(False, np.nan, np.nan, np.inf, 0.0, "no rounds")
-    u = np.zeros(n)
-    v = np.zeros(m)
-    for _ in range(max_rounds):
+    by_row, by_col = _knn_edges(a, g, u0, v0, k, np.arange(n))
+    rows, cols = _edges_union(by_row, by_col, m=m)
+    fixed = perm is not None
+    u, v = u0, v0
+    scale = float(np.max(np.einsum("ij,ij->i", a, a))) + float(np.max(np.einsum("ij,ij->i", g, g)))
+    tol_row = 64.0 * _EPS * (scale + 1.0)
+    for rounds in range(1, max_rounds + 1):
+        if not fixed:
+            try:
+                perm = _sparse_perm(a, g, rows, cols, u, v)
+            except ValueError:  # no full matching among the candidates yet: widen them
+                k *= 2
+                by_row, by_col = _knn_edges(a, g, u, v, k, np.arange(n))
+                rows, cols = _edges_union((rows, cols), by_row, by_col, m=m)
+                if k > 4 * len(g):
+                    rows, cols = _edges_union((rows, cols), (np.arange(n), np.arange(n)), m=m)
+                continue
+        free_cost = _free_cost(a, g, perm)
         try:
-            u, v = _duals(a, g, perm, rows, cols, free_cost)
-        except NegativeCycleError:
-            return u, v, Certificate(False, np.nan, np.nan, np.inf, 0.0, "perm not optimal")
+            u, v = _duals(a, g, perm, rows, cols, free_cost, u)
+        except _NotOptimal:
+            raise AssertionError("LAPJVsp returned a non-optimal matching") from None
         vv = np.minimum(v, 0.0) if m > n else v
-        best, arg = c_transform(a, g, vv, with_argmin=True)
-        cert = _certify_frame(a, g, perm, v, rtol)
-        viol = best < u - cert.tol / max(n, 1)
-        if cert.ok and not viol.any():
-            break
-        bad = np.flatnonzero(viol)
-        knn = _lifted_knn(a[bad], g, vv, 8)
-        rows, cols = _edges_union(
-            (rows, cols), (bad, arg[bad]), (np.repeat(bad, knn.shape[1]), knn.ravel()), m=m
-        )
-    return u, v, cert
+        best, arg = _c_min(a, g, vv)
+        bad = np.flatnonzero(best < u - tol_row)
+        if len(bad) == 0:
+            return perm, u, v, rounds
+        by_row, by_col = _knn_edges(a, g, u, vv, k, bad)
+        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, by_col, m=m)
+    return perm, u, v, max_rounds
 
 
 def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -309,27 +391,58 @@ def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
     return perm
 
 
-def assign(starts: np.ndarray, goals: np.ndarray, *, rtol: float = 1e-9) -> Assignment:
+def _multiscale(
+    a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """Solve by coarse-to-fine: duals of a random 1/factor subsample guess the full duals.
+
+    Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
+    coarse v, extended to every goal by the c-transform of the coarse u, seeds the candidate
+    graph of the full problem. The subsample is drawn from a generator seeded by the sizes only,
+    so results are deterministic.
+    """
+    n, m = len(a), len(g)
+    if n <= dense_limit:
+        perm = _dense_perm(a, g)
+        perm, u, v, rounds = _solve(a, g, np.zeros(n), np.zeros(m), perm)
+        return perm, u, v, [f"dense {n}x{m} ({rounds} dual rounds)"]
+    rng = np.random.default_rng([n, m])
+    nc = max(1, n // factor)
+    mc = min(m, max(nc, int(round(m * nc / n))))
+    ia = np.sort(rng.choice(n, nc, replace=False))
+    ig = np.sort(rng.choice(m, mc, replace=False))
+    _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
+    v0, _ = _c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
+    if m > n:
+        v0 = np.minimum(v0, 0.0)
+    u0, _ = _c_min(a, g, v0)
+    perm, u, v, rounds = _solve(a, g, u0, v0, None)
+    return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
+
+
+def assign(
+    starts: np.ndarray,
+    goals: np.ndarray,
+    *,
+    rtol: float = 1e-9,
+    dense_limit: int = DENSE_LIMIT,
+) -> Assignment:
     """Match starts (N, 3) to goals (M, 3), M >= N, minimising the sum of squared distances (m).
 
-    Returns the optimal ``perm`` with dual potentials certified over all N x M pairs
-    (``certified``; ``gap`` <= ``rtol * cost`` plus rounding). Ties are broken deterministically.
-    Raises ``InputError`` on malformed input or M < N.
+    Up to ``dense_limit`` drones dense ``linear_sum_assignment``; above, coarse-to-fine sparse
+    matching (scipy LAPJVsp on candidate graphs chosen by dual potentials, grown until the duals
+    hold for all pairs). Either way the returned potentials are certified over all N x M pairs
+    (``certified``; ``gap`` <= ``rtol * cost`` plus rounding). Deterministic; raises
+    ``InputError`` on malformed input or M < N. Memory: O((N + M) k) plus 64 MB check blocks.
     """
     a0, g0 = _validate(starts, goals)
     n, m = len(a0), len(g0)
     if n == 0:
-        return Assignment(
-            np.zeros(0, dtype=np.int64), 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0
-        )
+        empty = np.zeros(0, dtype=np.int64)
+        return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = _frame(a0, g0)
-    perm = _dense_perm(a, g)
-    knn = _lifted_knn(a, g, np.zeros(m), 8)
-    rows, cols = _edges_union(
-        (np.arange(n), perm), (np.repeat(np.arange(n), knn.shape[1]), knn.ravel()), m=m
-    )
-    method = "dense"
-    u, v, cert = _certified_duals(a, g, perm, rows, cols, rtol)
+    perm, u, v, log = _multiscale(a, g, dense_limit, factor=2)
+    cert = _certify_frame(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)
     v_out = v - 2.0 * (g @ d)
@@ -343,5 +456,5 @@ def assign(starts: np.ndarray, goals: np.ndarray, *, rtol: float = 1e-9) -> Assi
         u=u_out,
         v=v_out,
         gap=cert.gap,
-        method=method,
+        method="; ".join(log),
     )
