@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import resource
 import time
+import tracemalloc
 
 import numpy as np
 
@@ -64,6 +65,32 @@ def transition_time(n: int) -> float:
     return float(max(20.0, 0.25 * 3.0 * np.sqrt(n)))
 
 
+def lift_plan(n: int) -> FlightPlan:
+    """home -> the grid 20 m up at 15 s (held 5 s) -> land at 35 s."""
+    home = HomeGrid().positions(n)
+    up = home + [0.0, 0.0, 20.0]
+    pos = np.stack([home, up, up, home])
+    return FlightPlan(
+        np.array([0.0, 15.0, 20.0, 35.0]),
+        pos,
+        np.zeros((4, n, 4), np.uint8),
+        ("home", "up", "up", "land"),
+    )
+
+
+def bench_memory(n: int) -> dict:
+    simulate(  # warm-up: imports and caches are not the simulator's per-drone memory
+        lift_plan(4), limits=Limits(), params=ControllerParams(), timestep=0.05, export_rate=10.0
+    )
+    plan = lift_plan(n)
+    tracemalloc.start()
+    f = simulate(plan, limits=Limits(), params=ControllerParams(), timestep=0.05, export_rate=10.0)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    out = f.positions.nbytes
+    return {"n": n, "peak": peak, "positions": out, "other": peak - out}
+
+
 def bench_steps(n: int) -> dict:
     rng = np.random.default_rng(0)
     tr = transition_time(n)
@@ -76,6 +103,8 @@ def bench_steps(n: int) -> dict:
         "n": n,
         "steps": int(s["steps"]),
         "ms_per_step": 1e3 * s["loop_time"] / s["steps"],
+        "cpu_ms_per_step": 1e3 * s["loop_cpu_time"] / s["steps"],
+        "rebuild_ms_per_step": 1e3 * s["rebuild_cpu_time"] / s["steps"],
         "setup_s": s["setup_time"],
         "rebuilds": int(s["neighbour_rebuilds"]),
         "substeps": int(s["substeps"]),
@@ -90,22 +119,40 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="*", default=[10, 100, 1000, 10000, 20000])
     ap.add_argument("--show-sizes", type=int, nargs="*", default=[1000, 10000])
     ap.add_argument("--show-minutes", type=float, default=10.0)
+    ap.add_argument("--memory-sizes", type=int, nargs="*", default=[1000, 5000, 10000, 20000])
     a = ap.parse_args()
     print(time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
+    print("Control step (neighbour list + consensus + pinning + avoidance + integration),")
+    print("home -> 2 formations -> land, timestep 0.05 s; wall and CPU time per step")
     print(
-        "| N | steps | ms / step | setup (s) | neighbour rebuilds | sub-steps | mean pairs | findings |"
+        "| N | steps | wall ms / step | CPU ms / step | of which list rebuilds | "
+        "rebuilds | sub-steps | mean listed pairs | findings |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n in a.sizes:
         r = bench_steps(n)
         print(
-            f"| {r['n']:,} | {r['steps']} | {r['ms_per_step']:.3f} | {r['setup_s']:.2f} | "
-            f"{r['rebuilds']} | {r['substeps']} | {r['pairs']:.0f} | {r['findings']} |",
+            f"| {r['n']:,} | {r['steps']} | {r['ms_per_step']:.3f} | {r['cpu_ms_per_step']:.3f} | "
+            f"{r['rebuild_ms_per_step']:.3f} | {r['rebuilds']} | {r['substeps']} | "
+            f"{r['pairs']:.0f} | {r['findings']} |",
+            flush=True,
+        )
+    print()
+    print("Peak traced memory of simulate() (tracemalloc), 35 s lift plan, 351 frames")
+    print(
+        "| N | peak (MB) | exported positions (MB) | everything else (MB) | else per drone (kB) |"
+    )
+    print("|---:|---:|---:|---:|---:|")
+    for n in a.memory_sizes:
+        m = bench_memory(n)
+        print(
+            f"| {n:,} | {m['peak'] / 1e6:.1f} | {m['positions'] / 1e6:.1f} | "
+            f"{m['other'] / 1e6:.1f} | {m['other'] / n / 1e3:.2f} |",
             flush=True,
         )
     print()
     print(f"Whole show: {a.show_minutes:g} minutes, timestep 0.05 s, export 10 Hz")
-    print("| N | formations | steps | simulate (s) | ms / step | peak RSS (MB) | findings |")
+    print("| N | formations | steps | simulate (s) | CPU ms / step | peak RSS (MB) | findings |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for n in a.show_sizes:
         rng = np.random.default_rng(1)
@@ -121,7 +168,7 @@ def main() -> None:
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         print(
             f"| {n:,} | {k} ({plan.times[-1] / 60:.1f} min) | {int(f.stats['steps'])} | "
-            f"{wall:.1f} | {1e3 * f.stats['loop_time'] / f.stats['steps']:.3f} | {rss:.0f} | "
+            f"{wall:.1f} | {1e3 * f.stats['loop_cpu_time'] / f.stats['steps']:.3f} | {rss:.0f} | "
             f"{len(f.findings)} |",
             flush=True,
         )

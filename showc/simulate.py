@@ -74,8 +74,8 @@ class SimSettings:
     sat_position: float = 2.0
     sat_velocity: float = 2.0
     skin: float = 2.0
-    skin_steps: float = 8.0
-    skin_range: tuple[float, float] = (0.5, 3.0)
+    skin_steps: float = 16.0
+    skin_range: tuple[float, float] = (1.0, 3.0)
     max_substeps: int = 64
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
