@@ -303,6 +303,25 @@ def plan_references(
     """
     refs: list[TransitionReference] = []
     findings: list[Finding] = []
+    for k in range(len(plan.times) - 1):  # zero-length moves: an instantaneous jump
+        if plan.times[k + 1] <= plan.times[k] and not np.array_equal(
+            plan.positions[k], plan.positions[k + 1]
+        ):
+            full = rate_bounds(plan.positions[k], plan.positions[k + 1], limits)
+            tmin = shortest_duration(
+                full.scaled(*settings.margins[-1]), intervals=settings.intervals
+            )
+            where = f"{plan.labels[k]} -> {plan.labels[k + 1]}"
+            check = min(full.rate, key=lambda c: full.rate[c])
+            findings.append(
+                Finding(
+                    check=check,
+                    message=f"transition {where} has no time but needs at least {tmin:.2f} s",
+                    time=float(plan.times[k]),
+                    end=float(plan.times[k + 1]),
+                    where=where,
+                )
+            )
     for k, t0, t1, hold in plan.segments():
         if hold:
             continue

@@ -36,7 +36,7 @@ from showc.control import (
     row_norms2,
 )
 from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
-from showc.show import ControllerParams, Finding, FlightPlan, Limits
+from showc.show import ControllerParams, Finding, FlightPlan, InputError, Limits
 
 
 @dataclass(frozen=True)
@@ -84,8 +84,10 @@ class SimSettings:
 # --------------------------------------------------------------------------- time grid
 def export_times(land: float, export_rate: float) -> np.ndarray:
     """Frames k / export_rate for k = 0..floor(land * rate), plus ``land`` if off-grid (s)."""
-    if not export_rate > 0:
-        raise ValueError("export_rate must be positive")
+    if not (export_rate > 0 and math.isfinite(export_rate)):
+        raise InputError(
+            None, f"export_rate must be a positive number of frames per second, got {export_rate}"
+        )
     n = int(math.floor(land * export_rate + 1e-9))
     t = np.arange(n + 1, dtype=float) / export_rate
     t = t[t <= land + 1e-9]
@@ -477,8 +479,9 @@ def simulate(
     frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
     1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float64 m.
     """
-    if not timestep > 0:
-        raise ValueError("timestep must be positive")
+    if not (timestep > 0 and math.isfinite(timestep)):
+        raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
+    _check_plan(plan)
     wall0 = _time.perf_counter()
     n = plan.n_drones
     land = float(plan.times[-1])
@@ -580,6 +583,19 @@ def simulate(
         "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
     return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
+
+
+def _check_plan(plan: FlightPlan) -> None:
+    t = np.asarray(plan.times, dtype=float)
+    p = np.asarray(plan.positions)
+    if t.ndim != 1 or t.size < 1 or p.ndim != 3 or p.shape[0] != t.size or p.shape[2] != 3:
+        raise InputError(
+            None, f"flight plan needs times (K,) and positions (K, N, 3), got {t.shape}, {p.shape}"
+        )
+    if t[0] != 0.0 or np.any(np.diff(t) < 0) or not np.all(np.isfinite(t)):
+        raise InputError(None, "flight plan times must start at 0 and never decrease")
+    if not np.all(np.isfinite(p)):
+        raise InputError(None, "flight plan positions must be finite")
 
 
 def _nearest(grid: np.ndarray, t: np.ndarray) -> np.ndarray:

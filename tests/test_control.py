@@ -134,3 +134,37 @@ def test_table1_switched_controller_avoids_and_reaches_triangle():
     final = run.positions[-1]
     sides = np.linalg.norm(final[[0, 1, 2]] - final[[1, 2, 0]], axis=1)
     assert np.allclose(sides, 4.0, atol=0.15)
+
+
+@pytest.mark.parametrize("offsets", [(1,), (1, 4)])
+def test_circulant_roll_path_equals_sparse_edge_path(offsets):
+    from dataclasses import replace
+
+    rng = np.random.default_rng(3)
+    g = circulant_graph(11, offsets, weight=0.7)
+    generic = replace(g, offsets=None)
+    e, ev = rng.normal(size=(11, 3)) * 3, rng.normal(size=(11, 3)) * 3
+    gains = Gains(k1=0.9, k2=1.7, sat_position=1.0, sat_velocity=0.5)
+    assert np.allclose(consensus_term(e, ev, g, gains), consensus_term(e, ev, generic, gains))
+
+
+@given(
+    pts=st.lists(
+        st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3)), min_size=2, max_size=8
+    )
+)
+@settings(max_examples=80, deadline=None)
+def test_repulsion_is_pairwise_opposite_and_pushes_apart(pts):
+    q = np.array(pts, dtype=float)
+    n = len(q)
+    iu = np.triu_indices(n, 1)
+    ps = pair_state(q, np.stack(iu, axis=1))
+    gains = Gains(b=10.0, rho_min=1.0, d=3.0, delta=0.0)
+    u, active = avoidance_term(np.zeros((n, 3)), ps, gains, n)
+    # Newton's third law: internal forces sum to zero (up to rounding of huge forces).
+    assert np.allclose(u.sum(axis=0), 0.0, atol=1e-6 * max(1.0, np.abs(u).max()))
+    near = ps.rho < 3.0
+    assert set(np.flatnonzero(active)) == set(ps.i[near]) | set(ps.j[near])
+    # Two drones: the push on 0 points away from 1.
+    if n == 2 and 1e-9 < ps.rho[0] < 3.0:
+        assert np.dot(u[0], q[0] - q[1]) > 0

@@ -231,3 +231,30 @@ def test_profile_clamps_outside_window():
     p = Profile(1.0, 3.0)
     s, sd, sdd = p(np.array([0.0, 1.0, 3.0, 5.0]))
     assert np.allclose(s, [0, 0, 1, 1]) and np.allclose(sd, 0) and np.allclose(sdd, 0)
+
+
+def test_bad_arguments_raise_input_errors():
+    from showc.show import InputError
+
+    plan = make_plan(4, at=10.0, hold=0.0, back=12.0, alt=10.0)
+    with pytest.raises(InputError, match="timestep"):
+        fly(plan, dt=0.0)
+    with pytest.raises(InputError, match="export_rate"):
+        fly(plan, rate=-1.0)
+    bad = FlightPlan(plan.times[::-1].copy(), plan.positions, plan.colors, plan.labels)
+    with pytest.raises(InputError, match="times"):
+        fly(bad)
+
+
+def test_instant_jump_is_a_timing_finding():
+    a = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    b = a + [0.0, 0.0, 10.0]
+    plan = FlightPlan(
+        np.array([0.0, 5.0, 5.0, 15.0]),
+        np.stack([a, a, b, a]),
+        np.zeros((4, 2, 4), np.uint8),
+        ("home", "x", "y", "land"),
+    )
+    flight = fly(plan)
+    jump = [f for f in flight.findings if f.where == "x -> y" and f.check != "arrival"]
+    assert len(jump) == 1 and jump[0].check == "max_speed_up"
