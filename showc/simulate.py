@@ -296,6 +296,8 @@ class _Stepper:
         self.active_drone_steps = 0
         self.min_distance = math.inf
         self.crossings: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.capped: list[float] = []  # step start times where the sub-step cap bound
+        self._t = 0.0
         self.a_bound = gains.max_acceleration if math.isfinite(gains.max_acceleration) else 0.0
         self.pairs = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._rebuild()
@@ -333,27 +335,33 @@ class _Stepper:
         return ps
 
     def _check_list(self, vrel: float, h: float) -> None:
-        """Rebuild the list once some pair may have closed by more than the skin.
+        """Rebuild the list unless it still holds, at the end of the coming step of h s,
+        every pair nearer than d + the pairs' possible closing during that step.
 
         Distances are translation invariant, so what counts is each drone's displacement
         since the build relative to a common shift c (the mid-range of all displacements):
         |dq_i - dq_j| <= 2 max_i |dq_i - c|. A formation climbing or translating together
-        then never triggers a rebuild. A running bound (relative speed * h + a h^2 / 2 per
-        step) spares the exact check until it could matter."""
+        then never triggers a rebuild. The list stays valid while that bound, plus the
+        coming step's relative motion (vrel h + a h^2 / 2 per drone), is within half the
+        skin; so any pair that can come nearer than d during the step is listed at its
+        start, where the sub-step rule sees it. A running bound spares the exact check
+        until it could matter."""
         if not self.gains.avoidance or self.n < 2:
             return
-        self.moved_bound += vrel * h + 0.5 * self.a_bound * h * h
-        if self.moved_bound <= 0.5 * self.skin:
+        ahead = vrel * h + 0.5 * self.a_bound * h * h
+        if self.moved_bound + ahead <= 0.5 * self.skin:
+            self.moved_bound += ahead
             return
         dq = self.q - self.q_build
         for c in range(3):  # remove the common shift (mid-range), component by component
             col = dq[:, c]
             col -= 0.5 * (float(col.max()) + float(col.min()))
         moved = math.sqrt(float(np.max(row_norms2(dq))))
-        self.moved_bound = moved
-        if moved > 0.5 * self.skin:
+        if moved + ahead > 0.5 * self.skin:
             self._rebuild()
             self.ps = self._pairs_now()
+            moved = 0.0
+        self.moved_bound = moved + ahead
 
     def _substeps(self, h: float, vrel: float) -> int:
         """Sub-steps so that no listed pair closes more than ``gap_fraction`` of its gap
@@ -377,8 +385,10 @@ class _Stepper:
         closing = -np.einsum("ij,ij->i", dq, dv)
         closing /= np.maximum(ps.rho[risky], 1e-12)
         worst = np.maximum(closing, 0.0) + grow
-        need = float(np.max(worst * h / (self.gap_fraction * g)))
-        return int(min(self.max_substeps, max(1, math.ceil(need))))
+        need = math.ceil(float(np.max(worst * h / (self.gap_fraction * g))))
+        if need > self.max_substeps:
+            self.capped.append(self._t)
+        return int(min(self.max_substeps, max(1, need)))
 
     def step(
         self,
@@ -387,6 +397,7 @@ class _Stepper:
         reference: Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray | None]],
     ) -> None:
         """Advance from t by h (s). ``reference(t, h)`` -> r, rv at t and ra over [t, t+h]."""
+        self._t = t
         vrel = _half_range(self.v)  # bounds |v_i - c| for a common c: |v_i - v_j| <= 2 vrel
         self._check_list(vrel, h)
         nsub = self._substeps(h, vrel)
@@ -549,6 +560,22 @@ def simulate(
     loop_time = _time.perf_counter() - loop0
     loop_cpu = _time.process_time() - cpu0
     findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
+    if stepper.capped:
+        t_cap = stepper.capped
+        findings.append(
+            Finding(
+                check="barrier",
+                message=(
+                    f"{len(t_cap)} steps needed more than {settings.max_substeps} sub-steps to "
+                    f"keep pairs from stepping through rho_min = {gains.rho_min:g} m "
+                    f"(first at t = {t_cap[0]:.2f} s): the flight there is not resolved"
+                ),
+                time=t_cap[0],
+                end=t_cap[-1],
+                limit=gains.rho_min,
+                where=_label(plan, t_cap[0]),
+            )
+        )
     findings.extend(arrival_findings)
     wall = _time.perf_counter() - wall0
     steps = max(stepper.steps, 1)
@@ -574,6 +601,7 @@ def simulate(
         / ((steps + stepper.substeps) * max(n, 1)),
         "min_distance": stepper.min_distance if math.isfinite(stepper.min_distance) else math.nan,
         "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
+        "substep_cap_hits": float(len(stepper.capped)),
         "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
         "wall_time": wall,
         "loop_time": loop_time,

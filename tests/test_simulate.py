@@ -258,3 +258,26 @@ def test_instant_jump_is_a_timing_finding():
     flight = fly(plan)
     jump = [f for f in flight.findings if f.where == "x -> y" and f.check != "arrival"]
     assert len(jump) == 1 and jump[0].check == "max_speed_up"
+
+
+@given(seed=st.integers(0, 2**31 - 1), skin_steps=st.sampled_from([0.0, 4.0, 16.0]))
+@settings(max_examples=15, deadline=None)
+def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
+    from showc.control import Gains, directed_ring
+    from showc.simulate import _Stepper
+
+    rng = np.random.default_rng(seed)
+    n = 40
+    q0 = rng.uniform(0.0, 12.0, (n, 3))
+    v0 = rng.uniform(-6.0, 6.0, (n, 3))
+    goal = rng.uniform(0.0, 12.0, (n, 3))
+    gains = Gains(rho_min=0.5, d=1.5, pinning=1.0, max_acceleration=4.0, sat_position=2.0)
+    st_ = _Stepper(q0, v0, directed_ring(n), gains, 1.0, 64, 0.5, skin_steps, (0.6, 3.0), 0.05)
+    zero = np.zeros((n, 3))
+    for k in range(60):
+        st_.step(0.05 * k, 0.05, lambda t, h: (goal, zero, None))
+        d = np.linalg.norm(st_.q[:, None] - st_.q[None], axis=2)
+        i, j = np.nonzero(np.triu(d < gains.d, 1))
+        listed = set(zip(st_.pairs[0].tolist(), st_.pairs[1].tolist(), strict=True))
+        listed |= {(b, a) for a, b in listed}
+        assert set(zip(i.tolist(), j.tolist(), strict=True)) <= listed
