@@ -33,6 +33,7 @@ from showc.control import (
     design_gains,
     directed_ring,
     pair_state,
+    riccati_residual,
     row_norms2,
 )
 from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
@@ -203,9 +204,21 @@ def resolve_gains(
         else:
             d = float(params.d)
     alpha = settings.pinning + (0.0 if settings.pinning > 0 else graph.alpha)
+    riccati = math.nan
     if params.k1 is None or params.k2 is None:
-        k1, k2, _ = design_gains(alpha)
+        k1, k2, P = design_gains(alpha)
         auto = 1.0
+        # The design's strict inequality A^T P + P A - 2 alpha P B B^T P < 0, checked.
+        riccati = float(np.max(np.linalg.eigvalsh(riccati_residual(P, alpha))))
+        if not riccati < 0.0:
+            findings.append(
+                Finding(
+                    check="controller",
+                    message=f"auto gains fail the Riccati inequality (largest eigenvalue {riccati:.3g})",
+                    value=riccati,
+                    limit=0.0,
+                )
+            )
     else:
         k1, k2 = float(params.k1), float(params.k2)
         auto = 0.0
@@ -238,6 +251,7 @@ def resolve_gains(
     info = {
         "alpha": alpha,
         "auto_gains": auto,
+        "riccati_max_eigenvalue": riccati,
         "stability_margin": margin,
         "spacing": spacing,
         "d_requested": float(params.d) if params.d is not None else math.nan,

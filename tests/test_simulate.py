@@ -141,6 +141,7 @@ def test_auto_gains_come_from_the_riccati_design():
     assert flight.stats["k1"] == pytest.approx(1 / math.sqrt(2))
     assert flight.stats["k2"] == pytest.approx(math.sqrt((math.sqrt(2) + 1) / 2))
     assert flight.stats["auto_gains"] == 1.0
+    assert flight.stats["riccati_max_eigenvalue"] == pytest.approx(-1.0)  # -Q, Q = I
 
 
 def test_off_grid_landing_gets_a_final_frame_and_odd_timestep():
