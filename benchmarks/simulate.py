@@ -14,7 +14,6 @@ transitions.
 from __future__ import annotations
 
 import argparse
-import resource
 import time
 import tracemalloc
 
@@ -34,8 +33,17 @@ def spd(angles: tuple[float, float, float], stretch: tuple[float, float, float])
     return r @ np.diag(stretch) @ r.T
 
 
-def show_plan(n: int, formations: int, transition: float, hold: float, rng) -> FlightPlan:
-    """home -> ``formations`` affine formations (transition s, hold s each) -> land."""
+def show_plan(
+    n: int,
+    formations: int,
+    transition: float,
+    hold: float,
+    rng,
+    stretch: tuple[float, float] = (0.8, 1.3),
+) -> FlightPlan:
+    """home -> ``formations`` affine formations (transition s, hold s each) -> land.
+
+    The home grid (3 m) is stretched by factors drawn from ``stretch`` along random axes."""
     home = HomeGrid().positions(n)
     side = 3.0 * np.sqrt(n)
     keys = [home]
@@ -43,7 +51,7 @@ def show_plan(n: int, formations: int, transition: float, hold: float, rng) -> F
     labels = ["home"]
     t = 0.0
     for f in range(formations):
-        s = spd(tuple(rng.uniform(-0.6, 0.6, 3)), tuple(rng.uniform(0.8, 1.3, 3)))
+        s = spd(tuple(rng.uniform(-0.6, 0.6, 3)), tuple(rng.uniform(*stretch, 3)))
         p = home @ s.T
         p[:, 2] -= p[:, 2].min()
         p[:, 2] += 20.0 + 0.1 * side * rng.uniform()
@@ -91,16 +99,31 @@ def bench_memory(n: int) -> dict:
     return {"n": n, "peak": peak, "positions": out, "other": peak - out}
 
 
-def bench_steps(n: int) -> dict:
+DENSE = Limits(min_separation=1.0)
+
+
+def bench_steps(n: int, dense: bool = False) -> dict:
+    """Sparse: formations >= ~2.8 m apart, min_separation 1.5 m (listed pairs are rare).
+    Dense: formations ~2 m apart, min_separation 1 m, so every drone has listed neighbours
+    and the pair terms (distances, sub-step screen, avoidance switch) are paid each step."""
     rng = np.random.default_rng(0)
     tr = transition_time(n)
-    plan = show_plan(n, 2, tr, 2.0, rng)
+    plan = show_plan(n, 2, tr, 2.0, rng, (0.62, 0.9) if dense else (0.8, 1.3))
     t0 = time.perf_counter()
-    f = simulate(plan, limits=Limits(), params=ControllerParams(), timestep=0.05, export_rate=10.0)
+    f = simulate(
+        plan,
+        limits=DENSE if dense else Limits(),
+        params=ControllerParams(),
+        timestep=0.05,
+        export_rate=10.0,
+    )
     wall = time.perf_counter() - t0
     s = f.stats
     return {
         "n": n,
+        "plan": f"dense ({s['spacing']:.1f} m)" if dense else f"sparse ({s['spacing']:.1f} m)",
+        "avoid": s["avoidance_active_fraction"],
+        "min_distance": s["min_distance"],
         "steps": int(s["steps"]),
         "ms_per_step": 1e3 * s["loop_time"] / s["steps"],
         "cpu_ms_per_step": 1e3 * s["loop_cpu_time"] / s["steps"],
@@ -120,23 +143,26 @@ def main() -> None:
     ap.add_argument("--show-sizes", type=int, nargs="*", default=[1000, 10000])
     ap.add_argument("--show-minutes", type=float, default=10.0)
     ap.add_argument("--memory-sizes", type=int, nargs="*", default=[1000, 5000, 10000, 20000])
+    ap.add_argument("--no-dense", dest="dense", action="store_false", help="skip dense plans")
     a = ap.parse_args()
     print(time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     print("Control step (neighbour list + consensus + pinning + avoidance + integration),")
     print("home -> 2 formations -> land, timestep 0.05 s; wall and CPU time per step")
     print(
-        "| N | steps | wall ms / step | CPU ms / step | of which list rebuilds | "
-        "rebuilds | sub-steps | mean listed pairs | findings |"
+        "| N | plan (spacing) | steps | wall ms / step | CPU ms / step | of which list rebuilds | "
+        "rebuilds | sub-steps | mean listed pairs | avoidance steps | findings |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for n in a.sizes:
-        r = bench_steps(n)
-        print(
-            f"| {r['n']:,} | {r['steps']} | {r['ms_per_step']:.3f} | {r['cpu_ms_per_step']:.3f} | "
-            f"{r['rebuild_ms_per_step']:.3f} | {r['rebuilds']} | {r['substeps']} | "
-            f"{r['pairs']:.0f} | {r['findings']} |",
-            flush=True,
-        )
+    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for dense in (False, True) if a.dense else (False,):
+        for n in a.sizes:
+            r = bench_steps(n, dense)
+            print(
+                f"| {r['n']:,} | {r['plan']} | {r['steps']} | {r['ms_per_step']:.3f} | "
+                f"{r['cpu_ms_per_step']:.3f} | {r['rebuild_ms_per_step']:.3f} | {r['rebuilds']} | "
+                f"{r['substeps']} | {r['pairs']:.0f} | {100 * r['avoid']:.1f} % | "
+                f"{r['findings']} |",
+                flush=True,
+            )
     print()
     print("Peak traced memory of simulate() (tracemalloc), 35 s lift plan, 351 frames")
     print(
@@ -152,7 +178,7 @@ def main() -> None:
         )
     print()
     print(f"Whole show: {a.show_minutes:g} minutes, timestep 0.05 s, export 10 Hz")
-    print("| N | formations | steps | simulate (s) | CPU ms / step | peak RSS (MB) | findings |")
+    print("| N | formations | steps | simulate (s) | CPU ms / step | positions (MB) | findings |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for n in a.show_sizes:
         rng = np.random.default_rng(1)
@@ -165,10 +191,10 @@ def main() -> None:
             plan, limits=Limits(), params=ControllerParams(), timestep=0.05, export_rate=10.0
         )
         wall = time.perf_counter() - t0
-        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        mb = f.positions.nbytes / 1e6
         print(
             f"| {n:,} | {k} ({plan.times[-1] / 60:.1f} min) | {int(f.stats['steps'])} | "
-            f"{wall:.1f} | {1e3 * f.stats['loop_cpu_time'] / f.stats['steps']:.3f} | {rss:.0f} | "
+            f"{wall:.1f} | {1e3 * f.stats['loop_cpu_time'] / f.stats['steps']:.3f} | {mb:.0f} | "
             f"{len(f.findings)} |",
             flush=True,
         )
