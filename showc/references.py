@@ -270,15 +270,26 @@ def design_profile(
 
 
 def shortest_duration(bounds: RateBounds, *, intervals: int = 48) -> float:
-    """Shortest window (s) in which ``design_profile`` succeeds (within ~1 %)."""
+    """Shortest window (s) in which ``design_profile`` succeeds (to ~0.5 %).
+
+    Starts from the bang-bang lower bound, grows 5 % at a time until a profile fits, then
+    bisects. Only called for transitions that do not fit (a few NLP solves each)."""
     lo = bang_bang_duration(bounds.max_rate, bounds.accel)
     if lo <= 0.0:
         return 0.0
+    start = lo
     hi = lo * 1.02
     while design_profile(0.0, hi, bounds, intervals=intervals) is None:
+        lo = hi
         hi *= 1.05
-        if hi > lo * 2.5:  # the quintic always fits by then
+        if hi > start * 2.5:  # the quintic always fits by then
             break
+    while hi - lo > 0.005 * hi:
+        mid = 0.5 * (lo + hi)
+        if design_profile(0.0, mid, bounds, intervals=intervals) is None:
+            lo = mid
+        else:
+            hi = mid
     return hi
 
 

@@ -282,3 +282,22 @@ def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
         listed = set(zip(st_.pairs[0].tolist(), st_.pairs[1].tolist(), strict=True))
         listed |= {(b, a) for a, b in listed}
         assert set(zip(i.tolist(), j.tolist(), strict=True)) <= listed
+
+
+def test_nlp_with_loose_bounds_is_the_minimum_jerk_quintic():
+    from showc.references import _solve_nlp
+
+    state, _ = _solve_nlp(10.0, RateBounds({"max_speed_xy": 10.0}, 10.0), 48)
+    tau = np.linspace(0.0, 1.0, 49)
+    quintic = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    assert np.abs(state[:, 0] - quintic).max() < 2e-3
+
+
+def test_shortest_duration_is_tight():
+    from showc.references import bang_bang_duration, shortest_duration
+
+    b = RateBounds({"max_speed_xy": 0.1}, 0.05)
+    tmin = shortest_duration(b)
+    assert tmin >= bang_bang_duration(0.1, 0.05)
+    assert design_profile(0.0, tmin, b) is not None
+    assert design_profile(0.0, 0.99 * tmin, b) is None
