@@ -7,11 +7,18 @@ switches on for pairs nearer than ``d`` (``showc.control``). Integration is exac
 piecewise-constant command (q += v h + u h^2 / 2, v += u h).
 
 The only Python loop is over time steps. Neighbours come from a Verlet list: pairs within
-``d + skin`` found with a cKDTree, rebuilt only when some drone has moved more than half
-the skin since the last build, so every pair nearer than ``d`` is always in the list.
+``d + skin`` found with a cKDTree, rebuilt only when some drone may have moved more than
+half the skin since the last build (measured relative to the swarm's common shift, since
+distances do not change when everyone translates together, and looking one step ahead),
+so every pair that can come nearer than ``d`` during a step is in the list at its start.
 A step is split into sub-steps whenever a listed pair could close more than half of its
 remaining gap to ``rho_min`` within it, so the integrator does not step through the
-barrier singularity; if a pair still reaches ``rho_min`` it is reported as a Finding.
+barrier singularity; if a pair still reaches ``rho_min`` (or the sub-step cap binds) it
+is reported as a ``barrier`` Finding.
+
+Time grid: exported frames at k / export_rate (plus ``land`` when off that grid); steps
+of at most ``timestep`` cut so that every frame and keyframe time is a step boundary.
+Units: m, s, m/s, m/s^2. Arrays: positions (N, 3), trajectories (T, N, 3).
 """
 
 from __future__ import annotations
@@ -61,10 +68,10 @@ class Flight:
 class SimSettings:
     """Simulator settings beyond the show's ``controller:`` block.
 
-    ``pinning`` virtual-leader gain g (1/1 of the consensus gains); ``ring_weight`` a_ij
-    of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
+    ``pinning`` virtual-leader gain g on every drone (so alpha of L + g I is g);
+    ``ring_weight`` a_ij of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
     error terms; ``skin`` (m) Verlet skin, or, when ``skin_steps`` > 0, chosen at each
-    rebuild as ``skin_steps`` steps at the current top speed, within ``skin_range`` (m)
+    rebuild as ``skin_steps`` steps at the current relative speed, within ``skin_range`` (m)
     (hovering formations then keep a short list and never rebuild; fast transitions
     rebuild about every skin_steps / 2 steps); ``max_substeps`` per step; ``gap_fraction``
     the share of a pair's gap to rho_min it may close in one sub-step.
