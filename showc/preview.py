@@ -52,6 +52,7 @@ WARNING_RGB = (255, 176, 0)  # pairs closer than the warning margin
 FOCUS_RGB = (255, 255, 255)  # drones of the finding last jumped to
 MAX_FINDINGS_LISTED = 200
 MAX_DRAWN_PAIRS = 5000  # closest pairs drawn as lines; every flagged drone gets a halo
+TRAIL_SEGMENT_BUDGET = 120_000  # trail segments per frame: big fleets get fewer per drone
 STEP_OPTIONS = ("\u25c0 frame", "frame \u25b6")
 
 
@@ -63,7 +64,8 @@ class PreviewSettings:
     of a drone's light in m (None: from the show's extent so drones stay visible from the
     audience camera, at most 0.6 x the formations' typical spacing so neighbours stay apart). ``warn_factor``: the amber margin is
     ``min_separation * warn_factor``. ``trail_seconds`` / ``trail_samples``: length of the
-    optional trails in s and how many segments each has. ``stars``: faint stars in the sky.
+    optional trails in s and how many segments each has (fewer for big fleets, at most
+    ``TRAIL_SEGMENT_BUDGET`` in all). ``stars``: faint stars in the sky.
     """
 
     fps: float = 30.0
@@ -313,11 +315,15 @@ class Preview:
         self._trail_seconds = float(settings.trail_seconds)
         self._focus: tuple[int, ...] = ()
         self._sent_colors: np.ndarray | None = None
+        self._trail_colors_for: np.ndarray | None = None
+        self._trail_colors_len = 0
         self._status_text = ""
         self.near = near_misses(np.zeros((0, 3)), 1.0, 1.0)
         self.frames_rendered = 0
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self._scrub_lock = threading.Lock()
+        self._scrub_target = self._time
 
         self._lo, self._hi = _bounds(self.positions, self.plan)
         self._fov = math.radians(50.0)
@@ -551,7 +557,7 @@ class Preview:
             self.home_checkbox = gui.add_checkbox("Ground and home grid", initial_value=True)
             self.camera_button = gui.add_button("Audience view", icon=viser.Icon.CAMERA)
 
-        self.time_slider.on_update(self._guard(lambda ev: self.set_time(ev.target.value)))
+        self.time_slider.on_update(self._guard(lambda ev: self.scrub(ev.target.value)))
         self.play_button.on_click(self._guard(lambda ev: self.toggle()))
         self.step_buttons.on_click(
             self._guard(lambda ev: self.step(-1 if ev.target.value == STEP_OPTIONS[0] else +1))
@@ -654,6 +660,23 @@ class Preview:
             self._time = float(min(max(float(t), self.times[0]), self.times[-1]))
             self._anchor()
             self._render()
+
+    def scrub(self, t: float) -> None:
+        """``set_time`` for a stream of slider events: only the newest waiting one renders.
+
+        A browser sends slider positions faster than a large show renders; events that
+        arrive while a render is in progress are coalesced instead of queueing up.
+        """
+        self._scrub_target = float(t)
+        while self._scrub_lock.acquire(blocking=False):
+            try:
+                target = self._scrub_target
+                self.set_time(target)
+            finally:
+                self._scrub_lock.release()
+            if self._scrub_target == target:
+                return
+        # Another thread is rendering; it re-reads _scrub_target when it finishes.
 
     def play(self) -> None:
         """Start playing from the current time (from the start when at the end)."""
@@ -890,20 +913,23 @@ class Preview:
         if not self._trails:
             self.trail_lines.visible = False
             return
-        k = max(int(self.settings.trail_samples), 1)
+        n = self.n_drones
+        k = max(1, min(int(self.settings.trail_samples), TRAIL_SEGMENT_BUDGET // n))
         ts = self._time - np.linspace(0.0, self._trail_seconds, k + 1)
         ts = ts[ts >= self.times[0]]
         if len(ts) < 2:
             self.trail_lines.visible = False
             return
         frames = np.stack([frame_at(self.times, self.positions, self.colors, t)[0] for t in ts])
-        n = self.n_drones
         seg = np.stack([frames[:-1], frames[1:]], axis=2).reshape(-1, 2, 3)  # (k*n, 2, 3)
-        fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
-        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3))
-        col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
         self.trail_lines.points = seg
-        self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3), np.uint8)
+        if self._trail_colors_for is not rgb or self._trail_colors_len != len(ts):
+            # Fading colours change only with the LEDs (or the trail length): not every frame.
+            fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
+            col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
+            self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+            self._trail_colors_for, self._trail_colors_len = rgb, len(ts)
         self.trail_lines.visible = True
 
     def _render_gui(self) -> None:

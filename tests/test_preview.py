@@ -117,6 +117,9 @@ def make_show(n: int = 300, *, rate: float = 10.0, near_miss: bool = False) -> F
     return FakeShow("synthetic ring", Limits(), plan, times, positions, colors, report)
 
 
+SMALL = make_show(12)
+
+
 # --------------------------------------------------------------------------- fixtures
 @contextlib.contextmanager
 def viser_server():
@@ -135,6 +138,13 @@ def viser_server():
 def server():
     with viser_server() as s:
         yield s
+
+
+@pytest.fixture(scope="module")
+def player():
+    """A Preview of SMALL on its own server, for property tests (module scope)."""
+    with viser_server() as s:
+        yield Preview(SMALL, s, settings=PreviewSettings(stars=0))
 
 
 @pytest.fixture(scope="module")
@@ -326,6 +336,61 @@ def test_play_advance_speed_and_loop(preview, show):
     assert preview.time == pytest.approx(0.0)
 
 
+@settings(max_examples=30, deadline=None)
+@given(
+    start=st.floats(0.0, 40.0),
+    speed=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
+    steps=st.lists(st.floats(0.0, 3.0), min_size=1, max_size=8),
+    loop=st.booleans(),
+)
+def test_playback_is_wall_time_times_speed(player, start, speed, steps, loop):
+    """Property: however the wall time is chopped into steps, the show time is the same."""
+    p = player
+    p.set_loop(loop)
+    p.set_speed(speed)
+    p.set_time(start)
+    p.play()
+    for dt in steps:
+        p.advance(dt)
+    total = start + speed * sum(steps)
+    if loop:
+        expected = total % 40.0 if total >= 40.0 else total
+        # A wrap lands the same place whatever the chopping, up to float rounding.
+        assert (
+            p.time == pytest.approx(expected, abs=1e-6) or abs(abs(p.time - expected) - 40.0) < 1e-6
+        )
+        assert p.playing
+    else:
+        assert p.time == pytest.approx(min(total, 40.0), abs=1e-9)
+        assert p.playing == (total < 40.0)
+    assert 0.0 <= p.time <= 40.0
+    np.testing.assert_array_equal(
+        p.scene_points(), frame_at(SMALL.times, SMALL.positions, SMALL.colors, p.time)[0]
+    )
+
+
+def test_slider_events_during_a_slow_render_are_coalesced(preview, monkeypatch):
+    """Events arriving while a frame renders collapse to the newest: no backlog, no lag."""
+    rendered: list[float] = []
+    real = Preview.set_time
+
+    def slow(self, t):
+        rendered.append(t)
+        time.sleep(0.3)
+        real(self, t)
+
+    monkeypatch.setattr(Preview, "set_time", slow)
+    first = threading.Thread(target=preview.scrub, args=(1.0,))
+    first.start()
+    while not rendered:
+        time.sleep(0.005)
+    for t in (2.0, 3.0, 4.0, 5.0):  # a drag, while frame 1.0 is still rendering
+        preview.time_slider.value = t
+    first.join(timeout=10)
+    assert rendered == [1.0, 5.0]
+    assert preview.time == 5.0
+
+
 def test_speed_is_clamped_to_the_supported_range(preview):
     preview.set_speed(100.0)
     assert preview.speed == 8.0 and preview.speed_dropdown.value == "8x"
@@ -375,6 +440,13 @@ def test_trails_follow_the_last_seconds(preview, show):
     assert preview.trail_lines.visible and seg.shape == (k * show.positions.shape[1], 2, 3)
     # The newest segment of each drone starts at its current position.
     np.testing.assert_allclose(seg[: show.positions.shape[1], 0], preview.scene_points(), atol=1e-5)
+    # Trails fade from 80 % of the LED colour at the drone to black at the tail.
+    n = show.positions.shape[1]
+    cols = preview.trail_lines.colors
+    np.testing.assert_array_equal(
+        cols[:n, 0], (0.8 * preview.scene_colors().astype(float)).astype(np.uint8)
+    )
+    np.testing.assert_array_equal(cols[-n:, 1], 0)
     preview.trail_slider.value = 1.0
     np.testing.assert_allclose(
         preview.trail_lines.points[-show.positions.shape[1] :, 1],
@@ -408,6 +480,23 @@ def test_camera_starts_on_the_audience_side(preview, show):
     view = np.asarray(cam.look_at) - np.asarray(cam.position)
     assert view[1] > 0 and abs(view[0]) < 1e-6  # looking north, straight on
     assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
+
+
+def test_a_recording_read_back_from_mcap_previews_the_same(server, show, tmp_path):
+    from showc.export import read_mcap, write_mcap
+
+    write_mcap(tmp_path / "s.mcap", show)
+    rec = read_mcap(tmp_path / "s.mcap")
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(rec, server, settings=PreviewSettings(stars=0))
+    assert p.formation_names == ("home", "ring", "square", "land")
+    assert p.safety_md.content == "No verification report."  # a recording carries none
+    p.formation_dropdown.value = "square"
+    np.testing.assert_array_equal(p.scene_points(), show.positions[260])
+    np.testing.assert_array_equal(p.scene_colors(), show.colors[260, :, :3])
+    p.set_time(15.0)
+    assert (0, 1) in set(map(tuple, p.near.pairs[p.near.danger].tolist()))
 
 
 def test_a_single_frame_show_still_works(server, show):
@@ -522,9 +611,6 @@ def test_frame_at_lies_on_the_segment_and_hits_frames(t):
     pk, _, kk = frame_at(show.times, show.positions, show.colors, float(show.times[k]))
     assert kk == k
     np.testing.assert_array_equal(pk, show.positions[k])
-
-
-SMALL = make_show(12)
 
 
 def test_alpha_is_brightness():
