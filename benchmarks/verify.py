@@ -59,8 +59,8 @@ def keyframes(n: int) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
         (410, dome, "dome"),
         (440, dome, "dome"),
         (500, turned, "flat2"),
-        (530, rot_z(turned, -45.0), "unturned"),
-        (580, lift, "lift2"),
+        (560, rot_z(turned, -45.0), "unturned"),
+        (590, lift, "lift2"),
         (600, home, "land"),
     ]
     kt = np.array([t for t, _, _ in seq], dtype=np.float64)

@@ -530,7 +530,9 @@ def verify(
     out: list[Finding] = []
     checks: dict[str, Check] = {}
 
-    finite = np.isfinite(positions).all(axis=(0, 2))
+    finite = np.ones(positions.shape[1], dtype=bool)
+    for f0 in range(0, positions.shape[0], 256):
+        finite &= np.isfinite(positions[f0 : f0 + 256]).all(axis=(0, 2))
     bad = np.flatnonzero(~finite)
     checks["finite"] = Check(
         "finite",
@@ -1632,7 +1634,9 @@ def _worst_text(c: Check) -> str:
     worst = "worst" if c.exact else "all above"
     txt = f"{worst} {_fmt(c.value)} {c.unit} (limit {op} {lim} {c.unit})"
     if c.drones:
-        who = "drones " + ",".join(str(d) for d in c.drones[:6])
+        who = ("drones " if len(c.drones) > 1 else "drone ") + ",".join(
+            str(d) for d in c.drones[:6]
+        )
         txt += f" {who}"
     if c.time is not None:
         txt += f" at t={c.time:.2f} s"
