@@ -278,6 +278,8 @@ def test_report_outputs(show, tmp_path):
     cases = root.findall(".//testcase")
     names = {c.get("name") for c in cases}
     assert "min_separation [ring]" in names and "max_speed_xy [ring -> descend]" in names
+    assert "arrival [ring]" in names and "arrival [lift -> ring]" not in names
+    assert "land [show]" in names and "max_flight_time [show]" in names
     failed = {c.get("name") for c in cases if c.find("failure") is not None}
     assert "max_speed_xy [ring -> descend]" in failed
     assert "max_speed_xy [ring]" not in failed
@@ -428,3 +430,39 @@ def test_shrinking_turning_formation(dtype):
     assert abs(first - t_cross) < 0.1
     n_close = len(rep.findings)
     assert n_close == 60  # every lattice-neighbour pair (2 * 6 * 5), once each
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(-3e-5, 3e-5), st.floats(10.0, 400.0))
+def test_float32_kinematics_decided_in_float64(seed, rel, offset):
+    """Speeds and accelerations within a hair of the limit: the verdict on float32 data is
+    the one float64 arithmetic gives on the same float32 numbers."""
+    rng = np.random.default_rng(seed)
+    T, n = 12, 5
+    lim = Limits(min_separation=0.1)
+    v = lim.max_speed_xy * (1 + rel)
+    t = np.arange(T) / RATE
+    pos = np.zeros((T, n, 3))
+    pos[:, :, 0] = offset + v * t[:, None] + np.arange(n) * 3.0
+    pos[:, :, 1] = rng.uniform(-50, 50, size=n)
+    pos[:, :, 2] = 20.0
+    pos[T // 2 :, 2, 2] += (
+        0.5 * lim.max_acceleration * (1 + rel) * (t[T // 2 :] - t[T // 2 - 1]) ** 2
+    )
+    p32 = pos.astype(np.float32)
+    rep = verify(t, p32, limits=lim, plan=None)
+    p = p32.astype(np.float64)
+    V = np.diff(p, axis=0) * RATE
+    sxy = np.hypot(V[..., 0], V[..., 1])
+    A = np.linalg.norm(np.diff(V, axis=0) * RATE, axis=2)
+    assert rep.check("max_speed_xy").passed == bool(sxy.max() <= lim.max_speed_xy)
+    assert rep.check("max_speed_xy").value == pytest.approx(sxy.max(), rel=1e-12)
+    assert rep.check("max_acceleration").passed == bool(A.max() <= lim.max_acceleration)
+
+
+def test_single_frame_and_static_show():
+    pos = HomeGrid(spacing=1.0).positions(9)[None]
+    rep = verify(np.array([0.0]), pos, limits=Limits(), plan=None)
+    (c,) = [c for c in rep.checks if c.name == "min_separation"]
+    assert not c.passed and c.value == pytest.approx(1.0)
+    assert len(only(rep, "min_separation")) == 20  # 3 x 3 grid: 12 edges + 8 diagonals (1.41 m)
