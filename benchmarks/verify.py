@@ -3,8 +3,8 @@
     python benchmarks/verify.py [N ...]          (default: 1000 10000 20000)
 
 The show (float32 positions, generated segment by segment): take off from the home grid
-(3 m), shrink to a 2 m layer at 40 m, morph into a wave, hold, turn 45 degrees, hold,
-morph into a dome, hold, come back to the lifted grid and land. Moves are synchronised
+(3 m), shrink to a 2 m layer at 40 m, morph into a wave, hold, twist (up to 15 degrees at
+the rim), hold, morph into a dome, hold, untwist, come back to the lifted grid and land. Moves are synchronised
 min-jerk moves, so the show passes every check (min separation > 1.5 m). Prints one row
 per fleet size: frames, time of the whole verify call, time of the separation pass, tree
 builds and candidate pair-intervals evaluated.
@@ -42,7 +42,12 @@ def keyframes(n: int) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     layer = home * (2.0 / 3.0) + [0, 0, 40]
     wave = layer.copy()
     wave[:, 2] += 8 * np.sin(2 * np.pi * layer[:, 0] / 60.0)
-    turned = rot_z(layer, 45.0)
+    # a twist: the layer turns by up to 15 degrees, more at the rim (not a rigid motion)
+    rad = np.hypot(layer[:, 0], layer[:, 1])
+    turned = layer.copy()
+    th = np.radians(15.0) * rad / rad.max()
+    turned[:, 0] = np.cos(th) * layer[:, 0] - np.sin(th) * layer[:, 1]
+    turned[:, 1] = np.sin(th) * layer[:, 0] + np.cos(th) * layer[:, 1]
     r2 = (turned[:, :2] ** 2).sum(axis=1)
     dome = turned.copy()
     dome[:, 2] += 30 * (1 - r2 / r2.max())
@@ -59,7 +64,7 @@ def keyframes(n: int) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
         (410, dome, "dome"),
         (440, dome, "dome"),
         (500, turned, "flat2"),
-        (560, rot_z(turned, -45.0), "unturned"),
+        (560, layer, "unturned"),
         (590, lift, "lift2"),
         (600, home, "land"),
     ]

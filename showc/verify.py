@@ -1700,14 +1700,14 @@ def _limits_dict(lim: Limits) -> dict[str, Any]:
             "polygon": [list(map(float, p)) for p in g.polygon] if g.polygon else None,
         }
     return {
-        "min_separation": lim.min_separation,
-        "max_speed_xy": lim.max_speed_xy,
-        "max_speed_up": lim.max_speed_up,
-        "max_speed_down": lim.max_speed_down,
-        "max_acceleration": lim.max_acceleration,
-        "max_altitude": lim.max_altitude,
-        "arrival_tolerance": lim.arrival_tolerance,
-        "max_flight_time": lim.max_flight_time,
+        "min_separation": _num(lim.min_separation),
+        "max_speed_xy": _num(lim.max_speed_xy),
+        "max_speed_up": _num(lim.max_speed_up),
+        "max_speed_down": _num(lim.max_speed_down),
+        "max_acceleration": _num(lim.max_acceleration),
+        "max_altitude": _num(lim.max_altitude),
+        "arrival_tolerance": _num(lim.arrival_tolerance),
+        "max_flight_time": _num(lim.max_flight_time),
         "geofence": gd,
     }
 
