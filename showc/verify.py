@@ -532,7 +532,9 @@ def verify(
 
     finite = np.ones(positions.shape[1], dtype=bool)
     for f0 in range(0, positions.shape[0], 256):
-        finite &= np.isfinite(positions[f0 : f0 + 256]).all(axis=(0, 2))
+        # a sum over frames is NaN/inf exactly when a term is (float64: no overflow)
+        tot = positions[f0 : f0 + 256].sum(axis=0, dtype=np.float64)
+        finite &= np.isfinite(tot).all(axis=1)
     bad = np.flatnonzero(~finite)
     checks["finite"] = Check(
         "finite",
@@ -761,13 +763,15 @@ def _epoch(
     ymax = float(np.abs(Y64).max(initial=0.0))
     limit = horizon + skin
     D2 = np.zeros(N, dtype=work)
+    w_mean = np.full(N, 1.0 / N, dtype=work)
     sigma, pad = 1.0, 0.0
     M_prev, sv_prev = np.eye(3), 1.0
     b, step = a, 2
     while b < T - 1 and b - a < max_epoch:
         n = min(step, T - 1 - b, max_epoch - (b - a))
         X = P[b + 1 : b + 1 + n]
-        mX = X.mean(axis=1, dtype=np.float64)  # (n, 3): the offset m(t)
+        # (n, 3): the offset m(t), the fleet's mean (any common vector is sound)
+        mX = np.matmul(w_mean, X).astype(np.float64)
         if var > 0:
             cov = np.matmul(X.transpose(0, 2, 1), Y).astype(np.float64) / N
             Uu, S, Vt = np.linalg.svd(cov)
