@@ -307,8 +307,9 @@ class Report:
         Testcases are named ``"<check> [<window>]"`` with the plan's labels (``"ring"``,
         ``"ring -> star"``): the time-based checks get one per window, ``arrival``/``hold``
         one per formation, the others (``land``, ``max_flight_time``, findings from earlier
-        stages) one ``[show]`` testcase. A testcase fails when a violation of its check
-        overlaps its window; violations outside every window land on a ``[show]`` testcase.
+        stages) one ``[show]`` testcase, or one per window their findings name (``where``).
+        A testcase fails when a violation of its check overlaps its window; violations
+        outside every window land on a ``[show]`` testcase.
         """
         name = self.name or "show"
         suite = ET.Element("testsuite", name=f"showc check {name}")
@@ -333,7 +334,13 @@ class Report:
                 placed.update(id(f) for f in hit)
                 per_window.append((w.label, hit))
             rest = [f for f in fs if id(f) not in placed]
-            if rest or not mine:
+            if not mine:  # not time-windowed: group by the label a finding names, if any
+                labels = {w.label for w in windows}
+                named: dict[str, list[Finding]] = {}
+                for f in rest:
+                    named.setdefault(f.where if f.where in labels else "show", []).append(f)
+                per_window += sorted(named.items()) or [("show", [])]
+            elif rest:
                 per_window.append(("show", rest))
             for label, hit in per_window:
                 case = ET.SubElement(

@@ -240,6 +240,9 @@ def test_external_findings_fail_under_their_own_name(show):
     assert rep.check("spacing").passed is False
     assert f in rep.findings
     assert "spacing" in rep.summary()
+    cases = ET.fromstring(rep.to_junit()).findall(".//testcase")
+    (case,) = [c for c in cases if c.get("name").startswith("spacing")]
+    assert case.get("name") == "spacing [ring]" and case.find("failure") is not None
 
 
 def test_nan_positions_fail(show):
