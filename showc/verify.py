@@ -1064,13 +1064,15 @@ class _Tracker:
         fn: Callable[[np.ndarray], np.ndarray] | None = None,
         margin: float = 0.0,
         exact: Callable[[np.ndarray], np.ndarray] | None = None,
+        cols: np.ndarray | None = None,
     ) -> None:
         """Screen ``vals`` (F, N) for indices k0..k0+F-1.
 
         ``fn`` maps the screening values to the checked quantity (monotone increasing, e.g.
         ``sqrt`` of squared speeds; identity when None). Rows whose peak is within ``margin``
         of the limit are recomputed by ``exact(indices) -> (len, N) float64`` when given,
-        so float32 screening never decides a pass or a fail.
+        so float32 screening never decides a pass or a fail. ``cols`` (N,) maps columns to
+        drone ids when ``vals`` holds only some drones.
         """
         if vals.size == 0:
             return
@@ -1094,8 +1096,11 @@ class _Tracker:
             arg[sus] = a2
             fi, n = np.nonzero(ev > self.limit)
             f, hv = sus[fi], ev[fi, n]
-        self.peak[k0 : k0 + len(rows)] = pk
-        self.arg[k0 : k0 + len(rows)] = arg
+        if cols is not None:
+            arg, n = cols[arg], cols[n]
+        better = pk > self.peak[k0 : k0 + len(rows)]
+        self.peak[k0 : k0 + len(rows)] = np.where(better, pk, self.peak[k0 : k0 + len(rows)])
+        self.arg[k0 : k0 + len(rows)] = np.where(better, arg, self.arg[k0 : k0 + len(rows)])
         if f.size:
             room = max(self.max_hits - self.n_hits, 0)
             if f.size > room:
@@ -1333,47 +1338,77 @@ def _geofence(
 ) -> tuple[Check, list[Finding]]:
     """Box/floor/ceiling on frames (convex: frames suffice); polygon on segments.
 
-    For a polygon, drones whose bounding box over a block of frames is farther inside than
-    its half diagonal are cleared at once; the others are checked frame by frame and segment
-    by segment (a segment between two inside points can still leave a non-convex polygon).
+    Per block of frames each drone's bounding box gives its exact worst box excess at once;
+    only drones that leave the box are then evaluated frame by frame. For a polygon, drones
+    whose bounding box is farther inside than its half diagonal are cleared; the others are
+    checked frame by frame and segment by segment (a segment between two inside points can
+    still leave a non-convex polygon).
     """
     T, N = P.shape[:2]
     tr = _Tracker("geofence", 0.0, "m", T, 2_000_000)
     if g.polygon is not None:
         poly = np.asarray(g.polygon, dtype=np.float64)
         ea, eb = poly, np.roll(poly, -1, axis=0)
+    worst = (-np.inf, -1, -1)  # (excess, drone, frame): clearance when nothing is outside
     for f0 in range(0, T, opt.chunk):
         f1 = min(T, f0 + opt.chunk)  # frames f0..f1-1 (+ segment to f1 if any)
-        X = P[f0:f1].astype(np.float64)
-        ex = _box_excess(X, g)
+        X = P[f0:f1]
+        lo3 = X.min(axis=0).astype(np.float64)
+        hi3 = X.max(axis=0).astype(np.float64)
+        e = np.maximum.reduce(
+            [
+                g.xmin - lo3[:, 0],
+                hi3[:, 0] - g.xmax,
+                g.ymin - lo3[:, 1],
+                hi3[:, 1] - g.ymax,
+                g.floor - lo3[:, 2],
+                hi3[:, 2] - g.ceiling,
+            ]
+        )  # (N,) exact worst box excess of each drone over the block
+        cand = e > 0
+        sus = np.zeros(0, dtype=np.int64)
         if g.polygon is not None:
-            np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
-            Xs = P[f0 : min(T, f1 + 1)].astype(np.float64)  # include next frame for segments
-            lo, hi = Xs[..., :2].min(axis=0), Xs[..., :2].max(axis=0)
+            Xs = P[f0 : min(T, f1 + 1), :, :2]  # include the next frame for the segments
+            lo, hi = Xs.min(axis=0).astype(np.float64), Xs.max(axis=0).astype(np.float64)
             c = 0.5 * (lo + hi)
             h = 0.5 * np.linalg.norm(hi - lo, axis=1)
             clear = _inside_poly(c, ea, eb) & (_point_seg_dist(c, ea, eb).min(axis=1) > h)
             sus = np.flatnonzero(~clear)
-            if sus.size:
-                pts = X[:, sus, :2].reshape(-1, 2)
-                pe = _poly_excess(pts, ea, eb).reshape(len(X), sus.size)
-                if len(Xs) > 1:
-                    p, q = Xs[:-1, sus, :2].reshape(-1, 2), Xs[1:, sus, :2].reshape(-1, 2)
-                    cr = _crosses(p, q, ea, eb).reshape(len(Xs) - 1, sus.size)
-                    fi, mi = np.nonzero(cr)
-                    if fi.size:
-                        # amount: farthest of 17 points along the segment outside the polygon
-                        s = np.linspace(0, 1, 17)
-                        seg = (
-                            Xs[fi, sus[mi], None, :2] * (1 - s[None, :, None])
-                            + Xs[fi + 1, sus[mi], None, :2] * s[None, :, None]
-                        )
-                        amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
-                        amt = np.maximum(amt.max(axis=1), 1e-9)
-                        pe[fi, mi] = np.maximum(pe[fi, mi], amt)
-                ex[:, sus] = np.maximum(ex[:, sus], pe)
-        tr.feed(ex, f0)
+            cand[sus] = True
+        d = int(np.argmax(e))
+        if e[d] > worst[0]:
+            fr = int(np.argmax(_box_excess(X[:, d].astype(np.float64), g)))
+            worst = (float(e[d]), d, f0 + fr)
+        cols = np.flatnonzero(cand)
+        if not cols.size:
+            continue
+        ex = _box_excess(X[:, cols].astype(np.float64), g)  # (F, m)
+        if g.polygon is not None:
+            np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
+            where_sus = np.searchsorted(cols, sus)
+            Xs64 = P[f0 : min(T, f1 + 1)][:, sus, :2].astype(np.float64)
+            pe = _poly_excess(Xs64[: len(X)].reshape(-1, 2), ea, eb).reshape(len(X), sus.size)
+            if len(Xs64) > 1:
+                p, q = Xs64[:-1].reshape(-1, 2), Xs64[1:].reshape(-1, 2)
+                cr = _crosses(p, q, ea, eb).reshape(len(Xs64) - 1, sus.size)
+                fi, mi = np.nonzero(cr)
+                if fi.size:
+                    # amount: farthest of 17 points along the segment outside the polygon
+                    sgrid = np.linspace(0, 1, 17)
+                    seg = (
+                        Xs64[fi, mi, None, :] * (1 - sgrid[None, :, None])
+                        + Xs64[fi + 1, mi, None, :] * sgrid[None, :, None]
+                    )
+                    amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
+                    amt = np.maximum(amt.max(axis=1), 1e-9)
+                    pe[fi, mi] = np.maximum(pe[fi, mi], amt)
+            ex[:, where_sus] = np.maximum(ex[:, where_sus], pe)
+        tr.feed(ex, f0, cols=cols)
     c, fs = tr.result(times, 0, "outside the geofence by")
+    if not fs and worst[1] >= 0:
+        v = worst[0] if g.polygon is None else max(worst[0], 0.0)
+        v = v if math.isfinite(v) else None
+        c = Check("geofence", True, v, 0.0, "m", "max", (worst[1],), float(times[worst[2]]))
     return c, fs
 
 

@@ -91,6 +91,16 @@ def test_clean_show_passes(show):
     assert rep.series.speed_xy.shape == times.shape
 
 
+def test_geofence_clearance_reported(show):
+    times, pos, plan = show
+    fence = Geofence(floor=-1.0, ceiling=30.0, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.0)  # 1 m above the floor on the ground
+    fence = Geofence(floor=-5.0, ceiling=21.5, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.5) and 20.0 <= c.time <= 30.0  # the ring
+
+
 def test_clean_show_float32_passes(show):
     times, pos, plan = show
     rep = verify(times, pos.astype(np.float32), limits=LIMITS, plan=plan)
