@@ -1449,6 +1449,8 @@ def _schedule(
     for k in range(1, K - 1):
         if (k - 1) in hold_seg:  # the end of a hold: covered by the hold check
             continue
+        if kt[k] == kt[k - 1] and np.array_equal(kp[k], kp[k - 1]):  # repeated keyframe
+            continue
         t = float(kt[k])
         if not t_lo <= t <= t_hi:
             arr_f.append(not_covered("arrival", t, labels[k]))

@@ -479,3 +479,23 @@ def test_single_frame_and_static_show():
     (c,) = [c for c in rep.checks if c.name == "min_separation"]
     assert not c.passed and c.value == pytest.approx(1.0)
     assert len(only(rep, "min_separation")) == 20  # 3 x 3 grid: 12 edges + 8 diagonals (1.41 m)
+
+
+def test_keyframes_between_frames_are_interpolated():
+    """A keyframe at 1.234 s (not on the 10 Hz grid) is checked at 1.234 s exactly."""
+    times = np.arange(0, 31) / RATE
+    pos = np.zeros((len(times), 1, 3))
+    pos[:, 0, 0] = 2.0 * times  # 2 m/s along x
+    pos[:, 0, 2] = 5.0
+    at = 1.234
+    target = np.array([[2.0 * at, 0.0, 5.0]])
+    kp = np.stack([pos[0], target, pos[-1]])
+    plan = FlightPlan(
+        np.array([0.0, at, 3.0]), kp, np.zeros((3, 1, 4), np.uint8), ("home", "dot", "land")
+    )
+    lim = Limits(arrival_tolerance=0.01)
+    assert verify(times, pos, limits=lim, plan=plan).check("arrival").passed
+    kp[1, 0, 0] += 0.05  # 5 cm ahead of where the drone is at 1.234 s
+    rep = verify(times, pos, limits=lim, plan=plan)
+    (f,) = only(rep, "arrival")
+    assert f.time == pytest.approx(at) and f.value == pytest.approx(0.05)
