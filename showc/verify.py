@@ -88,6 +88,8 @@ class VerifyOptions:
     series and the closest approach; above it the series is clipped to ``horizon`` (the true
     value is at least that). ``chunk``: frames processed per vectorised block of the per-drone checks; ``block``:
     pair-intervals per vectorised block of the separation narrow phase (sized for cache).
+    ``max_pairs``: most candidate pairs listed at once; a degenerate input that needs more
+    fails ``min_separation`` for that stretch instead of exhausting memory.
     ``float32_screen``: run the pair narrow phase in float32 and re-evaluate every pair
     within ``screen_margin`` of a limit in float64.
     """
@@ -96,6 +98,7 @@ class VerifyOptions:
     horizon: float | None = None
     chunk: int = 128
     block: int = 1 << 15
+    max_pairs: int = 20_000_000
     max_epoch: int = 600
     float32_screen: bool = True
     screen_margin: float = 1e-3
@@ -820,24 +823,33 @@ def _epoch(
 
 
 def _candidates(
-    Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float
-) -> tuple[np.ndarray, np.ndarray]:
+    Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float, max_pairs: int
+) -> tuple[np.ndarray, np.ndarray] | int:
     """Every pair (i < j) with sigma |Pa_i - Pa_j| - D_i - D_j < horizon: (M,), (M,) int64.
 
     Drones with D <= skin / 2 ("slow") are paired by one fixed-radius tree query; the few
     fast ones (a drone that jumps) query with their own radius, so one outlier cannot blow
-    the radius up for the whole fleet.
+    the radius up for the whole fleet. When more than ``max_pairs`` pairs would have to be
+    listed (a degenerate input: drones piled up or teleporting) returns that count instead.
     """
+    N = len(Pa)
     tree = cKDTree(Pa)
     slow = D <= skin / 2
     d_slow = float(D[slow].max(initial=0.0))
-    pairs = tree.query_pairs((horizon + 2 * d_slow) / sigma, output_type="ndarray")
-    pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    r_slow = (horizon + 2 * d_slow) / sigma
     fast = np.flatnonzero(~slow)
+    r = (horizon + D[fast] + float(D.max())) / sigma
+    if N * (N - 1) // 2 > max_pairs:  # count before listing (bounded memory)
+        n = (int(tree.query_ball_point(Pa, r_slow, return_length=True).sum()) - N) // 2
+        if fast.size:
+            n += int(tree.query_ball_point(Pa[fast], r, return_length=True).sum())
+        if n > max_pairs:
+            return n
+    pairs = tree.query_pairs(r_slow, output_type="ndarray")
+    pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
     if fast.size:
         both = slow[pi_] & slow[pj_]
         pi_, pj_ = pi_[both], pj_[both]
-        r = (horizon + D[fast] + float(D.max())) / sigma
         lists = tree.query_ball_point(Pa[fast], r, return_sorted=False)
         cnt = np.array([len(x) for x in lists], dtype=np.int64)
         other = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists])
@@ -867,6 +879,7 @@ def _separation(
     ipair = np.full((n_int, 2), -1, dtype=np.int64)
     itime = np.full(n_int, np.nan)
     hits: list[tuple[np.ndarray, ...]] = []
+    overflow: list[Finding] = []
     builds = 0
     pair_frames = 0
     dt = np.diff(times)
@@ -878,8 +891,24 @@ def _separation(
     a = 0
     while a < n_int:
         b, D, sigma = _epoch(P, a, horizon, opt.skin, opt.max_epoch, 32)
-        pi_, pj_ = _candidates(P[a].astype(np.float64), D, sigma, horizon, opt.skin)
+        cand = _candidates(P[a].astype(np.float64), D, sigma, horizon, opt.skin, opt.max_pairs)
         builds += 1
+        if isinstance(cand, int):  # cannot be itemised: fail the epoch, never pass it
+            overflow.append(
+                Finding(
+                    "min_separation",
+                    f"{cand} drone pairs may come within {horizon:g} m during "
+                    f"{times[a]:.2f}-{times[b]:.2f} s, more than can be checked pair by pair "
+                    f"({opt.max_pairs}): drones piled up or jumping; not verified",
+                    time=float(times[a]),
+                    end=float(times[b]),
+                    limit=min_sep,
+                )
+            )
+            imin2[a:b] = 0.0
+            a = b
+            continue
+        pi_, pj_ = cand
         M = len(pi_)
         if M == 0:
             a = b
@@ -994,9 +1023,12 @@ def _separation(
                     limit=min_sep,
                 )
             )
+    findings += overflow
     if n_int and np.isfinite(imin).any():
         k = int(np.argmin(imin))
         best, bt, bp = float(imin[k]), float(itime[k]), tuple(int(x) for x in ipair[k])
+        if bp[0] < 0:  # an epoch that could not be itemised
+            bt, bp = float(times[k]), ()
     elif not n_int and np.isfinite(ser[0]) and pr[0, 0] >= 0:
         best, bt, bp = float(ser[0]), float(times[0]), tuple(int(x) for x in pr[0])
     else:

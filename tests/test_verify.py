@@ -499,3 +499,17 @@ def test_keyframes_between_frames_are_interpolated():
     rep = verify(times, pos, limits=lim, plan=plan)
     (f,) = only(rep, "arrival")
     assert f.time == pytest.approx(at) and f.value == pytest.approx(0.05)
+
+
+def test_degenerate_pile_up_fails_without_exhausting_memory():
+    """400 drones piled on 4 spots: more pairs than the budget fails, never passes."""
+    rng = np.random.default_rng(1)
+    T, n = 5, 400
+    pos = np.repeat(rng.integers(0, 2, size=(1, n, 3)).astype(float), T, axis=0)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(), plan=None, options=VerifyOptions(max_pairs=1000))
+    c = rep.check("min_separation")
+    assert not c.passed and c.value == 0.0
+    assert any("not verified" in f.message for f in only(rep, "min_separation"))
+    full = verify(times, pos, limits=Limits(), plan=None)  # within the default budget
+    assert not full.check("min_separation").passed and full.check("min_separation").value == 0.0
