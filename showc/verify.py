@@ -840,7 +840,13 @@ def _candidates(
     fast = np.flatnonzero(~slow)
     r = (horizon + D[fast] + float(D.max())) / sigma
     if N * (N - 1) // 2 > max_pairs:  # count before listing (bounded memory)
-        n = (int(tree.query_ball_point(Pa, r_slow, return_length=True).sum()) - N) // 2
+        # a strided sample first: the full count only when the sample says it is crowded
+        idx = np.arange(0, N, max(1, N // 512))
+        m = int(tree.query_ball_point(Pa[idx], r_slow, return_length=True).sum()) - len(idx)
+        est = m * N / len(idx) / 2
+        n = 0
+        if est > max_pairs / 8 or fast.size:
+            n = (int(tree.query_ball_point(Pa, r_slow, return_length=True).sum()) - N) // 2
         if fast.size:
             n += int(tree.query_ball_point(Pa[fast], r, return_length=True).sum())
         if n > max_pairs:
