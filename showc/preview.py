@@ -39,6 +39,7 @@ __all__ = [
     "NearMisses",
     "Preview",
     "PreviewSettings",
+    "finding_time",
     "formation_label",
     "frame_at",
     "near_misses",
@@ -51,6 +52,7 @@ WARNING_RGB = (255, 176, 0)  # pairs closer than the warning margin
 FOCUS_RGB = (255, 255, 255)  # drones of the finding last jumped to
 MAX_FINDINGS_LISTED = 200
 MAX_DRAWN_PAIRS = 5000  # closest pairs drawn as lines; every flagged drone gets a halo
+TRAIL_SEGMENT_BUDGET = 120_000  # trail segments per frame: big fleets get fewer per drone
 STEP_OPTIONS = ("\u25c0 frame", "frame \u25b6")
 
 
@@ -59,10 +61,11 @@ class PreviewSettings:
     """How the preview looks and plays.
 
     ``fps``: most scene updates per second while playing. ``drone_size``: rendered diameter
-    of a drone's light in m (None: chosen from the show's extent so drones stay visible
-    from the audience camera). ``warn_factor``: the amber margin is
+    of a drone's light in m (None: from the show's extent so drones stay visible from the
+    audience camera, at most 0.6 x the formations' typical spacing so neighbours stay apart). ``warn_factor``: the amber margin is
     ``min_separation * warn_factor``. ``trail_seconds`` / ``trail_samples``: length of the
-    optional trails in s and how many segments each has. ``stars``: faint stars in the sky.
+    optional trails in s and how many segments each has (fewer for big fleets, at most
+    ``TRAIL_SEGMENT_BUDGET`` in all). ``stars``: faint stars in the sky.
     """
 
     fps: float = 30.0
@@ -193,6 +196,15 @@ def _findings(report: Any) -> tuple[Finding, ...]:
     return tuple(sorted(items, key=lambda f: (f.time is None, f.time or 0.0)))
 
 
+def finding_time(f: Finding) -> float | None:
+    """Where to look at a finding, s: mid-interval if ``end`` is known, else ``time``."""
+    if f.time is None:
+        return None
+    if f.end is not None and f.end >= f.time:
+        return 0.5 * (f.time + f.end)
+    return float(f.time)
+
+
 def _finding_text(f: Finding) -> str:
     when = f"{f.time:.2f} s" if f.time is not None else "-"
     drones = ",".join(str(d) for d in f.drones[:4]) + ("..." if len(f.drones) > 4 else "")
@@ -228,6 +240,21 @@ def _home_spacing(home: np.ndarray) -> float:
     d, _ = cKDTree(home[:, :2]).query(home[:, :2], k=2)
     spacing = float(np.median(d[:, 1]))
     return spacing if spacing > 0 else 3.0
+
+
+def _formation_spacing(plan: FlightPlan | None, positions: np.ndarray) -> float:
+    """Smallest median nearest-neighbour distance over the formation keyframes, m.
+
+    Uses the plan's keyframes between home and land (or the middle frame without a plan).
+    """
+    if plan is not None and len(plan.times) > 2:
+        frames = [np.asarray(plan.positions[k]) for k in range(1, len(plan.times) - 1)]
+    else:
+        frames = [np.asarray(positions[len(positions) // 2])]
+    if frames[0].shape[0] < 2:
+        return math.inf
+    spacings = [np.median(cKDTree(f).query(f, k=2)[0][:, 1]) for f in frames]
+    return float(min(spacings))
 
 
 def audience_camera(
@@ -288,22 +315,28 @@ class Preview:
         self._trail_seconds = float(settings.trail_seconds)
         self._focus: tuple[int, ...] = ()
         self._sent_colors: np.ndarray | None = None
+        self._trail_colors_for: np.ndarray | None = None
+        self._trail_colors_len = 0
         self._status_text = ""
         self.near = near_misses(np.zeros((0, 3)), 1.0, 1.0)
         self.frames_rendered = 0
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self._scrub_lock = threading.Lock()
+        self._scrub_target = self._time
 
         self._lo, self._hi = _bounds(self.positions, self.plan)
         self._fov = math.radians(50.0)
         self._eye, self._look = audience_camera(self._lo, self._hi, self._fov)
         span = float(np.linalg.norm(self._eye - self._look))
         self._span = span
-        self.drone_size = (
-            float(settings.drone_size)
-            if settings.drone_size is not None
-            else max(0.5, round(span / 220.0, 2))
-        )
+        if settings.drone_size is not None:
+            self.drone_size = float(settings.drone_size)
+        else:
+            # Big enough to see from the audience camera, small enough that neighbours in
+            # a formation stay apart.
+            spacing = _formation_spacing(self.plan, self.positions)
+            self.drone_size = round(min(max(0.5, span / 220.0), max(0.2, 0.6 * spacing)), 2)
         self._build_scene()
         self._build_gui()
         self.set_time(self._time)
@@ -317,6 +350,8 @@ class Preview:
             raise InputError(
                 None, f"preview: positions must be (T, N, 3) with T={len(t)}, got {p.shape}"
             )
+        if p.shape[1] == 0:
+            raise InputError(None, "preview: the show has no drones")
         if c.ndim != 3 or c.shape[:2] != p.shape[:2] or c.shape[2] not in (3, 4):
             raise InputError(
                 None, f"preview: colors must be (T, N, 4) matching positions, got {c.shape}"
@@ -369,8 +404,8 @@ class Preview:
             plane="xy",
             cell_size=spacing,
             section_size=spacing,
-            cell_color=(70, 84, 116),
-            section_color=(70, 84, 116),
+            cell_color=(50, 60, 88),
+            section_color=(50, 60, 88),
             plane_color=(12, 15, 26),
             plane_opacity=1.0,
             shadow_opacity=0.0,
@@ -489,16 +524,23 @@ class Preview:
             self.safety_md = gui.add_markdown(self._safety_text())
             self.overlay_checkbox = gui.add_checkbox("Near-miss overlay", initial_value=True)
             self.near_md = gui.add_markdown("")
-            listed = [
-                f"{i + 1}. {_finding_text(f)}"
-                for i, f in enumerate(self.findings[:MAX_FINDINGS_LISTED])
-            ]
-            self._finding_options = listed or ["(no findings)"]
+            counts: dict[str, int] = {}
+            for f in self.findings:
+                counts[f.check] = counts.get(f.check, 0) + 1
+            kinds = sorted(counts, key=lambda c: (c != "min_separation", -counts[c], c))
+            self._filters = {f"all ({len(self.findings)})": None}
+            self._filters.update({f"{c} ({counts[c]})": c for c in kinds})
+            self.check_dropdown = gui.add_dropdown(
+                "Show", options=list(self._filters), initial_value=next(iter(self._filters))
+            )
+            self._listed: list[int] = []
+            self._finding_options: list[str] = ["(no findings)"]
             self.findings_dropdown = gui.add_dropdown(
                 "Findings", options=self._finding_options, initial_value=self._finding_options[0]
             )
+            self._list_findings(None)
             self.finding_button = gui.add_button(
-                "Go to finding", icon=viser.Icon.ALERT_TRIANGLE, disabled=not listed
+                "Go to finding", icon=viser.Icon.ALERT_TRIANGLE, disabled=not self.findings
             )
         with gui.add_folder("View"):
             self.trails_checkbox = gui.add_checkbox("Trails", initial_value=False)
@@ -515,7 +557,7 @@ class Preview:
             self.home_checkbox = gui.add_checkbox("Ground and home grid", initial_value=True)
             self.camera_button = gui.add_button("Audience view", icon=viser.Icon.CAMERA)
 
-        self.time_slider.on_update(self._guard(lambda ev: self.set_time(ev.target.value)))
+        self.time_slider.on_update(self._guard(lambda ev: self.scrub(ev.target.value)))
         self.play_button.on_click(self._guard(lambda ev: self.toggle()))
         self.step_buttons.on_click(
             self._guard(lambda ev: self.step(-1 if ev.target.value == STEP_OPTIONS[0] else +1))
@@ -529,6 +571,9 @@ class Preview:
         )
         self.formation_button.on_click(
             self._guard(lambda ev: self.jump_to_formation(self.formation_dropdown.value))
+        )
+        self.check_dropdown.on_update(
+            self._guard(lambda ev: self._list_findings(self._filters.get(ev.target.value)))
         )
         self.findings_dropdown.on_update(self._guard(lambda ev: self._jump_selected_finding()))
         self.finding_button.on_click(self._guard(lambda ev: self._jump_selected_finding()))
@@ -616,6 +661,23 @@ class Preview:
             self._anchor()
             self._render()
 
+    def scrub(self, t: float) -> None:
+        """``set_time`` for a stream of slider events: only the newest waiting one renders.
+
+        A browser sends slider positions faster than a large show renders; events that
+        arrive while a render is in progress are coalesced instead of queueing up.
+        """
+        self._scrub_target = float(t)
+        while self._scrub_lock.acquire(blocking=False):
+            try:
+                target = self._scrub_target
+                self.set_time(target)
+            finally:
+                self._scrub_lock.release()
+            if self._scrub_target == target:
+                return
+        # Another thread is rendering; it re-reads _scrub_target when it finishes.
+
     def play(self) -> None:
         """Start playing from the current time (from the start when at the end)."""
         with self._lock:
@@ -676,19 +738,36 @@ class Preview:
             self.set_time(t)
 
     def jump_to_finding(self, index: int) -> None:
-        """Pause at finding ``index`` (of ``self.findings``), mark its drones, aim cameras."""
+        """Pause at finding ``index`` (of ``self.findings``), mark its drones, aim cameras.
+
+        Goes to ``finding_time(f)``: the middle of the violating interval when it is known
+        (for a pair on straight segments that is its closest approach), else its start.
+        """
         with self._lock:
             f = self.findings[index]
             self._focus = tuple(int(d) for d in f.drones if 0 <= int(d) < self.n_drones)
             self.pause()
-            self.set_time(f.time if f.time is not None else self._time)
+            t = finding_time(f)
+            self.set_time(t if t is not None else self._time)
             if self._focus:
                 self._aim_cameras(self._frame_positions[list(self._focus)].mean(axis=0))
 
     def _jump_selected_finding(self) -> None:
         value = self.findings_dropdown.value
-        if value in self._finding_options and self.findings:
-            self.jump_to_finding(self._finding_options.index(value))
+        if value in self._finding_options and self._listed:
+            self.jump_to_finding(self._listed[self._finding_options.index(value)])
+
+    def _list_findings(self, check: str | None) -> None:
+        """Fill the findings list with the first findings of ``check`` (None: all), by time."""
+        with self._lock:
+            self._listed = [
+                i for i, f in enumerate(self.findings) if check is None or f.check == check
+            ][:MAX_FINDINGS_LISTED]
+            options = [f"{i + 1}. {_finding_text(self.findings[i])}" for i in self._listed]
+            self._finding_options = options or ["(no findings)"]
+            with self._writing_gui():  # refilling the list must not jump
+                self.findings_dropdown.options = self._finding_options
+                self.findings_dropdown.value = self._finding_options[0]
 
     def set_overlay(self, on: bool) -> None:
         """Show or hide the near-miss overlay."""
@@ -834,20 +913,23 @@ class Preview:
         if not self._trails:
             self.trail_lines.visible = False
             return
-        k = max(int(self.settings.trail_samples), 1)
+        n = self.n_drones
+        k = max(1, min(int(self.settings.trail_samples), TRAIL_SEGMENT_BUDGET // n))
         ts = self._time - np.linspace(0.0, self._trail_seconds, k + 1)
         ts = ts[ts >= self.times[0]]
         if len(ts) < 2:
             self.trail_lines.visible = False
             return
         frames = np.stack([frame_at(self.times, self.positions, self.colors, t)[0] for t in ts])
-        n = self.n_drones
         seg = np.stack([frames[:-1], frames[1:]], axis=2).reshape(-1, 2, 3)  # (k*n, 2, 3)
-        fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
-        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3))
-        col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
         self.trail_lines.points = seg
-        self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+        rgb = self._sent_colors if self._sent_colors is not None else np.zeros((n, 3), np.uint8)
+        if self._trail_colors_for is not rgb or self._trail_colors_len != len(ts):
+            # Fading colours change only with the LEDs (or the trail length): not every frame.
+            fade = np.linspace(0.8, 0.0, len(ts))  # brightness at each sample, newest first
+            col = np.stack([fade[:-1], fade[1:]], axis=1)[:, None, :, None] * rgb[None, :, None, :]
+            self.trail_lines.colors = col.reshape(-1, 2, 3).astype(np.uint8)
+            self._trail_colors_for, self._trail_colors_len = rgb, len(ts)
         self.trail_lines.visible = True
 
     def _render_gui(self) -> None:
@@ -861,7 +943,7 @@ class Preview:
             if text != self._status_text:
                 self.status_md.content = text
                 self._status_text = text
-                label = self.formation
+                label = self.formation.split(" -> ")[-1]  # in a transition: where it goes
                 if label in self.formation_names and self.formation_dropdown.value != label:
                     self.formation_dropdown.value = label  # follows the show, no jump
             if self._overlay:
@@ -887,7 +969,7 @@ class Preview:
         if ok and n == 0:
             return "Verified: **all checks pass**."
         head = "Verified: **all checks pass**" if ok else "Verification **FAILED**"
-        more = f" (first {MAX_FINDINGS_LISTED} listed)" if n > MAX_FINDINGS_LISTED else ""
+        more = f" (first {MAX_FINDINGS_LISTED} of a kind listed)" if n > MAX_FINDINGS_LISTED else ""
         return f"{head}: {n} finding(s){more}."
 
     # ----------------------------------------------------------------- read-back
