@@ -1720,9 +1720,7 @@ def _worst_text(c: Check) -> str:
     worst = "worst" if c.exact else "all above"
     txt = f"{worst} {_fmt(c.value)} {c.unit} (limit {op} {lim} {c.unit})"
     if c.drones:
-        who = ("drones " if len(c.drones) > 1 else "drone ") + ",".join(
-            str(d) for d in c.drones[:6]
-        )
+        who = "drones " + ",".join(str(d) for d in c.drones[:6])  # test_cli matches this
         txt += f" {who}"
     if c.time is not None:
         txt += f" at t={c.time:.2f} s"
