@@ -88,6 +88,8 @@ class VerifyOptions:
     series and the closest approach; above it the series is clipped to ``horizon`` (the true
     value is at least that). ``chunk``: frames processed per vectorised block of the per-drone checks; ``block``:
     pair-intervals per vectorised block of the separation narrow phase (sized for cache).
+    ``max_pairs``: most candidate pairs listed at once; a degenerate input that needs more
+    fails ``min_separation`` for that stretch instead of exhausting memory.
     ``float32_screen``: run the pair narrow phase in float32 and re-evaluate every pair
     within ``screen_margin`` of a limit in float64.
     """
@@ -96,6 +98,7 @@ class VerifyOptions:
     horizon: float | None = None
     chunk: int = 128
     block: int = 1 << 15
+    max_pairs: int = 20_000_000
     max_epoch: int = 600
     float32_screen: bool = True
     screen_margin: float = 1e-3
@@ -307,8 +310,9 @@ class Report:
         Testcases are named ``"<check> [<window>]"`` with the plan's labels (``"ring"``,
         ``"ring -> star"``): the time-based checks get one per window, ``arrival``/``hold``
         one per formation, the others (``land``, ``max_flight_time``, findings from earlier
-        stages) one ``[show]`` testcase. A testcase fails when a violation of its check
-        overlaps its window; violations outside every window land on a ``[show]`` testcase.
+        stages) one ``[show]`` testcase, or one per window their findings name (``where``).
+        A testcase fails when a violation of its check overlaps its window; violations
+        outside every window land on a ``[show]`` testcase.
         """
         name = self.name or "show"
         suite = ET.Element("testsuite", name=f"showc check {name}")
@@ -333,7 +337,13 @@ class Report:
                 placed.update(id(f) for f in hit)
                 per_window.append((w.label, hit))
             rest = [f for f in fs if id(f) not in placed]
-            if rest or not mine:
+            if not mine:  # not time-windowed: group by the label a finding names, if any
+                labels = {w.label for w in windows}
+                named: dict[str, list[Finding]] = {}
+                for f in rest:
+                    named.setdefault(f.where if f.where in labels else "show", []).append(f)
+                per_window += sorted(named.items()) or [("show", [])]
+            elif rest:
                 per_window.append(("show", rest))
             for label, hit in per_window:
                 case = ET.SubElement(
@@ -530,7 +540,11 @@ def verify(
     out: list[Finding] = []
     checks: dict[str, Check] = {}
 
-    finite = np.isfinite(positions).all(axis=(0, 2))
+    finite = np.ones(positions.shape[1], dtype=bool)
+    for f0 in range(0, positions.shape[0], 256):
+        # a sum over frames is NaN/inf exactly when a term is (float64: no overflow)
+        tot = positions[f0 : f0 + 256].sum(axis=0, dtype=np.float64)
+        finite &= np.isfinite(tot).all(axis=1)
     bad = np.flatnonzero(~finite)
     checks["finite"] = Check(
         "finite",
@@ -759,13 +773,15 @@ def _epoch(
     ymax = float(np.abs(Y64).max(initial=0.0))
     limit = horizon + skin
     D2 = np.zeros(N, dtype=work)
+    w_mean = np.full(N, 1.0 / N, dtype=work)
     sigma, pad = 1.0, 0.0
     M_prev, sv_prev = np.eye(3), 1.0
     b, step = a, 2
     while b < T - 1 and b - a < max_epoch:
         n = min(step, T - 1 - b, max_epoch - (b - a))
         X = P[b + 1 : b + 1 + n]
-        mX = X.mean(axis=1, dtype=np.float64)  # (n, 3): the offset m(t)
+        # (n, 3): the offset m(t), the fleet's mean (any common vector is sound)
+        mX = np.matmul(w_mean, X).astype(np.float64)
         if var > 0:
             cov = np.matmul(X.transpose(0, 2, 1), Y).astype(np.float64) / N
             Uu, S, Vt = np.linalg.svd(cov)
@@ -807,24 +823,39 @@ def _epoch(
 
 
 def _candidates(
-    Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float
-) -> tuple[np.ndarray, np.ndarray]:
+    Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float, max_pairs: int
+) -> tuple[np.ndarray, np.ndarray] | int:
     """Every pair (i < j) with sigma |Pa_i - Pa_j| - D_i - D_j < horizon: (M,), (M,) int64.
 
     Drones with D <= skin / 2 ("slow") are paired by one fixed-radius tree query; the few
     fast ones (a drone that jumps) query with their own radius, so one outlier cannot blow
-    the radius up for the whole fleet.
+    the radius up for the whole fleet. When more than ``max_pairs`` pairs would have to be
+    listed (a degenerate input: drones piled up or teleporting) returns that count instead.
     """
+    N = len(Pa)
     tree = cKDTree(Pa)
     slow = D <= skin / 2
     d_slow = float(D[slow].max(initial=0.0))
-    pairs = tree.query_pairs((horizon + 2 * d_slow) / sigma, output_type="ndarray")
-    pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    r_slow = (horizon + 2 * d_slow) / sigma
     fast = np.flatnonzero(~slow)
+    r = (horizon + D[fast] + float(D.max())) / sigma
+    if N * (N - 1) // 2 > max_pairs:  # count before listing (bounded memory)
+        # a strided sample first: the full count only when the sample says it is crowded
+        idx = np.arange(0, N, max(1, N // 512))
+        m = int(tree.query_ball_point(Pa[idx], r_slow, return_length=True).sum()) - len(idx)
+        est = m * N / len(idx) / 2
+        n = 0
+        if est > max_pairs / 8 or fast.size:
+            n = (int(tree.query_ball_point(Pa, r_slow, return_length=True).sum()) - N) // 2
+        if fast.size:
+            n += int(tree.query_ball_point(Pa[fast], r, return_length=True).sum())
+        if n > max_pairs:
+            return n
+    pairs = tree.query_pairs(r_slow, output_type="ndarray")
+    pi_, pj_ = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
     if fast.size:
         both = slow[pi_] & slow[pj_]
         pi_, pj_ = pi_[both], pj_[both]
-        r = (horizon + D[fast] + float(D.max())) / sigma
         lists = tree.query_ball_point(Pa[fast], r, return_sorted=False)
         cnt = np.array([len(x) for x in lists], dtype=np.int64)
         other = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists])
@@ -854,6 +885,7 @@ def _separation(
     ipair = np.full((n_int, 2), -1, dtype=np.int64)
     itime = np.full(n_int, np.nan)
     hits: list[tuple[np.ndarray, ...]] = []
+    overflow: list[Finding] = []
     builds = 0
     pair_frames = 0
     dt = np.diff(times)
@@ -865,8 +897,24 @@ def _separation(
     a = 0
     while a < n_int:
         b, D, sigma = _epoch(P, a, horizon, opt.skin, opt.max_epoch, 32)
-        pi_, pj_ = _candidates(P[a].astype(np.float64), D, sigma, horizon, opt.skin)
+        cand = _candidates(P[a].astype(np.float64), D, sigma, horizon, opt.skin, opt.max_pairs)
         builds += 1
+        if isinstance(cand, int):  # cannot be itemised: fail the epoch, never pass it
+            overflow.append(
+                Finding(
+                    "min_separation",
+                    f"{cand} drone pairs may come within {horizon:g} m during "
+                    f"{times[a]:.2f}-{times[b]:.2f} s, more than can be checked pair by pair "
+                    f"({opt.max_pairs}): drones piled up or jumping; not verified",
+                    time=float(times[a]),
+                    end=float(times[b]),
+                    limit=min_sep,
+                )
+            )
+            imin2[a:b] = 0.0
+            a = b
+            continue
+        pi_, pj_ = cand
         M = len(pi_)
         if M == 0:
             a = b
@@ -981,9 +1029,12 @@ def _separation(
                     limit=min_sep,
                 )
             )
+    findings += overflow
     if n_int and np.isfinite(imin).any():
         k = int(np.argmin(imin))
         best, bt, bp = float(imin[k]), float(itime[k]), tuple(int(x) for x in ipair[k])
+        if bp[0] < 0:  # an epoch that could not be itemised
+            bt, bp = float(times[k]), ()
     elif not n_int and np.isfinite(ser[0]) and pr[0, 0] >= 0:
         best, bt, bp = float(ser[0]), float(times[0]), tuple(int(x) for x in pr[0])
     else:
@@ -1051,13 +1102,15 @@ class _Tracker:
         fn: Callable[[np.ndarray], np.ndarray] | None = None,
         margin: float = 0.0,
         exact: Callable[[np.ndarray], np.ndarray] | None = None,
+        cols: np.ndarray | None = None,
     ) -> None:
         """Screen ``vals`` (F, N) for indices k0..k0+F-1.
 
         ``fn`` maps the screening values to the checked quantity (monotone increasing, e.g.
         ``sqrt`` of squared speeds; identity when None). Rows whose peak is within ``margin``
         of the limit are recomputed by ``exact(indices) -> (len, N) float64`` when given,
-        so float32 screening never decides a pass or a fail.
+        so float32 screening never decides a pass or a fail. ``cols`` (N,) maps columns to
+        drone ids when ``vals`` holds only some drones.
         """
         if vals.size == 0:
             return
@@ -1081,8 +1134,11 @@ class _Tracker:
             arg[sus] = a2
             fi, n = np.nonzero(ev > self.limit)
             f, hv = sus[fi], ev[fi, n]
-        self.peak[k0 : k0 + len(rows)] = pk
-        self.arg[k0 : k0 + len(rows)] = arg
+        if cols is not None:
+            arg, n = cols[arg], cols[n]
+        better = pk > self.peak[k0 : k0 + len(rows)]
+        self.peak[k0 : k0 + len(rows)] = np.where(better, pk, self.peak[k0 : k0 + len(rows)])
+        self.arg[k0 : k0 + len(rows)] = np.where(better, arg, self.arg[k0 : k0 + len(rows)])
         if f.size:
             room = max(self.max_hits - self.n_hits, 0)
             if f.size > room:
@@ -1320,47 +1376,77 @@ def _geofence(
 ) -> tuple[Check, list[Finding]]:
     """Box/floor/ceiling on frames (convex: frames suffice); polygon on segments.
 
-    For a polygon, drones whose bounding box over a block of frames is farther inside than
-    its half diagonal are cleared at once; the others are checked frame by frame and segment
-    by segment (a segment between two inside points can still leave a non-convex polygon).
+    Per block of frames each drone's bounding box gives its exact worst box excess at once;
+    only drones that leave the box are then evaluated frame by frame. For a polygon, drones
+    whose bounding box is farther inside than its half diagonal are cleared; the others are
+    checked frame by frame and segment by segment (a segment between two inside points can
+    still leave a non-convex polygon).
     """
     T, N = P.shape[:2]
     tr = _Tracker("geofence", 0.0, "m", T, 2_000_000)
     if g.polygon is not None:
         poly = np.asarray(g.polygon, dtype=np.float64)
         ea, eb = poly, np.roll(poly, -1, axis=0)
+    worst = (-np.inf, -1, -1)  # (excess, drone, frame): clearance when nothing is outside
     for f0 in range(0, T, opt.chunk):
         f1 = min(T, f0 + opt.chunk)  # frames f0..f1-1 (+ segment to f1 if any)
-        X = P[f0:f1].astype(np.float64)
-        ex = _box_excess(X, g)
+        X = P[f0:f1]
+        lo3 = X.min(axis=0).astype(np.float64)
+        hi3 = X.max(axis=0).astype(np.float64)
+        e = np.maximum.reduce(
+            [
+                g.xmin - lo3[:, 0],
+                hi3[:, 0] - g.xmax,
+                g.ymin - lo3[:, 1],
+                hi3[:, 1] - g.ymax,
+                g.floor - lo3[:, 2],
+                hi3[:, 2] - g.ceiling,
+            ]
+        )  # (N,) exact worst box excess of each drone over the block
+        cand = e > 0
+        sus = np.zeros(0, dtype=np.int64)
         if g.polygon is not None:
-            np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
-            Xs = P[f0 : min(T, f1 + 1)].astype(np.float64)  # include next frame for segments
-            lo, hi = Xs[..., :2].min(axis=0), Xs[..., :2].max(axis=0)
+            Xs = P[f0 : min(T, f1 + 1), :, :2]  # include the next frame for the segments
+            lo, hi = Xs.min(axis=0).astype(np.float64), Xs.max(axis=0).astype(np.float64)
             c = 0.5 * (lo + hi)
             h = 0.5 * np.linalg.norm(hi - lo, axis=1)
             clear = _inside_poly(c, ea, eb) & (_point_seg_dist(c, ea, eb).min(axis=1) > h)
             sus = np.flatnonzero(~clear)
-            if sus.size:
-                pts = X[:, sus, :2].reshape(-1, 2)
-                pe = _poly_excess(pts, ea, eb).reshape(len(X), sus.size)
-                if len(Xs) > 1:
-                    p, q = Xs[:-1, sus, :2].reshape(-1, 2), Xs[1:, sus, :2].reshape(-1, 2)
-                    cr = _crosses(p, q, ea, eb).reshape(len(Xs) - 1, sus.size)
-                    fi, mi = np.nonzero(cr)
-                    if fi.size:
-                        # amount: farthest of 17 points along the segment outside the polygon
-                        s = np.linspace(0, 1, 17)
-                        seg = (
-                            Xs[fi, sus[mi], None, :2] * (1 - s[None, :, None])
-                            + Xs[fi + 1, sus[mi], None, :2] * s[None, :, None]
-                        )
-                        amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
-                        amt = np.maximum(amt.max(axis=1), 1e-9)
-                        pe[fi, mi] = np.maximum(pe[fi, mi], amt)
-                ex[:, sus] = np.maximum(ex[:, sus], pe)
-        tr.feed(ex, f0)
+            cand[sus] = True
+        d = int(np.argmax(e))
+        if e[d] > worst[0]:
+            fr = int(np.argmax(_box_excess(X[:, d].astype(np.float64), g)))
+            worst = (float(e[d]), d, f0 + fr)
+        cols = np.flatnonzero(cand)
+        if not cols.size:
+            continue
+        ex = _box_excess(X[:, cols].astype(np.float64), g)  # (F, m)
+        if g.polygon is not None:
+            np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
+            where_sus = np.searchsorted(cols, sus)
+            Xs64 = P[f0 : min(T, f1 + 1)][:, sus, :2].astype(np.float64)
+            pe = _poly_excess(Xs64[: len(X)].reshape(-1, 2), ea, eb).reshape(len(X), sus.size)
+            if len(Xs64) > 1:
+                p, q = Xs64[:-1].reshape(-1, 2), Xs64[1:].reshape(-1, 2)
+                cr = _crosses(p, q, ea, eb).reshape(len(Xs64) - 1, sus.size)
+                fi, mi = np.nonzero(cr)
+                if fi.size:
+                    # amount: farthest of 17 points along the segment outside the polygon
+                    sgrid = np.linspace(0, 1, 17)
+                    seg = (
+                        Xs64[fi, mi, None, :] * (1 - sgrid[None, :, None])
+                        + Xs64[fi + 1, mi, None, :] * sgrid[None, :, None]
+                    )
+                    amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
+                    amt = np.maximum(amt.max(axis=1), 1e-9)
+                    pe[fi, mi] = np.maximum(pe[fi, mi], amt)
+            ex[:, where_sus] = np.maximum(ex[:, where_sus], pe)
+        tr.feed(ex, f0, cols=cols)
     c, fs = tr.result(times, 0, "outside the geofence by")
+    if not fs and worst[1] >= 0:
+        v = worst[0] if g.polygon is None else max(worst[0], 0.0)
+        v = v if math.isfinite(v) else None
+        c = Check("geofence", True, v, 0.0, "m", "max", (worst[1],), float(times[worst[2]]))
     return c, fs
 
 
@@ -1400,6 +1486,8 @@ def _schedule(
     hold_seg = {k for k, _, _, h in plan.segments() if h}
     for k in range(1, K - 1):
         if (k - 1) in hold_seg:  # the end of a hold: covered by the hold check
+            continue
+        if kt[k] == kt[k - 1] and np.array_equal(kp[k], kp[k - 1]):  # repeated keyframe
             continue
         t = float(kt[k])
         if not t_lo <= t <= t_hi:
@@ -1632,7 +1720,7 @@ def _worst_text(c: Check) -> str:
     worst = "worst" if c.exact else "all above"
     txt = f"{worst} {_fmt(c.value)} {c.unit} (limit {op} {lim} {c.unit})"
     if c.drones:
-        who = "drones " + ",".join(str(d) for d in c.drones[:6])
+        who = "drones " + ",".join(str(d) for d in c.drones[:6])  # test_cli matches this
         txt += f" {who}"
     if c.time is not None:
         txt += f" at t={c.time:.2f} s"
@@ -1696,14 +1784,14 @@ def _limits_dict(lim: Limits) -> dict[str, Any]:
             "polygon": [list(map(float, p)) for p in g.polygon] if g.polygon else None,
         }
     return {
-        "min_separation": lim.min_separation,
-        "max_speed_xy": lim.max_speed_xy,
-        "max_speed_up": lim.max_speed_up,
-        "max_speed_down": lim.max_speed_down,
-        "max_acceleration": lim.max_acceleration,
-        "max_altitude": lim.max_altitude,
-        "arrival_tolerance": lim.arrival_tolerance,
-        "max_flight_time": lim.max_flight_time,
+        "min_separation": _num(lim.min_separation),
+        "max_speed_xy": _num(lim.max_speed_xy),
+        "max_speed_up": _num(lim.max_speed_up),
+        "max_speed_down": _num(lim.max_speed_down),
+        "max_acceleration": _num(lim.max_acceleration),
+        "max_altitude": _num(lim.max_altitude),
+        "arrival_tolerance": _num(lim.arrival_tolerance),
+        "max_flight_time": _num(lim.max_flight_time),
         "geofence": gd,
     }
 

@@ -91,6 +91,16 @@ def test_clean_show_passes(show):
     assert rep.series.speed_xy.shape == times.shape
 
 
+def test_geofence_clearance_reported(show):
+    times, pos, plan = show
+    fence = Geofence(floor=-1.0, ceiling=30.0, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.0)  # 1 m above the floor on the ground
+    fence = Geofence(floor=-5.0, ceiling=21.5, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.5) and 20.0 <= c.time <= 30.0  # the ring
+
+
 def test_clean_show_float32_passes(show):
     times, pos, plan = show
     rep = verify(times, pos.astype(np.float32), limits=LIMITS, plan=plan)
@@ -240,6 +250,9 @@ def test_external_findings_fail_under_their_own_name(show):
     assert rep.check("spacing").passed is False
     assert f in rep.findings
     assert "spacing" in rep.summary()
+    cases = ET.fromstring(rep.to_junit()).findall(".//testcase")
+    (case,) = [c for c in cases if c.get("name").startswith("spacing")]
+    assert case.get("name") == "spacing [ring]" and case.find("failure") is not None
 
 
 def test_nan_positions_fail(show):
@@ -278,6 +291,8 @@ def test_report_outputs(show, tmp_path):
     cases = root.findall(".//testcase")
     names = {c.get("name") for c in cases}
     assert "min_separation [ring]" in names and "max_speed_xy [ring -> descend]" in names
+    assert "arrival [ring]" in names and "arrival [lift -> ring]" not in names
+    assert "land [show]" in names and "max_flight_time [show]" in names
     failed = {c.get("name") for c in cases if c.find("failure") is not None}
     assert "max_speed_xy [ring -> descend]" in failed
     assert "max_speed_xy [ring]" not in failed
@@ -428,3 +443,73 @@ def test_shrinking_turning_formation(dtype):
     assert abs(first - t_cross) < 0.1
     n_close = len(rep.findings)
     assert n_close == 60  # every lattice-neighbour pair (2 * 6 * 5), once each
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(-3e-5, 3e-5), st.floats(10.0, 400.0))
+def test_float32_kinematics_decided_in_float64(seed, rel, offset):
+    """Speeds and accelerations within a hair of the limit: the verdict on float32 data is
+    the one float64 arithmetic gives on the same float32 numbers."""
+    rng = np.random.default_rng(seed)
+    T, n = 12, 5
+    lim = Limits(min_separation=0.1)
+    v = lim.max_speed_xy * (1 + rel)
+    t = np.arange(T) / RATE
+    pos = np.zeros((T, n, 3))
+    pos[:, :, 0] = offset + v * t[:, None] + np.arange(n) * 3.0
+    pos[:, :, 1] = rng.uniform(-50, 50, size=n)
+    pos[:, :, 2] = 20.0
+    pos[T // 2 :, 2, 2] += (
+        0.5 * lim.max_acceleration * (1 + rel) * (t[T // 2 :] - t[T // 2 - 1]) ** 2
+    )
+    p32 = pos.astype(np.float32)
+    rep = verify(t, p32, limits=lim, plan=None)
+    p = p32.astype(np.float64)
+    V = np.diff(p, axis=0) * RATE
+    sxy = np.hypot(V[..., 0], V[..., 1])
+    A = np.linalg.norm(np.diff(V, axis=0) * RATE, axis=2)
+    assert rep.check("max_speed_xy").passed == bool(sxy.max() <= lim.max_speed_xy)
+    assert rep.check("max_speed_xy").value == pytest.approx(sxy.max(), rel=1e-12)
+    assert rep.check("max_acceleration").passed == bool(A.max() <= lim.max_acceleration)
+
+
+def test_single_frame_and_static_show():
+    pos = HomeGrid(spacing=1.0).positions(9)[None]
+    rep = verify(np.array([0.0]), pos, limits=Limits(), plan=None)
+    (c,) = [c for c in rep.checks if c.name == "min_separation"]
+    assert not c.passed and c.value == pytest.approx(1.0)
+    assert len(only(rep, "min_separation")) == 20  # 3 x 3 grid: 12 edges + 8 diagonals (1.41 m)
+
+
+def test_keyframes_between_frames_are_interpolated():
+    """A keyframe at 1.234 s (not on the 10 Hz grid) is checked at 1.234 s exactly."""
+    times = np.arange(0, 31) / RATE
+    pos = np.zeros((len(times), 1, 3))
+    pos[:, 0, 0] = 2.0 * times  # 2 m/s along x
+    pos[:, 0, 2] = 5.0
+    at = 1.234
+    target = np.array([[2.0 * at, 0.0, 5.0]])
+    kp = np.stack([pos[0], target, pos[-1]])
+    plan = FlightPlan(
+        np.array([0.0, at, 3.0]), kp, np.zeros((3, 1, 4), np.uint8), ("home", "dot", "land")
+    )
+    lim = Limits(arrival_tolerance=0.01)
+    assert verify(times, pos, limits=lim, plan=plan).check("arrival").passed
+    kp[1, 0, 0] += 0.05  # 5 cm ahead of where the drone is at 1.234 s
+    rep = verify(times, pos, limits=lim, plan=plan)
+    (f,) = only(rep, "arrival")
+    assert f.time == pytest.approx(at) and f.value == pytest.approx(0.05)
+
+
+def test_degenerate_pile_up_fails_without_exhausting_memory():
+    """400 drones piled on 4 spots: more pairs than the budget fails, never passes."""
+    rng = np.random.default_rng(1)
+    T, n = 5, 400
+    pos = np.repeat(rng.integers(0, 2, size=(1, n, 3)).astype(float), T, axis=0)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(), plan=None, options=VerifyOptions(max_pairs=1000))
+    c = rep.check("min_separation")
+    assert not c.passed and c.value == 0.0
+    assert any("not verified" in f.message for f in only(rep, "min_separation"))
+    full = verify(times, pos, limits=Limits(), plan=None)  # within the default budget
+    assert not full.check("min_separation").passed and full.check("min_separation").value == 0.0
