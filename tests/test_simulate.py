@@ -301,3 +301,42 @@ def test_shortest_duration_is_tight():
     assert tmin >= bang_bang_duration(0.1, 0.05)
     assert design_profile(0.0, tmin, b) is not None
     assert design_profile(0.0, 0.99 * tmin, b) is None
+
+
+@given(
+    n=st.integers(2, 20),
+    seed=st.integers(0, 2**31 - 1),
+    alt=st.floats(8.0, 40.0),
+)
+@settings(max_examples=6, deadline=None)
+def test_random_assigned_plans_with_enough_time_fly_clean(n, seed, alt):
+    rng = np.random.default_rng(seed)
+    home = HomeGrid().positions(n)
+    # Targets: a randomly rotated and shifted vertical ring spaced >= 3 m, then assignment
+    # on squared distance (home -> ring and ring -> home).
+    radius = max(4.0, 3.2 * n / (2 * np.pi))
+    a = np.arange(n) * 2 * np.pi / n + rng.uniform(0, 2 * np.pi)
+    y = np.full(n, rng.uniform(-5.0, 5.0))
+    targets = np.stack([radius * np.cos(a), y, alt + radius * np.sin(a)], 1)
+    targets[:, 2] = np.maximum(targets[:, 2], 3.0)
+    g = targets[assign(home, targets).perm]
+    lim = Limits()
+    up = float(np.max(g[:, 2]))
+    far = float(np.max(np.linalg.norm(g - home, axis=1)))
+    t1 = max(1.2 * 1.875 * up / lim.max_speed_up, 1.2 * 1.875 * far / lim.max_speed_xy, 6.0)
+    t2 = t1 + 3.0
+    t3 = t2 + max(1.2 * 1.875 * up / lim.max_speed_down, 6.0)
+    home_back = home[assign(g, home).perm]
+    plan = FlightPlan(
+        np.array([0.0, t1, t2, t3]),
+        np.stack([home, g, g, home_back]),
+        np.zeros((4, n, 4), np.uint8),
+        ("home", "ring", "ring", "land"),
+    )
+    flight = fly(plan, lim)
+    worst = check_limits(flight.times, flight.positions, lim)
+    if min(sp for _, sp in keyframe_spacings(plan)) >= 2.2:
+        assert flight.findings == (), flight.findings
+        assert worst["min_separation"] >= lim.min_separation
+    for key in ("max_speed_xy", "max_speed_up", "max_speed_down", "max_acceleration"):
+        assert worst[key] <= getattr(lim, key), key
