@@ -459,7 +459,6 @@ class _PlanReference:
     def __init__(self, plan: FlightPlan, profiles: dict[int, Profile]) -> None:
         self.plan = plan
         self.profiles = profiles
-        self.seg_t0 = np.asarray(plan.times[:-1], dtype=float)
         self._k = -1
         self._D: np.ndarray | None = None
         self._zero = np.zeros((plan.n_drones, 3))
@@ -755,7 +754,10 @@ def simulate_consensus(
     skin: float = 1.0,
 ) -> ConsensusRun:
     """The design paper's setting: leaderless consensus on constant offsets h (N, 3) from
-    q0 (N, 3), with (``gains.avoidance``) or without the switched avoidance term."""
+    q0 (N, 3) (m), with (``gains.avoidance``) or without the switched avoidance term, for
+    ``duration`` s in steps of at most ``timestep`` s. Same stepper as ``simulate`` (Verlet
+    list, sub-steps); the reported pairwise distances are computed densely (O(N^2) per
+    step), so this is for the design's handful of drones, not for shows."""
     n = len(q0)
     v0 = np.zeros((n, 3)) if v0 is None else v0
     h = np.asarray(offsets, dtype=float)
