@@ -796,7 +796,10 @@ def _epoch(
         Ur = X - np.matmul(Y, M.transpose(0, 2, 1))
         Ur -= mX.astype(work)[:, None, :]
         u2 = np.einsum("fni,fni->fn", Ur, Ur)
-        fpad = 32 * eps * (float(np.abs(X).max()) + ymax * (1 + float(scale.max())) + 1.0)
+        # |X| <= |M y| + |m| + |u|: a bound of the magnitudes without another pass over X
+        xmag = float(scale.max()) * ymax * 1.8 + float(np.abs(mX).max()) * 1.8
+        xmag += float(np.sqrt(u2.max(initial=0.0)))
+        fpad = 32 * eps * (xmag + ymax * (1 + float(scale.max())) + 1.0)
         sv = np.linalg.svd(M64, compute_uv=False)[:, -1]
         dM = np.linalg.norm(np.diff(np.concatenate([M_prev[None], M64]), axis=0), axis=(1, 2))
         svs = np.concatenate([[sv_prev], sv])
@@ -824,8 +827,9 @@ def _epoch(
 
 def _candidates(
     Pa: np.ndarray, D: np.ndarray, sigma: float, horizon: float, skin: float, max_pairs: int
-) -> tuple[np.ndarray, np.ndarray] | int:
-    """Every pair (i < j) with sigma |Pa_i - Pa_j| - D_i - D_j < horizon: (M,), (M,) int64.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | int:
+    """Every pair (i < j) whose lower bound lb = sigma |Pa_i - Pa_j| - D_i - D_j (the least
+    distance it can reach in the epoch) is below ``horizon``: i, j (M,) int64 and lb (M,) m.
 
     Drones with D <= skin / 2 ("slow") are paired by one fixed-radius tree query; the few
     fast ones (a drone that jumps) query with their own radius, so one outlier cannot blow
@@ -864,8 +868,9 @@ def _candidates(
         lo, hi = np.minimum(me[sel], other[sel]), np.maximum(me[sel], other[sel])
         pi_, pj_ = np.concatenate([pi_, lo]), np.concatenate([pj_, hi])
     da = np.linalg.norm(Pa[pi_] - Pa[pj_], axis=1)
-    keep = sigma * da - D[pi_] - D[pj_] < horizon
-    return pi_[keep], pj_[keep]
+    lb = sigma * da - D[pi_] - D[pj_]
+    keep = lb < horizon
+    return pi_[keep], pj_[keep], lb[keep]
 
 
 def _separation(
@@ -894,6 +899,51 @@ def _separation(
     lim2 = (min_sep + margin) ** 2
     clock = time.perf_counter()
 
+    def narrow(Ct: np.ndarray, f0: int, f1: int, pi_: np.ndarray, pj_: np.ndarray) -> int:
+        """Exact closest approach of pairs (pi_, pj_) on intervals f0..f1-1 (Ct (N, F+1, 3)
+        the frames f0..f1 drone-major); merges the per-interval minimum, collects hits."""
+        F = f1 - f0
+        mper = int(max(1, opt.block // F))
+        cols = np.arange(F)
+        sl = slice(f0, f1)
+        for m0 in range(0, len(pi_), mper):
+            ci, cj = pi_[m0 : m0 + mper], pj_[m0 : m0 + mper]
+            g = np.take(Ct, ci, axis=0)
+            g -= np.take(Ct, cj, axis=0)
+            d2, s = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)))  # (Mc, F)
+            k = np.argmin(d2, axis=0)
+            best = d2[k, cols].astype(np.float64)
+            better = best < imin2[sl]
+            if better.any():
+                imin2[sl] = np.where(better, best, imin2[sl])
+                ipair[sl] = np.where(better[:, None], np.stack([ci[k], cj[k]], axis=1), ipair[sl])
+                itime[sl] = np.where(better, times[sl] + s[k, cols] * dt[sl], itime[sl])
+            if best.min() >= lim2:
+                continue
+            mk, fk = np.nonzero(d2 < lim2)
+            kk = fk + f0
+            ii, jj = ci[mk], cj[mk]
+            r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
+            r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
+            d64, s64 = _closest(r0, r1)
+            v = d64 < min_sep
+            if v.any():
+                lo, hi = _below_interval(r0[v], r1[v], min_sep)
+                kv = kk[v]
+                hits.append(
+                    (
+                        ii[v],
+                        jj[v],
+                        kv,
+                        d64[v],
+                        times[kv] + s64[v] * dt[kv],
+                        times[kv] + lo * dt[kv],
+                        times[kv] + hi * dt[kv],
+                    )
+                )
+        return len(pi_) * F
+
+    skipped = 0
     a = 0
     while a < n_int:
         b, D, sigma = _epoch(P, a, horizon, opt.skin, opt.max_epoch, 32)
@@ -914,64 +964,35 @@ def _separation(
             imin2[a:b] = 0.0
             a = b
             continue
-        pi_, pj_ = cand
-        M = len(pi_)
-        if M == 0:
+        pi_, pj_, lb = cand
+        if len(pi_) == 0:
             a = b
             continue
+        # Two stages per block of frames: the pairs most likely to be closest first; then a
+        # pair whose lower bound is at least min_separation and at least every interval's
+        # minimum so far can neither violate nor be any interval's closest pair: skipped.
         order = np.argsort(pi_, kind="stable")
-        pi_, pj_ = pi_[order], pj_[order]
-        fper = int(min(b - a, max(8, opt.block // M)))
-        mper = int(min(M, max(1, opt.block // fper)))
+        pi_, pj_, lb = pi_[order], pj_[order], lb[order]
+        first = lb <= np.median(lb) if len(lb) > 64 else np.ones(len(lb), dtype=bool)
+        p1i, p1j = pi_[first], pj_[first]
+        rest = np.flatnonzero(~first)
+        fper = int(min(b - a, max(8, opt.block // max(len(p1i), 1))))
         for f0 in range(a, b, fper):
             f1 = min(b, f0 + fper)
-            F = f1 - f0
-            Ct = np.ascontiguousarray(P[f0 : f1 + 1].transpose(1, 0, 2), dtype=work)  # (N,F+1,3)
-            cols = np.arange(F)
-            for m0 in range(0, M, mper):
-                ci, cj = pi_[m0 : m0 + mper], pj_[m0 : m0 + mper]
-                g = np.take(Ct, ci, axis=0)
-                g -= np.take(Ct, cj, axis=0)
-                d2, s = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)))  # (Mc, F)
-                pair_frames += d2.size
-                k = np.argmin(d2, axis=0)
-                best = d2[k, cols].astype(np.float64)
-                sl = slice(f0, f1)
-                better = best < imin2[sl]
-                if better.any():
-                    imin2[sl] = np.where(better, best, imin2[sl])
-                    ipair[sl] = np.where(
-                        better[:, None], np.stack([ci[k], cj[k]], axis=1), ipair[sl]
-                    )
-                    itime[sl] = np.where(better, times[sl] + s[k, cols] * dt[sl], itime[sl])
-                if best.min() >= lim2:
-                    continue
-                mk, fk = np.nonzero(d2 < lim2)
-                kk = fk + f0
-                ii, jj = ci[mk], cj[mk]
-                r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
-                r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
-                d64, s64 = _closest(r0, r1)
-                v = d64 < min_sep
-                if v.any():
-                    lo, hi = _below_interval(r0[v], r1[v], min_sep)
-                    kv = kk[v]
-                    hits.append(
-                        (
-                            ii[v],
-                            jj[v],
-                            kv,
-                            d64[v],
-                            times[kv] + s64[v] * dt[kv],
-                            times[kv] + lo * dt[kv],
-                            times[kv] + hi * dt[kv],
-                        )
-                    )
+            Ct = np.ascontiguousarray(P[f0 : f1 + 1].transpose(1, 0, 2), dtype=work)
+            pair_frames += narrow(Ct, f0, f1, p1i, p1j)
+            if rest.size:
+                cut = max(min_sep, float(np.sqrt(imin2[f0:f1].max())))
+                sel = rest[lb[rest] < cut]
+                skipped += (rest.size - sel.size) * (f1 - f0)
+                if sel.size:
+                    pair_frames += narrow(Ct, f0, f1, pi_[sel], pj_[sel])
         a = b
     imin = np.sqrt(imin2)
     stats = {
         "tree_builds": float(builds),
         "pair_intervals": float(pair_frames),
+        "pair_intervals_skipped": float(skipped),
         "seconds": time.perf_counter() - clock,
     }
 

@@ -513,3 +513,63 @@ def test_degenerate_pile_up_fails_without_exhausting_memory():
     assert any("not verified" in f.message for f in only(rep, "min_separation"))
     full = verify(times, pos, limits=Limits(), plan=None)  # within the default budget
     assert not full.check("min_separation").passed and full.check("min_separation").value == 0.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_swarm_series_matches_brute_force(seed):
+    """A dense random swarm (hundreds of candidate pairs, minimum moving from pair to pair):
+    the per-frame closest approach equals the all-pairs brute force at every frame."""
+    rng = np.random.default_rng(seed)
+    T, n = 60, 60
+    start = rng.uniform(-5, 5, size=(n, 3))
+    vel = rng.normal(0, 1.0, size=(n, 3))
+    acc = rng.normal(0, 0.5, size=(T, n, 3))
+    v = vel[None] + np.cumsum(acc, axis=0) / RATE
+    pos = start[None] + np.cumsum(v, axis=0) / RATE
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(min_separation=1.5), plan=None)
+    assert rep.extra["separation_stats"]["pair_intervals_skipped"] > 0  # both stages ran
+    i, j = np.array(list(combinations(range(n), 2))).T
+    d, _ = closest_approach(pos[:-1, i], pos[1:, i], pos[:-1, j], pos[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    np.testing.assert_allclose(
+        rep.series.min_separation, np.minimum(per_frame, rep.series.horizon), atol=1e-9
+    )
+    bad = {(int(i[m]), int(j[m])) for m in np.flatnonzero((d < 1.5).any(axis=0))}
+    assert {f.drones for f in only(rep, "min_separation")} == bad
+
+
+def test_second_stage_pairs_are_not_skipped_when_they_are_closest():
+    """Loose-bound pairs (moving) are evaluated first; static pairs at 2.4 m must still be
+    found as the closest wherever the moving pairs (2.0..3.0 m apart) are farther."""
+    rng = np.random.default_rng(7)
+    T, npairs = 21, 40
+    t = np.arange(T) / (T - 1)
+    cells = np.stack(np.meshgrid(np.arange(9), np.arange(9), indexing="ij"), -1).reshape(-1, 2)
+    centres = np.zeros((2 * npairs, 3))
+    centres[:, :2] = cells[: 2 * npairs] * 12.0
+    axis = rng.normal(size=(2 * npairs, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    pos = np.zeros((T, 4 * npairs, 3))
+    # static pairs 0..npairs-1 at 2.4 m
+    for p in range(npairs):
+        pos[:, 2 * p] = centres[p] - 1.2 * axis[p]
+        pos[:, 2 * p + 1] = centres[p] + 1.2 * axis[p]
+    # moving pairs: drift 0.8 m (directions cancel out) and breathe 2.0..3.0 m
+    sep = 2.5 + 0.5 * np.sin(2 * np.pi * 2 * t)
+    for q in range(npairs):
+        p = npairs + q
+        drift = (1 if q % 2 else -1) * axis[p - q % 2] * 0.8
+        c = centres[p][None] + drift[None] * t[:, None]
+        pos[:, 2 * p] = c - 0.5 * sep[:, None] * axis[p]
+        pos[:, 2 * p + 1] = c + 0.5 * sep[:, None] * axis[p]
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(max_speed_xy=50), plan=None)
+    n = pos.shape[1]
+    i, j = np.array(list(combinations(range(n), 2))).T
+    d, _ = closest_approach(pos[:-1, i], pos[1:, i], pos[:-1, j], pos[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    assert (np.abs(per_frame - 2.4) < 1e-9).sum() > 3  # the static pairs matter somewhere
+    np.testing.assert_allclose(rep.series.min_separation, np.minimum(per_frame, 3.0), atol=1e-9)
