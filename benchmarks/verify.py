@@ -4,10 +4,11 @@
 
 The show (float32 positions, generated segment by segment): take off from the home grid
 (3 m), shrink to a 2 m layer at 40 m, morph into a wave, hold, twist (up to 15 degrees at
-the rim), hold, morph into a dome, hold, untwist, come back to the lifted grid and land. Moves are synchronised
-min-jerk moves, so the show passes every check (min separation > 1.5 m). Prints one row
-per fleet size: frames, time of the whole verify call, time of the separation pass, tree
-builds and candidate pair-intervals evaluated.
+the rim), hold, morph into a dome, hold, untwist, come back to the lifted grid and land.
+Moves are synchronised min-jerk moves, so the show passes every check (min separation
+1.76 m > 1.5 m). Prints one row per fleet size: frames, wall and CPU time of the whole
+``verify`` call, wall time of the separation pass, candidate-list builds (tree builds),
+pair-intervals evaluated exactly (millions), the show's minimum separation and the verdict.
 """
 
 from __future__ import annotations

@@ -82,16 +82,18 @@ _CHECKS: dict[str, tuple[str, str]] = {
 class VerifyOptions:
     """Tuning of the verifier; none of it changes what is checked, only how fast.
 
-    ``skin`` (m): extra broad-phase radius; candidate pairs are reused across frames until a
-    drone has moved ``skin / 2`` (relative to the fleet's mean motion). ``horizon`` (m, None
-    for ``2 * min_separation``): separations below it are reported exactly in the per-frame
-    series and the closest approach; above it the series is clipped to ``horizon`` (the true
-    value is at least that). ``chunk``: frames processed per vectorised block of the per-drone checks; ``block``:
+    ``skin`` (m): extra broad-phase radius; a candidate pair list is reused across frames
+    while no drone strays more than ``skin / 2`` from the fleet's fitted common motion
+    (translation, rotation, uniform scale). ``horizon`` (m, None for ``2 * min_separation``):
+    separations below it are reported exactly in the per-frame series and the closest
+    approach; above it the series is clipped to ``horizon`` (the true value is at least
+    that). ``chunk``: frames per vectorised block of the per-drone checks. ``block``:
     pair-intervals per vectorised block of the separation narrow phase (sized for cache).
     ``max_pairs``: most candidate pairs listed at once; a degenerate input that needs more
-    fails ``min_separation`` for that stretch instead of exhausting memory.
-    ``float32_screen``: run the pair narrow phase in float32 and re-evaluate every pair
-    within ``screen_margin`` of a limit in float64.
+    fails ``min_separation`` for that stretch instead of exhausting memory. ``max_epoch``:
+    most frames one candidate list covers. ``float32_screen``: for float32 input run the
+    pair narrow phase in float32 and re-evaluate in float64 every pair that comes within
+    ``screen_margin`` (m) of ``min_separation``.
     """
 
     skin: float = 2.0
