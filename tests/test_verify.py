@@ -156,6 +156,17 @@ def test_head_on_pass_within_speed_limits_missed_by_samples():
     assert f.drones == (0, 1)
     assert f.value == pytest.approx(1.3, abs=1e-6)
     assert 3.2 < f.time < 3.25 < f.end < 3.3
+    # entry and exit times match a fine sampling of the straight segments
+    u = np.linspace(0, 1, 100001)[:, None]
+    k = 32
+    gap = np.linalg.norm(
+        (pos[k, 0] + u * (pos[k + 1, 0] - pos[k, 0]))
+        - (pos[k, 1] + u * (pos[k + 1, 1] - pos[k, 1])),
+        axis=1,
+    )
+    inside = times[k] + u[gap < 1.5, 0] * (times[k + 1] - times[k])
+    assert f.time == pytest.approx(inside.min(), abs=1e-5)
+    assert f.end == pytest.approx(inside.max(), abs=1e-5)
     assert rep.check("min_separation").time == pytest.approx(3.25, abs=1e-3)
 
 
@@ -573,3 +584,26 @@ def test_second_stage_pairs_are_not_skipped_when_they_are_closest():
     per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
     assert (np.abs(per_frame - 2.4) < 1e-9).sum() > 3  # the static pairs matter somewhere
     np.testing.assert_allclose(rep.series.min_separation, np.minimum(per_frame, 3.0), atol=1e-9)
+
+
+def test_json_schema_keys_are_stable(show):
+    """The documented schema (version 1): renaming or dropping a key is a breaking change."""
+    times, pos, plan = show
+    pos = pos.copy()
+    pos[frame(times, 35.0), 7, 0] += 2.0
+    d = json.loads(verify(times, pos, limits=LIMITS, plan=plan).to_json())
+    assert set(d) == {
+        "schema", "version", "ok", "name", "drones", "frames", "start", "end", "limits",
+        "checks", "violations", "windows", "closest_approach", "peaks",
+    }  # fmt: skip
+    assert set(d["checks"][0]) == {
+        "name", "passed", "skipped", "value", "limit", "unit", "sense", "drones", "time",
+        "count", "exact",
+    }  # fmt: skip
+    assert set(d["violations"][0]) == {
+        "check", "message", "drones", "start", "end", "value", "limit", "where",
+    }  # fmt: skip
+    assert set(d["windows"][0]) == {"label", "kind", "start", "end"}
+    assert set(d["closest_approach"]) == {"distance", "time", "drones", "exact"}
+    assert set(d["peaks"]["max_speed_xy"]) == {"value", "time", "drone"}
+    assert set(d["limits"]) >= {"min_separation", "max_speed_xy", "geofence"}
