@@ -469,9 +469,10 @@ class Report:
             if f.time is not None and f.check in ("min_separation",):
                 axes[0].axvline(f.time, color="tab:red", lw=0.5, alpha=0.5)
         for a in axes:
-            a.legend(loc="upper right", fontsize=7)
+            a.legend(loc="best", fontsize=7)
             a.grid(alpha=0.3)
-        fig.suptitle(f"showc check {self.name}: {'PASS' if self.ok else 'FAIL'}")
+        title = f"showc check {self.name}".rstrip()
+        fig.suptitle(f"{title}: {'PASS' if self.ok else 'FAIL'}")
         fig.tight_layout()
         return fig
 
