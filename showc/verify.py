@@ -484,14 +484,15 @@ class Report:
         )
         viol = "".join(f"<li>{html.escape(_finding_text(f))}</li>" for f in self.findings[:200])
         more = f"<p>... and {len(self.findings) - 200} more</p>" if len(self.findings) > 200 else ""
+        title = f"showc check {self.name}".rstrip()
         data = base64.b64encode(self.to_json(indent=None).encode()).decode()
         return (
             "<!DOCTYPE html><html><head><meta charset='utf-8'>"
-            f"<title>showc check {html.escape(self.name)}</title><style>"
+            f"<title>{html.escape(title)}</title><style>"
             "body{font-family:sans-serif;margin:1em}td{padding:2px 8px}"
             ".pass td:first-child{color:green}.fail td:first-child{color:#c00;font-weight:bold}"
             "</style></head><body>"
-            f"<h1>showc check {html.escape(self.name)}: {'PASS' if self.ok else 'FAIL'}</h1>"
+            f"<h1>{html.escape(title)}: {'PASS' if self.ok else 'FAIL'}</h1>"
             f"{svg[svg.find('<svg') :]}<table>{rows}</table>"
             f"<h2>{len(self.findings)} violations</h2><ul>{viol}</ul>{more}"
             f"<script type='application/json' id='report' data-encoding='base64'>{data}</script>"
