@@ -7,11 +7,18 @@ switches on for pairs nearer than ``d`` (``showc.control``). Integration is exac
 piecewise-constant command (q += v h + u h^2 / 2, v += u h).
 
 The only Python loop is over time steps. Neighbours come from a Verlet list: pairs within
-``d + skin`` found with a cKDTree, rebuilt only when some drone has moved more than half
-the skin since the last build, so every pair nearer than ``d`` is always in the list.
+``d + skin`` found with a cKDTree, rebuilt only when some drone may have moved more than
+half the skin since the last build (measured relative to the swarm's common shift, since
+distances do not change when everyone translates together, and looking one step ahead),
+so every pair that can come nearer than ``d`` during a step is in the list at its start.
 A step is split into sub-steps whenever a listed pair could close more than half of its
 remaining gap to ``rho_min`` within it, so the integrator does not step through the
-barrier singularity; if a pair still reaches ``rho_min`` it is reported as a Finding.
+barrier singularity; if a pair still reaches ``rho_min`` (or the sub-step cap binds) it
+is reported as a ``barrier`` Finding.
+
+Time grid: exported frames at k / export_rate (plus ``land`` when off that grid); steps
+of at most ``timestep`` cut so that every frame and keyframe time is a step boundary.
+Units: m, s, m/s, m/s^2. Arrays: positions (N, 3), trajectories (T, N, 3).
 """
 
 from __future__ import annotations
@@ -33,10 +40,11 @@ from showc.control import (
     design_gains,
     directed_ring,
     pair_state,
+    riccati_residual,
     row_norms2,
 )
 from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
-from showc.show import ControllerParams, Finding, FlightPlan, Limits
+from showc.show import ControllerParams, Finding, FlightPlan, InputError, Limits
 
 
 @dataclass(frozen=True)
@@ -60,10 +68,10 @@ class Flight:
 class SimSettings:
     """Simulator settings beyond the show's ``controller:`` block.
 
-    ``pinning`` virtual-leader gain g (1/1 of the consensus gains); ``ring_weight`` a_ij
-    of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
+    ``pinning`` virtual-leader gain g on every drone (so alpha of L + g I is g);
+    ``ring_weight`` a_ij of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
     error terms; ``skin`` (m) Verlet skin, or, when ``skin_steps`` > 0, chosen at each
-    rebuild as ``skin_steps`` steps at the current top speed, within ``skin_range`` (m)
+    rebuild as ``skin_steps`` steps at the current relative speed, within ``skin_range`` (m)
     (hovering formations then keep a short list and never rebuild; fast transitions
     rebuild about every skin_steps / 2 steps); ``max_substeps`` per step; ``gap_fraction``
     the share of a pair's gap to rho_min it may close in one sub-step.
@@ -74,8 +82,8 @@ class SimSettings:
     sat_position: float = 2.0
     sat_velocity: float = 2.0
     skin: float = 2.0
-    skin_steps: float = 8.0
-    skin_range: tuple[float, float] = (0.5, 3.0)
+    skin_steps: float = 16.0
+    skin_range: tuple[float, float] = (1.0, 3.0)
     max_substeps: int = 64
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
@@ -84,8 +92,10 @@ class SimSettings:
 # --------------------------------------------------------------------------- time grid
 def export_times(land: float, export_rate: float) -> np.ndarray:
     """Frames k / export_rate for k = 0..floor(land * rate), plus ``land`` if off-grid (s)."""
-    if not export_rate > 0:
-        raise ValueError("export_rate must be positive")
+    if not (export_rate > 0 and math.isfinite(export_rate)):
+        raise InputError(
+            None, f"export_rate must be a positive number of frames per second, got {export_rate}"
+        )
     n = int(math.floor(land * export_rate + 1e-9))
     t = np.arange(n + 1, dtype=float) / export_rate
     t = t[t <= land + 1e-9]
@@ -201,9 +211,21 @@ def resolve_gains(
         else:
             d = float(params.d)
     alpha = settings.pinning + (0.0 if settings.pinning > 0 else graph.alpha)
+    riccati = math.nan
     if params.k1 is None or params.k2 is None:
-        k1, k2, _ = design_gains(alpha)
+        k1, k2, P = design_gains(alpha)
         auto = 1.0
+        # The design's strict inequality A^T P + P A - 2 alpha P B B^T P < 0, checked.
+        riccati = float(np.max(np.linalg.eigvalsh(riccati_residual(P, alpha))))
+        if not riccati < 0.0:
+            findings.append(
+                Finding(
+                    check="controller",
+                    message=f"auto gains fail the Riccati inequality (largest eigenvalue {riccati:.3g})",
+                    value=riccati,
+                    limit=0.0,
+                )
+            )
     else:
         k1, k2 = float(params.k1), float(params.k2)
         auto = 0.0
@@ -236,6 +258,7 @@ def resolve_gains(
     info = {
         "alpha": alpha,
         "auto_gains": auto,
+        "riccati_max_eigenvalue": riccati,
         "stability_margin": margin,
         "spacing": spacing,
         "d_requested": float(params.d) if params.d is not None else math.nan,
@@ -294,6 +317,8 @@ class _Stepper:
         self.active_drone_steps = 0
         self.min_distance = math.inf
         self.crossings: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.capped: list[float] = []  # step start times where the sub-step cap bound
+        self._t = 0.0
         self.a_bound = gains.max_acceleration if math.isfinite(gains.max_acceleration) else 0.0
         self.pairs = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._rebuild()
@@ -331,27 +356,33 @@ class _Stepper:
         return ps
 
     def _check_list(self, vrel: float, h: float) -> None:
-        """Rebuild the list once some pair may have closed by more than the skin.
+        """Rebuild the list unless it still holds, at the end of the coming step of h s,
+        every pair nearer than d + the pairs' possible closing during that step.
 
         Distances are translation invariant, so what counts is each drone's displacement
         since the build relative to a common shift c (the mid-range of all displacements):
         |dq_i - dq_j| <= 2 max_i |dq_i - c|. A formation climbing or translating together
-        then never triggers a rebuild. A running bound (relative speed * h + a h^2 / 2 per
-        step) spares the exact check until it could matter."""
+        then never triggers a rebuild. The list stays valid while that bound, plus the
+        coming step's relative motion (vrel h + a h^2 / 2 per drone), is within half the
+        skin; so any pair that can come nearer than d during the step is listed at its
+        start, where the sub-step rule sees it. A running bound spares the exact check
+        until it could matter."""
         if not self.gains.avoidance or self.n < 2:
             return
-        self.moved_bound += vrel * h + 0.5 * self.a_bound * h * h
-        if self.moved_bound <= 0.5 * self.skin:
+        ahead = vrel * h + 0.5 * self.a_bound * h * h
+        if self.moved_bound + ahead <= 0.5 * self.skin:
+            self.moved_bound += ahead
             return
         dq = self.q - self.q_build
         for c in range(3):  # remove the common shift (mid-range), component by component
             col = dq[:, c]
             col -= 0.5 * (float(col.max()) + float(col.min()))
         moved = math.sqrt(float(np.max(row_norms2(dq))))
-        self.moved_bound = moved
-        if moved > 0.5 * self.skin:
+        if moved + ahead > 0.5 * self.skin:
             self._rebuild()
             self.ps = self._pairs_now()
+            moved = 0.0
+        self.moved_bound = moved + ahead
 
     def _substeps(self, h: float, vrel: float) -> int:
         """Sub-steps so that no listed pair closes more than ``gap_fraction`` of its gap
@@ -375,8 +406,10 @@ class _Stepper:
         closing = -np.einsum("ij,ij->i", dq, dv)
         closing /= np.maximum(ps.rho[risky], 1e-12)
         worst = np.maximum(closing, 0.0) + grow
-        need = float(np.max(worst * h / (self.gap_fraction * g)))
-        return int(min(self.max_substeps, max(1, math.ceil(need))))
+        need = math.ceil(float(np.max(worst * h / (self.gap_fraction * g))))
+        if need > self.max_substeps:
+            self.capped.append(self._t)
+        return int(min(self.max_substeps, max(1, need)))
 
     def step(
         self,
@@ -385,6 +418,7 @@ class _Stepper:
         reference: Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray | None]],
     ) -> None:
         """Advance from t by h (s). ``reference(t, h)`` -> r, rv at t and ra over [t, t+h]."""
+        self._t = t
         vrel = _half_range(self.v)  # bounds |v_i - c| for a common c: |v_i - v_j| <= 2 vrel
         self._check_list(vrel, h)
         nsub = self._substeps(h, vrel)
@@ -477,8 +511,9 @@ def simulate(
     frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
     1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float64 m.
     """
-    if not timestep > 0:
-        raise ValueError("timestep must be positive")
+    if not (timestep > 0 and math.isfinite(timestep)):
+        raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
+    _check_plan(plan)
     wall0 = _time.perf_counter()
     n = plan.n_drones
     land = float(plan.times[-1])
@@ -546,6 +581,22 @@ def simulate(
     loop_time = _time.perf_counter() - loop0
     loop_cpu = _time.process_time() - cpu0
     findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
+    if stepper.capped:
+        t_cap = stepper.capped
+        findings.append(
+            Finding(
+                check="barrier",
+                message=(
+                    f"{len(t_cap)} steps needed more than {settings.max_substeps} sub-steps to "
+                    f"keep pairs from stepping through rho_min = {gains.rho_min:g} m "
+                    f"(first at t = {t_cap[0]:.2f} s): the flight there is not resolved"
+                ),
+                time=t_cap[0],
+                end=t_cap[-1],
+                limit=gains.rho_min,
+                where=_label(plan, t_cap[0]),
+            )
+        )
     findings.extend(arrival_findings)
     wall = _time.perf_counter() - wall0
     steps = max(stepper.steps, 1)
@@ -571,6 +622,7 @@ def simulate(
         / ((steps + stepper.substeps) * max(n, 1)),
         "min_distance": stepper.min_distance if math.isfinite(stepper.min_distance) else math.nan,
         "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
+        "substep_cap_hits": float(len(stepper.capped)),
         "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
         "wall_time": wall,
         "loop_time": loop_time,
@@ -580,6 +632,19 @@ def simulate(
         "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
     return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
+
+
+def _check_plan(plan: FlightPlan) -> None:
+    t = np.asarray(plan.times, dtype=float)
+    p = np.asarray(plan.positions)
+    if t.ndim != 1 or t.size < 1 or p.ndim != 3 or p.shape[0] != t.size or p.shape[2] != 3:
+        raise InputError(
+            None, f"flight plan needs times (K,) and positions (K, N, 3), got {t.shape}, {p.shape}"
+        )
+    if t[0] != 0.0 or np.any(np.diff(t) < 0) or not np.all(np.isfinite(t)):
+        raise InputError(None, "flight plan times must start at 0 and never decrease")
+    if not np.all(np.isfinite(p)):
+        raise InputError(None, "flight plan positions must be finite")
 
 
 def _nearest(grid: np.ndarray, t: np.ndarray) -> np.ndarray:
