@@ -76,7 +76,10 @@ def _load(path: str, args: argparse.Namespace):
 
         rec = read_mcap(path)
         return replace(
-            rec, report=verify(rec.times, rec.positions, limits=rec.limits, plan=rec.plan)
+            rec,
+            report=verify(
+                rec.times, rec.positions, limits=rec.limits, plan=rec.plan, name=rec.name
+            ),
         )
     return _compile(path, args)
 

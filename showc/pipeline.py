@@ -178,7 +178,9 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     colors = colors_at(plan, flight.times)
     say("verify", 0.0)
     findings = [*spacing_findings(show, targets, plan), *flight.findings]
-    report = verify(flight.times, positions, limits=show.limits, plan=plan, findings=findings)
+    report = verify(
+        flight.times, positions, limits=show.limits, plan=plan, findings=findings, name=show.name
+    )
     say("verify", 1.0)
     return CompiledShow(
         show=show,
