@@ -226,3 +226,20 @@ def test_export_csv_npz_and_extract(hello_mcap, tmp_path):
     # The MCAP carries its show: extracting it and checking it again passes.
     assert (tmp_path / "src" / "hello.yaml").read_text() == (SHOWS / "hello.yaml").read_text()
     assert showc("export", out).returncode == 2  # nothing asked for
+
+
+def test_check_every_bundled_show_with_junit(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    shows = sorted(SHOWS.glob("*.yaml"))
+    report = tmp_path / "report.xml"
+    proc = showc("check", *shows, "--junit", report, "-q")
+    assert proc.returncode == 0, proc.stdout
+    root = ET.parse(report).getroot()
+    assert root.tag == "testsuites"
+    suites = root.findall("testsuite")
+    assert sorted(s.get("file") for s in suites) == sorted(map(str, shows))
+    cases = root.findall(".//testcase")
+    assert len(cases) >= 10 * len(shows)
+    assert not root.findall(".//failure")
+    assert any("min_separation" in c.get("name", "") for c in cases)
