@@ -215,24 +215,66 @@ def _limit_value(value: Any) -> Any:
     return value
 
 
+def _number(key: str, value: Any, *, positive: bool = True, inf_ok: bool = False) -> float:
+    """``value`` as a float limit; ValueError unless a real number in the show file's domain."""
+    if isinstance(value, str) and value in ("inf", "-inf", "nan"):  # strict-JSON spelling
+        value = float(value)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{key} should be a number, got {value!r}")
+    value = float(value)
+    if math.isnan(value) or (math.isinf(value) and not inf_ok):
+        raise ValueError(f"{key} should be a finite number, got {value}")
+    if positive and not value > 0:
+        raise ValueError(f"{key} should be greater than 0, got {value:g}")
+    return value
+
+
 def _limits_from_metadata(meta: Mapping[str, str]) -> Limits:
+    """The file's own limits (its contract), validated as strictly as a show file's.
+
+    A missing limit takes its default; a NaN, infinite, zero, negative or non-numeric
+    one raises ValueError, so a tampered file can never switch a check off.
+    """
     kwargs: dict[str, Any] = {}
     for f in fields(Limits):
         key = f"limits.{f.name}"
         if key not in meta:
             continue
         value = json.loads(meta[key])
-        if f.name == "geofence" and value is not None:
-            poly = value.pop("polygon", None)
-            known = {g.name for g in fields(Geofence)} - {"polygon"}
-            gf: dict[str, Any] = {k: float(v) for k, v in value.items() if k in known}
-            if poly is not None:
-                gf["polygon"] = tuple((float(x), float(y)) for x, y in poly)
-            value = Geofence(**gf)
-        elif isinstance(value, str):  # "inf" / "nan" (strict JSON)
-            value = float(value)
+        if f.name == "geofence":
+            if value is not None:
+                value = _geofence_from_metadata(key, value)
+        elif f.name == "max_flight_time" and value is None:
+            pass
+        else:
+            value = _number(key, value)
         kwargs[f.name] = value
     return Limits(**kwargs)
+
+
+def _geofence_from_metadata(key: str, value: Any) -> Geofence:
+    if not isinstance(value, dict):
+        raise ValueError(f"{key} should be an object, got {value!r}")
+    poly = value.pop("polygon", None)
+    known = {g.name for g in fields(Geofence)} - {"polygon"}
+    gf: dict[str, Any] = {
+        k: _number(f"{key}.{k}", v, positive=False, inf_ok=k != "floor")
+        for k, v in value.items()
+        if k in known
+    }
+    if poly is not None:
+        if not isinstance(poly, list) or len(poly) < 3:
+            raise ValueError(f"{key}.polygon should list at least 3 [x, y] vertices")
+        pts = []
+        for p in poly:
+            if not isinstance(p, list) or len(p) != 2:
+                raise ValueError(f"{key}.polygon vertices should be [x, y], got {p!r}")
+            pts.append(tuple(_number(f"{key}.polygon", c, positive=False) for c in p))
+        gf["polygon"] = tuple(pts)
+    g = Geofence(**gf)
+    if not (g.ceiling > g.floor and g.xmax > g.xmin and g.ymax > g.ymin):
+        raise ValueError(f"{key} is empty (ceiling <= floor or max <= min)")
+    return g
 
 
 def _closest_approach(report: Any) -> dict[str, Any]:
@@ -419,6 +461,22 @@ def _scene_update(compiled: Any) -> Any | None:
     return m.SceneUpdate(entities=entities)
 
 
+def _refuse_inputs(path: Path, compiled: Any) -> None:
+    """InputError when ``path`` is the show file or one of its assets: writing the MCAP
+    there would destroy the user's source (``showc compile show.yaml -o show.yaml``)."""
+    show = getattr(compiled, "show", None)
+    if show is None or not path.exists():
+        return
+    sources = [Path(show.path)] if getattr(show, "path", None) is not None else []
+    sources += [Path(a) for a in getattr(show, "assets", ())]
+    for src in sources:
+        with contextlib.suppress(OSError):
+            if os.path.samefile(path, src):
+                raise InputError(
+                    str(path), "refusing to overwrite an input of the show with its MCAP output"
+                )
+
+
 def write_mcap(
     path: str | os.PathLike[str],
     compiled: Any,
@@ -445,6 +503,7 @@ def write_mcap(
     from foxglove.messages import PointCloud, Pose, Quaternion, Vector3
 
     path = Path(path)
+    _refuse_inputs(path, compiled)
     times, positions, colors = _check_frames(compiled)
     ns = _time_ns(times)
     n = positions.shape[1]
@@ -650,9 +709,21 @@ def _read(f: BinaryIO, where: str) -> Recording:
     if k != frames:
         raise InputError(where, f"{k} frames on {TOPIC}, the metadata announces {frames}")
 
+    try:
+        limits = _limits_from_metadata(meta)
+    except (ValueError, TypeError) as exc:
+        raise InputError(where, f"invalid limits in the showc metadata: {exc}") from None
+    from showc.verify import check_plan
+
+    try:  # a plan that stops early would let `check` skip the schedule
+        check_plan(plan, times_ns / 1e9)
+        if plan.positions.shape[1] != n or plan.colors.shape != (*plan.positions.shape[:2], 4):
+            raise InputError(None, f"flight plan is not for {n} drones")
+    except InputError as exc:
+        raise InputError(where, f"{exc.message} (flight plan attachment)") from None
     return Recording(
         name=meta.get("name", ""),
-        limits=_limits_from_metadata(meta),
+        limits=limits,
         plan=plan,
         times=times_ns / 1e9,
         positions=positions,

@@ -17,9 +17,14 @@ duration and flown with the quintic (the verifier then flags what is violated).
 from __future__ import annotations
 
 import bisect
+import contextlib
 import functools
 import math
+import signal
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -169,6 +174,8 @@ def bang_bang_duration(rate: float, accel: float) -> float:
     """
     if math.isinf(rate) and math.isinf(accel):
         return 0.0
+    if not (rate > 0.0 and accel > 0.0):  # an infinite (overflowed) distance: never
+        return math.inf
     if math.isinf(accel):
         return 1.0 / rate
     if rate * rate >= accel:  # triangle: the speed bound is never reached
@@ -223,7 +230,8 @@ def _solve_nlp(
         {"print_level": 0, "sb": "yes", "max_iter": 200, "tol": 1e-10},
     )
     try:
-        sol = opti.solve()
+        with _interrupts_kept():
+            sol = opti.solve()
     except RuntimeError:
         return None
     state = np.asarray(sol.value(X), dtype=float).T.reshape(M + 1, 3)
@@ -237,6 +245,37 @@ def _solve_nlp(
     if not (ok_rate and ok_acc):
         return None
     return state, jerk
+
+
+@contextlib.contextmanager
+def _interrupts_kept() -> Iterator[None]:
+    """Re-raise a Ctrl-C that CasADi swallows.
+
+    During a solve CasADi polls Python's signal handlers and catches the KeyboardInterrupt
+    they raise, ending ipopt with 'NonIpopt_Exception_Thrown' — which reads as an infeasible
+    profile, so an interrupted compile went on and wrote its output. A handler that notes
+    the signal lets us raise it again once the solve has returned (main thread only, and
+    only when Python's default handler is in place).
+    """
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    hit = []
+
+    def note(signum: int, frame: Any) -> None:
+        hit.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        if hit:
+            raise KeyboardInterrupt
 
 
 def _integrate_jerk(jerk: np.ndarray, h: float) -> np.ndarray:

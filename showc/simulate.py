@@ -87,6 +87,10 @@ class SimSettings:
     max_substeps: int = 64
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
+    # Guards against shows that cannot fit a machine (a typo like land: 1e7 or timestep:
+    # 1e-9): refused with a clear message before anything large is allocated.
+    max_steps: int = 100_000_000
+    max_position_bytes: int = 32 << 30  # exported (T, N, 3) float64 positions
 
 
 # --------------------------------------------------------------------------- time grid
@@ -96,7 +100,12 @@ def export_times(land: float, export_rate: float) -> np.ndarray:
         raise InputError(
             None, f"export_rate must be a positive number of frames per second, got {export_rate}"
         )
-    n = int(math.floor(land * export_rate + 1e-9))
+    frames = land * export_rate
+    if not math.isfinite(frames) or frames > 1e9:
+        raise InputError(
+            None, f"land = {land:g} s at export_rate {export_rate:g} Hz is too many frames"
+        )
+    n = int(math.floor(frames + 1e-9))
     t = np.arange(n + 1, dtype=float) / export_rate
     t = t[t <= land + 1e-9]
     t[-1] = min(t[-1], land)
@@ -494,6 +503,26 @@ def _label(plan: FlightPlan, t: float) -> str:
 
 
 # --------------------------------------------------------------------------- simulate
+def _check_size(land: float, frames: int, n: int, timestep: float, settings: SimSettings) -> None:
+    """InputError when the show cannot fit this machine: too many control steps (land / timestep)
+    or exported positions (frames x n x 3 float64) above ``settings.max_position_bytes``."""
+    steps = land / timestep
+    if steps > settings.max_steps:
+        raise InputError(
+            None,
+            f"land = {land:g} s at timestep {timestep:g} s is {steps:.3g} control steps "
+            f"(at most {settings.max_steps:,}): use a longer timestep or a shorter show",
+        )
+    need = frames * n * 3 * 8
+    if need > settings.max_position_bytes:
+        raise InputError(
+            None,
+            f"{frames:,} frames x {n:,} drones needs {need / 2**30:.1f} GiB of positions "
+            f"(at most {settings.max_position_bytes / 2**30:.0f} GiB): shorten the show "
+            "(land) or lower export_rate",
+        )
+
+
 def simulate(
     plan: FlightPlan,
     *,
@@ -517,6 +546,7 @@ def simulate(
     n = plan.n_drones
     land = float(plan.times[-1])
     times = export_times(land, export_rate)
+    _check_size(land, len(times), n, timestep, settings)
     graph = directed_ring(max(n, 1), settings.ring_weight)
     gains, findings, info = resolve_gains(plan, limits, params, settings, graph)
     refs, ref_findings = plan_references(plan, limits, settings.reference)

@@ -30,6 +30,7 @@ The result is a ``Report`` that summarises (``summary``), serialises (``to_dict`
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import io
 import json
@@ -534,6 +535,9 @@ def verify(
         raise InputError(
             None, f"plan has {plan.positions.shape[1]} drones, trajectory has {positions.shape[1]}"
         )
+    if plan is not None:
+        check_plan(plan, times)
+    _check_limits(limits)
 
     windows = _windows(plan, times)
     home_z = float(np.min(plan.positions[0, :, 2])) if plan is not None else 0.0
@@ -662,6 +666,45 @@ def verify(
 
 
 # ====================================================================== geometry
+def check_plan(plan: FlightPlan, times: np.ndarray) -> None:
+    """InputError unless ``plan`` is a well-formed schedule for the trajectory at ``times``:
+    K >= 2 keyframes, finite, times never decreasing from the first frame to the last (the
+    home grid at the start, ``land`` at the last frame), so no check can be skipped by a
+    plan that stops early (e.g. a tampered MCAP)."""
+    kt = np.asarray(plan.times, dtype=np.float64)
+    kp = np.asarray(plan.positions)
+    if kt.ndim != 1 or kt.size < 2 or kp.ndim != 3 or kp.shape[0] != kt.size or kp.shape[2] != 3:
+        raise InputError(
+            None,
+            f"flight plan needs times (K >= 2,) and positions (K, N, 3), got {kt.shape}, "
+            f"{kp.shape}",
+        )
+    if len(plan.labels) != kt.size:
+        raise InputError(None, f"flight plan has {len(plan.labels)} labels for {kt.size} keyframes")
+    if not (np.all(np.isfinite(kt)) and np.all(np.isfinite(kp))):
+        raise InputError(None, "flight plan times and positions must be finite")
+    if np.any(np.diff(kt) < 0):
+        raise InputError(None, "flight plan times must never decrease")
+    eps = 1e-6 * max(1.0, abs(float(times[-1])))
+    if abs(kt[0] - times[0]) > eps or abs(kt[-1] - times[-1]) > eps:
+        raise InputError(
+            None,
+            f"flight plan spans {kt[0]:g}-{kt[-1]:g} s but the trajectory {times[0]:g}-"
+            f"{times[-1]:g} s: the plan must run from take-off to land",
+        )
+
+
+def _check_limits(limits: Limits) -> None:
+    """InputError for a NaN, zero or negative limit: a comparison with NaN is never a violation,
+    so such a limit would silently switch its check off."""
+    for f in dataclasses.fields(Limits):
+        v = getattr(limits, f.name)
+        if f.name == "geofence" or (f.name == "max_flight_time" and v is None):
+            continue
+        if not (isinstance(v, int | float) and not isinstance(v, bool) and v > 0):
+            raise InputError(None, f"limits.{f.name} must be a number > 0, got {v!r}")
+
+
 def closest_approach(
     p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -900,7 +943,7 @@ def _separation(
     dt = np.diff(times)
     work = np.float32 if (opt.float32_screen and P.dtype == np.float32) else np.float64
     margin = opt.screen_margin if work == np.float32 else 0.0
-    lim2 = (min_sep + margin) ** 2
+    lim2 = (min_sep + margin) * (min_sep + margin)  # inf, not OverflowError
     clock = time.perf_counter()
 
     def narrow(Ct: np.ndarray, f0: int, f1: int, pi_: np.ndarray, pj_: np.ndarray) -> int:
@@ -1601,7 +1644,7 @@ def _schedule(
         land_f.append(not_covered("land", t, labels[-1]))
     else:
         X = _interp(times, P, t)
-        d, slot = cKDTree(kp[-1]).query(X)
+        d, slot = cKDTree(kp[0]).query(X)  # the home grid (keyframe 0), whatever kp[-1] says
         m = int(np.argmax(d))
         lworst = (float(d[m]), t, (m,))
         for i in np.flatnonzero(d > tol):
