@@ -120,6 +120,9 @@ def _atomic_path(path: Path) -> Iterator[Path]:
     """
     path = Path(path)
     folder = path.parent
+    if path.exists() and not path.is_file():  # os.replace would swap out /dev/null itself
+        what = "a folder" if path.is_dir() else "not a regular file (a device or FIFO)"
+        raise InputError(str(path), f"cannot write here: {what}; give a file path")
     try:
         for _ in range(100):
             tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"

@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import socket
 import threading
 import time as _time
 from collections.abc import Callable
@@ -33,7 +34,7 @@ import numpy as np
 import viser
 from scipy.spatial import cKDTree
 
-from showc.show import Finding, FlightPlan, InputError
+from showc.show import Finding, FlightPlan, InputError, ShowcError
 
 __all__ = [
     "NearMisses",
@@ -986,6 +987,21 @@ def _speed_text(speed: float) -> str:
     return f"{speed:g}x"
 
 
+def check_address(host: str, port: int) -> None:
+    """ShowcError unless ``host`` is a local address this machine can bind and ``port`` is
+    0..65535. viser binds in a background thread: a bad address there used to print a
+    traceback and leave ``serve`` waiting forever."""
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ShowcError(f"--port must be 0-65535, got {port!r}")
+    try:
+        family, kind, _, _, addr = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind) as probe:
+            probe.bind((addr[0], 0))
+    except (OSError, UnicodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ShowcError(f"cannot serve on --host {host}: {reason}") from None
+
+
 def serve(
     data: Any,
     *,
@@ -1002,6 +1018,7 @@ def serve(
     scene is ready. Returns after Ctrl-C (KeyboardInterrupt) or when ``stop`` is set,
     having stopped playback and the server.
     """
+    check_address(host, port)
     # viser prints a banner of its own; the CLI reports the URL through on_ready instead.
     with contextlib.redirect_stdout(io.StringIO()):
         server = viser.ViserServer(host=host, port=port, label=None, verbose=False)

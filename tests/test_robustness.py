@@ -335,6 +335,35 @@ def test_unwritable_output_paths(tmp_path, capsys, target):
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
 
 
+def test_output_onto_a_device_or_fifo_is_refused(tmp_path, capsys):
+    """`-o /dev/null` (a CI habit) as root used to *replace /dev/null* with the MCAP: the
+    atomic rename swaps out whatever is at the path. A FIFO stands in for the device here."""
+    show = write_show(tmp_path, TINY)
+    fifo = tmp_path / "null"
+    os.mkfifo(fifo)
+    rc, _, err = run_cli(capsys, "compile", show, "-o", fifo)
+    assert rc == 2
+    assert "not a regular file" in one_error_line(err, "null")
+    assert fifo.is_fifo()
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["--port", "99999"], "--port must be 0-65535"),
+        (["--port", "-1"], "--port must be 0-65535"),
+        (["--host", "no-such-host.invalid"], "cannot serve on --host"),
+        (["--host", "192.0.2.1"], "cannot serve on --host"),  # TEST-NET: not this machine
+    ],
+)
+def test_preview_bad_address_exits_2_instead_of_hanging(capsys, hello_mcap, args, says):
+    """viser binds in a thread: a bad port printed a traceback there and `serve` waited
+    forever; an address not on this machine hung silently."""
+    rc, _, err = run_cli(capsys, "preview", hello_mcap, *args)
+    assert rc == 2
+    assert says in one_error_line(err, "")
+
+
 @pytest.mark.parametrize("flag", ["--junit", "--plot"])
 def test_check_report_into_a_directory(tmp_path, capsys, flag):
     show = write_show(tmp_path, TINY)
