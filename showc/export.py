@@ -668,6 +668,14 @@ def _read(f: BinaryIO, where: str) -> Recording:
         )
     n = int(meta["drones"])
     frames = int(meta["frames"])
+    if n < 1 or frames < 1:
+        raise InputError(where, f"metadata announces {n} drones and {frames} frames")
+    stats = summary.statistics
+    if stats is not None and stats.channel_message_counts:  # before allocating (T, N, 3)
+        ids = [i for i, ch in summary.channels.items() if ch.topic == TOPIC]
+        count = sum(stats.channel_message_counts.get(i, 0) for i in ids)
+        if count != frames:
+            raise InputError(where, f"{count} frames on {TOPIC}, the metadata announces {frames}")
 
     attachments: dict[str, bytes] = {}
     plan_npz = None

@@ -35,6 +35,7 @@ import html
 import io
 import json
 import math
+import re
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
@@ -378,11 +379,10 @@ class Report:
         root = ET.Element("testsuites", tests=str(cases), failures=str(failures))
         root.append(suite)
         ET.indent(root)
-        return (
-            '<?xml version="1.0" encoding="UTF-8"?>\n'
-            + ET.tostring(root, encoding="unicode")
-            + "\n"
-        )
+        # Names come from the show file: a control character in one (legal in YAML) is not
+        # legal in XML 1.0, and CI's JUnit readers reject the whole report.
+        body = _XML_INVALID.sub("\ufffd", ET.tostring(root, encoding="unicode"))
+        return '<?xml version="1.0" encoding="UTF-8"?>\n' + body + "\n"
 
     # ------------------------------------------------------------------ plot
     def plot(self, path: str | Path) -> Path:
@@ -1862,6 +1862,9 @@ def _limits_dict(lim: Limits) -> dict[str, Any]:
         "max_flight_time": _num(lim.max_flight_time),
         "geofence": gd,
     }
+
+
+_XML_INVALID = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 
 
 def _xml_name(s: str) -> str:

@@ -711,3 +711,37 @@ def test_verify_refuses_nan_limits_from_python():
         from showc.verify import verify
 
         verify(times, P, limits=Limits(min_separation=float("nan")), plan=None)
+
+
+def test_control_characters_in_names_keep_the_junit_report_valid(tmp_path, capsys):
+    """YAML allows "\\x07" in a name, XML 1.0 does not: the JUnit merge raised ParseError."""
+    import xml.etree.ElementTree as ET
+
+    text = TINY.replace("name: a", 'name: "a\\x07b]]>"').replace("show: tiny", 'show: "t\\x1bx"')
+    show = write_show(tmp_path, text)
+    rc, _, err = run_cli(capsys, "check", show, "--junit", tmp_path / "r.xml")
+    assert rc == 0, err
+    suite = ET.parse(tmp_path / "r.xml").getroot()[0]
+    assert {c.get("name") for c in suite} >= {"arrival [a\ufffdb]]>]"}
+
+
+def test_metadata_frame_count_is_checked_before_allocating(tmp_path, capsys, hello, monkeypatch):
+    """A file announcing 10^9 frames must not allocate 10^9 x N x 3 floats first."""
+    p = tmp_path / "big.mcap"
+    write_mcap(p, hello)
+    rec = read_mcap(p)
+    assert rec.metadata["frames"] == str(len(hello.times))
+    from showc import export
+
+    real = export._metadata
+
+    def lying(*args, **kwargs):
+        meta = real(*args, **kwargs)
+        meta["frames"] = str(10**9)
+        return meta
+
+    monkeypatch.setattr(export, "_metadata", lying)
+    write_mcap(p, hello)
+    rc, _, err = run_cli(capsys, "check", p)
+    assert rc == 2
+    assert "the metadata announces 1000000000" in one_error_line(err, "big.mcap")
