@@ -719,6 +719,11 @@ def _read(f: BinaryIO, where: str) -> Recording:
         k += 1
     if k != frames:
         raise InputError(where, f"{k} frames on {TOPIC}, the metadata announces {frames}")
+    if times_ns[0] < 0 or np.any(np.diff(times_ns) <= 0):
+        bad = int(np.argmax(np.diff(times_ns) <= 0)) + 1 if frames > 1 else 0
+        raise InputError(
+            where, f"frame {bad} at {times_ns[bad] / 1e9:g} s: frame times must strictly increase"
+        )
 
     try:
         limits = _limits_from_metadata(meta)

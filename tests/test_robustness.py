@@ -10,6 +10,7 @@ described in the reason.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -665,6 +666,15 @@ def test_xz_drawing_is_not_mirrored_for_the_audience(tmp_path):
     assert x[top].max() < x.min() + 0.4 * np.ptp(x)  # bar on the left (west)
     assert x[low].max() > x.min() + 0.8 * np.ptp(x)  # foot reaches the right (east)
     assert z.max() - z.min() == pytest.approx(30.0, rel=0.1)  # upright: 100 tall, 60 wide
+    # and the preview's audience camera sees it that way round: screen-right is +x
+    from showc.preview import audience_camera
+
+    eye, look = audience_camera(pts.min(axis=0), pts.max(axis=0), math.radians(50))
+    forward = (look - eye) / np.linalg.norm(look - eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    sx = (pts - eye) @ right
+    assert eye[1] < pts[:, 1].min()  # south of the show
+    assert sx[top].max() < sx[low].max()  # bar left of the foot's tip on screen
 
 
 def test_mcap_colours_positions_and_schedule_match_the_show(hello):
@@ -745,3 +755,19 @@ def test_metadata_frame_count_is_checked_before_allocating(tmp_path, capsys, hel
     rc, _, err = run_cli(capsys, "check", p)
     assert rc == 2
     assert "the metadata announces 1000000000" in one_error_line(err, "big.mcap")
+
+
+def test_duplicate_frame_times_in_an_mcap_are_named(tmp_path, capsys, hello, monkeypatch):
+    from showc import export
+
+    def dup(times):
+        ns = np.rint(np.asarray(times) * 1e9).astype(np.int64)
+        ns[500] = ns[499]
+        return ns
+
+    monkeypatch.setattr(export, "_time_ns", dup)
+    p = tmp_path / "dup.mcap"
+    write_mcap(p, hello)
+    rc, _, err = run_cli(capsys, "check", p)
+    assert rc == 2
+    assert "strictly increase" in one_error_line(err, "dup.mcap")
