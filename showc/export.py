@@ -44,7 +44,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 import showc
-from showc.show import FlightPlan, Geofence, InputError, Limits
+from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
 
 FORMAT_VERSION = 1
 TOPIC = "/drones"
@@ -96,6 +96,7 @@ class Recording:
     metadata: dict[str, str] = field(default_factory=dict)
     attachments: dict[str, bytes] = field(default_factory=dict)
     report: Any = None
+    findings: tuple[Finding, ...] = ()  # problems found while planning (metadata)
 
     @property
     def n_drones(self) -> int:
@@ -388,6 +389,9 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
         meta["seed"] = _json(int(show.seed))
         meta["timestep"] = _json(float(show.timestep))
     meta["source_sha256"] = hashlib.sha256(source).hexdigest() if source is not None else ""
+    meta["planning_findings"] = _json(
+        [_finding_record(f) for f in getattr(compiled, "findings", ()) or ()]
+    )
     ok = getattr(report, "ok", None)
     meta["verdict"] = "unknown" if ok is None else ("pass" if ok else "fail")
     closest = _closest_approach(report)
@@ -395,6 +399,44 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
     meta["min_separation_time"] = _json(closest["time"])
     meta["min_separation_drones"] = _json(closest["drones"])
     return meta
+
+
+def _finding_record(f: Finding) -> dict[str, Any]:
+    return {
+        "check": str(f.check),
+        "message": str(f.message),
+        "time": None if f.time is None else float(f.time),
+        "drones": [int(i) for i in f.drones],
+        "value": None if f.value is None else float(f.value),
+        "limit": None if f.limit is None else float(f.limit),
+        "end": None if f.end is None else float(f.end),
+        "where": str(f.where),
+    }
+
+
+def _findings_from_metadata(meta: Mapping[str, str]) -> tuple[Finding, ...]:
+    """The planning findings a compile recorded (shape spacing, controller, timing...)."""
+    raw = json.loads(meta.get("planning_findings", "[]"))
+    if not isinstance(raw, list):
+        raise ValueError("planning_findings should be a list")
+    out = []
+    for r in raw:
+        if not isinstance(r, dict) or not isinstance(r.get("check"), str):
+            raise ValueError(f"bad planning finding {r!r}")
+        num = {
+            k: (None if r.get(k) is None else float(r[k]))
+            for k in ("time", "value", "limit", "end")
+        }
+        out.append(
+            Finding(
+                check=r["check"],
+                message=str(r.get("message", "")),
+                drones=tuple(int(i) for i in r.get("drones") or ()),
+                where=str(r.get("where", "")),
+                **num,
+            )
+        )
+    return tuple(out)
 
 
 def _plan_arrays(plan: FlightPlan) -> dict[str, np.ndarray]:
@@ -729,6 +771,10 @@ def _read(f: BinaryIO, where: str) -> Recording:
         limits = _limits_from_metadata(meta)
     except (ValueError, TypeError) as exc:
         raise InputError(where, f"invalid limits in the showc metadata: {exc}") from None
+    try:
+        planning = _findings_from_metadata(meta)
+    except (ValueError, TypeError) as exc:
+        raise InputError(where, f"invalid planning findings in the metadata: {exc}") from None
     from showc.verify import check_plan
 
     try:  # a plan that stops early would let `check` skip the schedule
@@ -746,6 +792,7 @@ def _read(f: BinaryIO, where: str) -> Recording:
         colors=colors,
         metadata=dict(meta),
         attachments=attachments,
+        findings=planning,
     )
 
 

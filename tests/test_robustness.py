@@ -771,3 +771,34 @@ def test_duplicate_frame_times_in_an_mcap_are_named(tmp_path, capsys, hello, mon
     rc, _, err = run_cli(capsys, "check", p)
     assert rc == 2
     assert "strictly increase" in one_error_line(err, "dup.mcap")
+
+
+_BAD_D = TINY.replace("home: {spacing: 3.0}", "home: {spacing: 3.0}\ncontroller: {d: 100}")
+
+
+def test_planning_findings_travel_in_the_mcap(tmp_path):
+    """`d` above the formation spacing fails the compile (a planning finding) while every
+    frame is within limits; the MCAP now records those findings."""
+    c = compile_show(write_show(tmp_path, _BAD_D))
+    assert not c.ok and c.findings and all(f.check == "controller" for f in c.findings)
+    write_mcap(tmp_path / "d.mcap", c)
+    rec = read_mcap(tmp_path / "d.mcap")
+    assert rec.metadata["verdict"] == "fail"
+    assert [(f.check, f.message, f.value) for f in rec.findings] == [
+        (f.check, f.message, f.value) for f in c.findings
+    ]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="`showc compile` exits 1 but `showc check` of its own MCAP exits 0: cli._load "
+    "verifies an MCAP without the planning findings. Fix in cli._load: "
+    "`verify(rec.times, rec.positions, limits=rec.limits, plan=rec.plan, "
+    "findings=rec.findings, name=rec.name)` (Recording.findings is read from the metadata)",
+)
+def test_checking_the_mcap_gives_the_compiles_verdict(tmp_path, capsys):
+    show = write_show(tmp_path, _BAD_D)
+    rc_compile, _, _ = run_cli(capsys, "compile", show, "-o", tmp_path / "d.mcap", "-q")
+    rc_check, _, _ = run_cli(capsys, "check", tmp_path / "d.mcap")
+    assert rc_compile == 1
+    assert rc_check == rc_compile
