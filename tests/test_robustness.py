@@ -802,3 +802,44 @@ def test_checking_the_mcap_gives_the_compiles_verdict(tmp_path, capsys):
     rc_check, _, _ = run_cli(capsys, "check", tmp_path / "d.mcap")
     assert rc_compile == 1
     assert rc_check == rc_compile
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="a mesh with finite but huge vertices (1e300) passes mesh.py's finiteness check; "
+    "normalising it overflows to inf and cKDTree raises ValueError in sampling.relax. "
+    "Fix in showc/shapes/mesh.py after loading: `if not np.isfinite(np.ptp(v, axis=0)).all() "
+    "or not np.isfinite(mesh.area): raise InputError(where, f'{name}: the mesh coordinates are "
+    "too large')` (and the same check on the normalised points before sampling)",
+)
+def test_mesh_with_huge_coordinates(tmp_path, capsys):
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nf 1 2 3\n")
+    text = TINY.replace("{circle: {radius: 5}}", "{mesh: m.obj}")
+    show = write_show(tmp_path, text.replace("center:", "size: 10\n    center:"))
+    with np.errstate(all="ignore"):
+        rc, _, err = run_cli(capsys, "check", show)
+    assert rc == 2
+    one_error_line(err, str(show))
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [[], ["check"], ["compile"], ["frobnicate"], ["preview", "x.mcap", "--port", "abc"]],
+)
+def test_bad_usage_exits_2(capsys, argv):
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_export_with_nothing_to_do_and_bad_targets(tmp_path, capsys, hello_mcap):
+    rc, _, err = run_cli(capsys, "export", hello_mcap)
+    assert rc == 2 and "nothing to export" in err
+    (tmp_path / "file").write_text("x")
+    rc, _, err = run_cli(capsys, "export", hello_mcap, "--csv", tmp_path / "file")
+    assert rc == 2
+    one_error_line(err, "file")
+    rc, _, err = run_cli(capsys, "export", hello_mcap, "--npz", tmp_path / "no" / "x.npz")
+    assert rc == 2
+    one_error_line(err, "x.npz")
