@@ -35,6 +35,7 @@ import html
 import io
 import json
 import math
+import os
 import re
 import time
 import xml.etree.ElementTree as ET
@@ -395,18 +396,29 @@ class Report:
         ext = path.suffix.lower()
         if ext not in (".png", ".html", ".htm", ".svg"):
             raise InputError(str(path), "plot file must end in .png, .svg or .html")
+        if path.exists() and not path.is_file():
+            raise InputError(str(path), "cannot write here: not a regular file")
         fig = self._figure()
         try:
             if ext in (".png", ".svg"):
-                fig.savefig(path, format=ext[1:], dpi=110)
+                out = io.BytesIO()
+                fig.savefig(out, format=ext[1:], dpi=110)
+                data = out.getvalue()
             else:
                 buf = io.StringIO()
                 fig.savefig(buf, format="svg")
-                path.write_text(self._html(buf.getvalue()), encoding="utf-8")
+                data = self._html(buf.getvalue()).encode("utf-8")
         finally:
             import matplotlib.pyplot as plt
 
             plt.close(fig)
+        # Atomic: an error or Ctrl-C never leaves half a plot or clobbers the old one.
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        try:
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
         return path
 
     def _figure(self):  # noqa: ANN202 - matplotlib figure

@@ -843,3 +843,37 @@ def test_export_with_nothing_to_do_and_bad_targets(tmp_path, capsys, hello_mcap)
     rc, _, err = run_cli(capsys, "export", hello_mcap, "--npz", tmp_path / "no" / "x.npz")
     assert rc == 2
     one_error_line(err, "x.npz")
+
+
+@pytest.mark.parametrize("ext", [".png", ".html"])
+def test_plot_is_written_atomically(tmp_path, capsys, hello_mcap, monkeypatch, ext):
+    """An error while writing the plot (here: the disk fills up) keeps the old plot."""
+    target = tmp_path / f"p{ext}"
+    rc, _, _ = run_cli(capsys, "check", hello_mcap, "--plot", target)
+    assert rc == 0 and target.stat().st_size > 1000
+    good = target.read_bytes()
+
+    def full(self, data):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_bytes", full)
+    rc, _, err = run_cli(capsys, "check", hello_mcap, "--plot", target)
+    monkeypatch.undo()
+    assert rc == 2 and "No space left" in err
+    assert target.read_bytes() == good
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cli._write_text writes --junit wherever it is told, so `showc check show.yaml "
+    "--junit show.yaml` replaces the show file with XML. Fix in cli.cmd_check before "
+    "compiling: `if args.junit and any(Path(args.junit).resolve() == Path(f).resolve() for f "
+    "in args.files): raise ShowcError('--junit would overwrite an input file')` (the same "
+    "for --plot; write_mcap now refuses the show and its assets itself)",
+)
+def test_junit_onto_the_show_file_is_refused(tmp_path, capsys):
+    show = write_show(tmp_path, TINY)
+    rc, _, _ = run_cli(capsys, "check", show, "--junit", show)
+    assert show.read_text() == TINY
+    assert rc == 2
