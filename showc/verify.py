@@ -57,11 +57,15 @@ _WINDOWED = {
     "max_speed_down",
     "max_acceleration",
     "max_altitude",
+    "ground",
     "geofence",
     "arrival",
     "hold",
 }
 SCHEMA_VERSION = 1
+# How far (m) below the home plane a drone may dip (float32 noise at touch-down) before the
+# ``ground`` check calls it flying into the ground.
+GROUND_TOLERANCE = 0.01
 
 # Check names in report order, with their unit and sense ("max": value must stay <= limit,
 # "min": value must stay >= limit).
@@ -73,6 +77,7 @@ _CHECKS: dict[str, tuple[str, str]] = {
     "max_speed_down": ("m/s", "max"),
     "max_acceleration": ("m/s^2", "max"),
     "max_altitude": ("m", "max"),
+    "ground": ("m", "max"),
     "geofence": ("m", "max"),
     "arrival": ("m", "max"),
     "hold": ("m", "max"),
@@ -1297,6 +1302,9 @@ def _kinematics(
     sdn = _Tracker("max_speed_down", limits.max_speed_down, "m/s", nseg, max_hits)
     acc = _Tracker("max_acceleration", limits.max_acceleration, "m/s^2", T, max_hits)
     alt = _Tracker("max_altitude", limits.max_altitude, "m", T, max_hits)
+    # Below the home plane is underground: checked at the frames, which is exact for the
+    # straight segments between them (z is linear, so its minimum is at an end).
+    gnd = _Tracker("ground", GROUND_TOLERANCE, "m", T, max_hits)
 
     def vel64(k: np.ndarray) -> np.ndarray:  # segments k -> (len, N, 3) float64
         return (P[k + 1].astype(np.float64) - P[k].astype(np.float64)) * inv_dt[k, None, None]
@@ -1315,6 +1323,12 @@ def _kinematics(
             f0,
             fn=lambda z: z - home_z,
             exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
+        )
+        gnd.feed(
+            X[: max(f1 - f0, 1), :, 2],
+            f0,
+            fn=lambda z: home_z - z,
+            exact=lambda k: home_z - P[k, :, 2].astype(np.float64),
         )
         if nseg == 0:
             break
@@ -1363,6 +1377,12 @@ def _kinematics(
             fn=lambda z: z - home_z,
             exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
         )
+        gnd.feed(
+            P[T - 1 : T, :, 2],
+            T - 1,
+            fn=lambda z: home_z - z,
+            exact=lambda k: home_z - P[k, :, 2].astype(np.float64),
+        )
     checks, findings = [], []
     for tr, span, what in (
         (sxy, 1, "horizontal speed"),
@@ -1370,6 +1390,7 @@ def _kinematics(
         (sdn, 1, "descent speed"),
         (acc, 0, "acceleration"),
         (alt, 0, "altitude"),
+        (gnd, 0, "depth below the home plane"),
     ):
         c, fs = tr.result(times, span, what)
         if tr is acc and T < 3:

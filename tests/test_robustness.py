@@ -877,3 +877,18 @@ def test_junit_onto_the_show_file_is_refused(tmp_path, capsys):
     rc, _, _ = run_cli(capsys, "check", show, "--junit", show)
     assert show.read_text() == TINY
     assert rc == 2
+
+
+def test_a_formation_underground_fails_the_gate(tmp_path, capsys):
+    """A formation 3 m below the home plane used to PASS every check (exit 0): nothing
+    looked below the ground without a geofence. The new `ground` check names the drones."""
+    text = TINY.replace("{circle: {radius: 5}}", "{circle: {radius: 5}, plane: xy}")
+    text = text.replace("center: [0, 0, 10]", "center: [0, 0, -3]").replace("at: 10.0", "at: 20.0")
+    show = write_show(tmp_path, text.replace("land: 25.0", "land: 45.0"))
+    rc, out, _ = run_cli(capsys, "check", show, "--json")
+    doc = json.loads(out)
+    assert rc == 1
+    ground = next(c for c in doc["checks"] if c["name"] == "ground")
+    assert not ground["passed"] and ground["value"] == pytest.approx(3.0, abs=1e-3)
+    assert sorted(d for v in _violations(doc, "ground") for d in v["drones"]) == [0, 1, 2, 3]
+    assert doc["ok"] is False
