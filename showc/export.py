@@ -30,8 +30,10 @@ import contextlib
 import hashlib
 import io
 import json
+import logging
 import math
 import os
+import re
 import secrets
 import struct
 import zipfile
@@ -147,6 +149,33 @@ def _atomic_path(path: Path) -> Iterator[Path]:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+class _Collect(logging.Handler):
+    def __init__(self, out: list[str]) -> None:
+        super().__init__(logging.WARNING)
+        self.out = out
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if len(self.out) < 10:
+            self.out.append(record.getMessage())
+
+
+@contextlib.contextmanager
+def _writer_errors() -> Iterator[list[str]]:
+    """Errors the foxglove SDK logs while writing (it logs a failed write per message, e.g.
+    951 lines for a full disk, instead of raising): collected, not printed."""
+    log = logging.getLogger("foxglove")
+    errors: list[str] = []
+    handler = _Collect(errors)
+    propagate = log.propagate
+    log.addHandler(handler)
+    log.propagate = False
+    try:
+        yield errors
+    finally:
+        log.removeHandler(handler)
+        log.propagate = propagate
 
 
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
@@ -569,42 +598,60 @@ def write_mcap(
     identity = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(w=1.0))
     frame = np.zeros(n, dtype=_POINT_DTYPE)
 
-    with _atomic_path(path) as tmp:
-        ctx = foxglove.Context()
-        writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx, writer_options=options)
+    with _atomic_path(path) as tmp, _writer_errors() as errors:
         try:
-            drones = PointCloudChannel(TOPIC, context=ctx)
-            if scene_msg is not None:
-                SceneUpdateChannel(SCENE_TOPIC, context=ctx).log(scene_msg, log_time=0)
-            every = max(1, times.shape[0] // 100)
-            for k in range(times.shape[0]):
-                if progress is not None and k % every == 0:
-                    progress(k / times.shape[0])
-                frame["p"] = positions[k]
-                frame["c"] = colors[k]
-                t = int(ns[k])
-                msg = PointCloud(
-                    timestamp=_timestamp(t),
-                    frame_id=FRAME_ID,
-                    pose=identity,
-                    point_stride=POINT_STRIDE,
-                    fields=point_fields,
-                    data=frame.tobytes(),
-                )
-                drones.log(msg, log_time=t)
-            writer.write_metadata(METADATA_NAME, meta)
-            for name, data in attachments:
-                media = _MEDIA_TYPES.get(Path(name).suffix.lower(), "application/octet-stream")
-                writer.attach(log_time=0, create_time=0, name=name, media_type=media, data=data)
-            writer.attach(
-                log_time=0,
-                create_time=0,
-                name=PLAN_ATTACHMENT,
-                media_type=FLIGHTPLAN_MEDIA_TYPE,
-                data=plan_npz,
+            ctx = foxglove.Context()
+            writer = foxglove.open_mcap(
+                tmp, allow_overwrite=True, context=ctx, writer_options=options
             )
-        finally:
+            try:
+                drones = PointCloudChannel(TOPIC, context=ctx)
+                if scene_msg is not None:
+                    SceneUpdateChannel(SCENE_TOPIC, context=ctx).log(scene_msg, log_time=0)
+                every = max(1, times.shape[0] // 100)
+                for k in range(times.shape[0]):
+                    if progress is not None and k % every == 0:
+                        progress(k / times.shape[0])
+                    frame["p"] = positions[k]
+                    frame["c"] = colors[k]
+                    t = int(ns[k])
+                    msg = PointCloud(
+                        timestamp=_timestamp(t),
+                        frame_id=FRAME_ID,
+                        pose=identity,
+                        point_stride=POINT_STRIDE,
+                        fields=point_fields,
+                        data=frame.tobytes(),
+                    )
+                    drones.log(msg, log_time=t)
+                writer.write_metadata(METADATA_NAME, meta)
+                for name, data in attachments:
+                    media = _MEDIA_TYPES.get(Path(name).suffix.lower(), "application/octet-stream")
+                    writer.attach(log_time=0, create_time=0, name=name, media_type=media, data=data)
+                writer.attach(
+                    log_time=0,
+                    create_time=0,
+                    name=PLAN_ATTACHMENT,
+                    media_type=FLIGHTPLAN_MEDIA_TYPE,
+                    data=plan_npz,
+                )
+            except BaseException:
+                with contextlib.suppress(RuntimeError, OSError):  # already failing
+                    writer.close()
+                raise
             writer.close()
+            if errors:  # the SDK logs a failed message write instead of raising
+                raise RuntimeError(f"FoxgloveError: {errors[0]}")
+        except (RuntimeError, OSError) as exc:  # disk full, file system gone...
+            if isinstance(exc, RuntimeError) and "FoxgloveError" not in str(exc):
+                raise  # not the writer's: e.g. from a progress callback
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            for logged in errors:  # the SDK's log names the OS error (No space left...)
+                found = re.search(r'message: "([^"]+)"', logged)
+                if found:
+                    reason = found.group(1)
+                    break
+            raise InputError(str(path), f"cannot write the MCAP: {reason}") from None
     if progress is not None:
         progress(1.0)
 

@@ -892,3 +892,28 @@ def test_a_formation_underground_fails_the_gate(tmp_path, capsys):
     assert not ground["passed"] and ground["value"] == pytest.approx(3.0, abs=1e-3)
     assert sorted(d for v in _violations(doc, "ground") for d in v["drones"]) == [0, 1, 2, 3]
     assert doc["ok"] is False
+
+
+def test_disk_full_while_writing_is_one_line_and_keeps_the_old_file(tmp_path):
+    """A full disk made the foxglove SDK log one 'error logging message' per frame (951
+    lines for hello) and then raise a RuntimeError traceback from writer.close()."""
+    import resource
+
+    out = tmp_path / "hello.mcap"
+    out.write_bytes(b"old")
+
+    def small_files() -> None:  # writes past 200 kB fail with EFBIG, like a full disk
+        resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+
+    p = subprocess.run(
+        [sys.executable, "-m", "showc.cli", "compile", str(SHOWS / "hello.yaml"), "-o", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        preexec_fn=small_files,
+    )
+    assert p.returncode == 2, p.stderr[-500:]
+    assert "cannot write the MCAP" in one_error_line(p.stderr, "hello.mcap")
+    assert out.read_bytes() == b"old"
+    assert [x.name for x in tmp_path.iterdir()] == ["hello.mcap"]
