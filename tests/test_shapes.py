@@ -282,3 +282,47 @@ def test_huge_mesh_is_refused_without_reading(tmp_path):
 
 def test_registry_lists_the_documented_kinds():
     assert {"circle", "sphere", "grid", "line", "box", "text", "svg", "mesh"} <= set(KINDS)
+
+
+def test_text_shorthand_and_font_errors():
+    t = sample(formation("text", {"value": "HI"}), 120)  # `text: "HI"` in the show
+    check_targets(t, 120)
+    with pytest.raises(InputError, match="font 'Nope Sans' not found"):
+        sample(formation("text", {"text": "HI", "font": "Nope Sans"}), 50)
+    with pytest.raises(InputError, match="text needs the string to show"):
+        sample(formation("text", {}), 50)
+
+
+def test_svg_with_too_many_segments_is_refused(monkeypatch):
+    from showc.shapes import svg as svg_mod
+
+    monkeypatch.setattr(svg_mod, "MAX_SEGMENTS", 50)
+    with pytest.raises(InputError, match="text_paths.svg: over 50 path segments; simplify"):
+        sample(svg("text_paths.svg"), 50)
+
+
+def test_fill_mode_refuses_huge_regions(monkeypatch):
+    from showc.shapes import drawing
+
+    monkeypatch.setattr(drawing, "MAX_FILL_VERTICES", 100)
+    with pytest.raises(InputError, match="over 100 vertices; simplify it or use mode: outline"):
+        sample(svg("text_paths.svg", mode="fill"), 50)
+
+
+def test_crossing_scribbles_stay_bounded(tmp_path):
+    # long self-crossing curves: noding them all would explode; it must stay quick
+    rng = np.random.default_rng(0)
+    paths = []
+    for _ in range(40):
+        p = rng.uniform(0, 1000, (31, 2))
+        d = "M " + " C ".join(
+            " ".join(f"{x:.1f} {y:.1f}" for x, y in p[i : i + 3]) for i in range(1, 31, 3)
+        )
+        paths.append(f'<path fill="none" stroke="#fff" d="{d}"/>')
+    f = tmp_path / "scribble.svg"
+    f.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 1000">'
+        + "".join(paths)
+        + "</svg>"
+    )
+    check_targets(sample(formation("svg", {"path": f}, size=100.0), 500), 500)

@@ -38,7 +38,7 @@ def _check_params(spec: ShapeSpec, kind: ShapeKind) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key in params:
         if key not in kind.params:
-            allowed = ", ".join(kind.params) or "none"
+            allowed = ", ".join(k for k in kind.params if k != "value") or "none"
             raise InputError(
                 spec.loc(key), f"unknown parameter '{key}' for {spec.kind} (allowed: {allowed})"
             )

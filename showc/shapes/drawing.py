@@ -50,8 +50,30 @@ def outline_lines(items: list[Item]) -> list[Polyline]:
     return out
 
 
+MERGE_MAX_VERTICES = 200_000
+MAX_FILL_VERTICES = 200_000
+MERGE_MAX_PAIRS = 20_000
+
+
+def _dedupe(lines: list[Polyline]) -> list[Polyline]:
+    """Drop exact repeats of a curve (either direction), keeping the last drawn."""
+    seen: dict[bytes, int] = {}
+    for k, ln in enumerate(lines):
+        q = np.round(ln.points, 9)
+        key = min(q.tobytes(), q[::-1].tobytes()) + bytes([ln.closed])
+        seen[key] = k
+    keep = sorted(seen.values())
+    return [lines[k] for k in keep]
+
+
 def _merge(lines: list[Polyline]) -> list[Polyline]:
-    """Union the curves (dissolving overlaps, noding crossings), then merge chains."""
+    """Union the curves (dissolving overlaps, noding crossings), then merge chains.
+
+    Exact repeats are always dropped; the full union runs only for drawings of modest
+    size (vertices and pairs of curves whose boxes touch), since noding many long
+    crossing curves costs time and memory quadratic in the crossings.
+    """
+    lines = _dedupe(lines)
     geoms = []
     for ln in lines:
         p = ln.points
@@ -59,7 +81,10 @@ def _merge(lines: list[Polyline]) -> list[Polyline]:
             p = np.vstack([p, p[:1]])
         geoms.append(shapely.LineString(p))
     total_vertices = sum(len(ln.points) for ln in lines)
-    if total_vertices > 400_000:
+    if total_vertices > MERGE_MAX_VERTICES:
+        return lines
+    pairs = shapely.STRtree(geoms).query(geoms, predicate="intersects")
+    if pairs.shape[1] > MERGE_MAX_PAIRS:
         return lines
     try:
         merged = shapely.line_merge(shapely.union_all(geoms))
@@ -112,6 +137,10 @@ def item_region(it: Item) -> shapely.Geometry:
     rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
     if not rings:
         return shapely.Polygon()
+    if sum(len(r) for r in rings) > MAX_FILL_VERTICES:
+        raise DrawingError(
+            f"a filled shape has over {MAX_FILL_VERTICES} vertices; simplify it or use mode: outline"
+        )
     lines = shapely.MultiLineString([np.vstack([r, r[:1]]) for r in rings])
     faces = shapely.polygonize(list(shapely.node(lines).geoms))
     polys = [g for g in faces.geoms if g.area > 0]
@@ -148,6 +177,12 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]
     if not pairs:
         raise DrawingError("no filled regions to fill (use mode: outline)")
+    vertices = sum(shapely.get_num_coordinates(r) for r, _ in pairs)
+    if vertices > MAX_FILL_VERTICES:
+        raise DrawingError(
+            f"the filled regions have {vertices} vertices, over the {MAX_FILL_VERTICES} "
+            "that fill mode handles; simplify the drawing or use mode: outline"
+        )
     union = shapely.union_all([r for r, _ in pairs])
     try:
         pts = planar.fill_region(union, n)

@@ -16,6 +16,7 @@ from showc.shapes.sampling import (
 )
 
 INSET = 0.85  # the interior lattice keeps this many spacings away from the outline
+MAX_OUTLINE_VERTICES = 50_000  # above this (after simplifying), fill with the plain lattice
 
 
 def boundary_lines(region: shapely.Geometry) -> list[Polyline]:
@@ -44,13 +45,20 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     if region.is_empty or region.area <= 0:
         raise ValueError("empty region")
     region = shapely.make_valid(region)
-    shapely.prepare(region)
     if n == 1:
         c = region.centroid if region.centroid.within(region) else region.representative_point()
         return np.array([[c.x, c.y]])
+    ideal = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
+    if shapely.get_num_coordinates(region) > MAX_OUTLINE_VERTICES // 4:
+        # detail far below the drone spacing only costs time
+        region = shapely.make_valid(region.simplify(0.02 * ideal, preserve_topology=True))
+        if region.is_empty or region.area <= 0:
+            raise ValueError("empty region")
+    shapely.prepare(region)
+    if shapely.get_num_coordinates(region) > MAX_OUTLINE_VERTICES:
+        return lattice_only(region, n)
     lines = boundary_lines(region)
     perimeter = sum(curve_length(ln) for ln in lines)
-    ideal = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
 
     def interior(a: float) -> np.ndarray:
         inner = region.buffer(-INSET * a)

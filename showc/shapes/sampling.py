@@ -144,27 +144,33 @@ def _pieces(
     pri = np.concatenate(cand_pri)
     line = np.concatenate(cand_line)
     vert = np.concatenate(cand_vert)
-    # ends shared by several curves (junctions) rank above everything; coincident
-    # candidates become one pin
     accepted = np.zeros(len(xyz), dtype=bool)
-    suppressed = np.zeros(len(xyz), dtype=bool)
     pin_xyz = []
     if len(xyz):
-        tree = cKDTree(xyz)
+        # coincident candidates (a curve end shared by others) form one group; a group
+        # of three or more curve ends is a junction and ranks above everything
         eps = 1e-9 * max(1.0, float(np.ptp(xyz, axis=0).max()))
-        same = tree.query_ball_point(xyz, r=eps)
-        near = tree.query_ball_point(xyz, r=0.55 * s0)
-        degree = np.array([len(g) for g in same])
-        pri = pri + 10.0 * (degree >= 3)
+        _, group, size = np.unique(
+            np.round(xyz / eps).astype(np.int64), axis=0, return_inverse=True, return_counts=True
+        )
+        group = group.ravel()
+        pri = pri + 10.0 * (size[group] >= 3)
         order = np.lexsort((np.arange(len(xyz)), -pri))
+        # at most ~2 pins per spacing of curve fit, so only the best few are considered
+        total = sum(float(_cumlen(p)[-1]) for p, _ in cleaned)
+        order = order[: int(4 * total / max(s0, 1e-300)) + 64]
+        members: dict[int, list[int]] = {}
+        for i in np.flatnonzero(size[group] > 1):
+            members.setdefault(int(group[i]), []).append(int(i))
+        tree = cKDTree(xyz)
+        suppressed = np.zeros(len(xyz), dtype=bool)
         for i in order:
             if suppressed[i]:
                 continue
             accepted[i] = True
             pin_xyz.append(xyz[i])
-            for j in near[i]:
-                suppressed[j] = True
-            for j in same[i]:
+            suppressed[tree.query_ball_point(xyz[i], r=0.55 * s0)] = True
+            for j in members.get(int(group[i]), ()):
                 accepted[j] = True  # the same point on another curve is this pin too
     pins_by_line: dict[int, list[int]] = {}
     for i in np.flatnonzero(accepted):

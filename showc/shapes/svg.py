@@ -24,6 +24,7 @@ from showc.show import InputError, ShapeSpec
 MAX_BYTES = 16 * 1024 * 1024
 MAX_ELEMENTS = 200_000  # after <use> expansion
 MAX_VERTICES = 2_000_000  # after flattening curves
+MAX_SEGMENTS = 100_000  # path segments in the whole drawing (parse time ~0.2 ms each)
 FLATTEN_STEPS = 2000  # a curve is flattened to ~1/FLATTEN_STEPS of the drawing's diagonal
 
 _XLINK = "{http://www.w3.org/1999/xlink}href"
@@ -203,34 +204,55 @@ def _paint(element: Any, attr: str, gradients: dict) -> tuple[int, int, int, int
     return (int(c.red), int(c.green), int(c.blue), 255)
 
 
-def _flatten(path: Any, tol: float) -> list[tuple[np.ndarray, bool]]:
-    """Subpaths of an svgelements Path as polylines [(M, 2) in SVG coordinates, closed]."""
+def _segments(path: Any) -> list[tuple[str, Any]]:
+    """("move" | "line" | "close" | "curve", segment) for an svgelements Path."""
     import svgelements as se
 
+    out = []
+    for seg in path:
+        if isinstance(seg, se.Move):
+            out.append(("move", seg))
+        elif seg.start is None or seg.end is None:
+            continue
+        elif isinstance(seg, se.Close):
+            out.append(("close", seg))
+        elif isinstance(seg, se.Line):
+            out.append(("line", seg))
+        else:
+            out.append(("curve", seg))
+    return out
+
+
+def _curve_probe(seg: Any) -> tuple[np.ndarray, float]:
+    probe = np.asarray(seg.npoint(np.linspace(0.0, 1.0, 17)), dtype=float)
+    length = float(np.linalg.norm(np.diff(probe, axis=0), axis=1).sum())
+    return probe, length if np.isfinite(length) else 0.0
+
+
+def _flatten(
+    segs: list[tuple[str, Any]], lengths: dict[int, float], tol: float
+) -> list[tuple[np.ndarray, bool]]:
+    """Subpaths as polylines [(M, 2) in SVG coordinates, closed]; curves every ~``tol``."""
     subpaths: list[tuple[list[np.ndarray], bool]] = []
     current: list[np.ndarray] = []
     closed = False
-    for seg in path:
-        if isinstance(seg, se.Move):
+    for k, (kind, seg) in enumerate(segs):
+        end = np.array([[seg.end.x, seg.end.y]], dtype=float)
+        if kind == "move":
             if current:
                 subpaths.append((current, closed))
-            current, closed = [np.array([[seg.end.x, seg.end.y]], dtype=float)], False
-            continue
-        if seg.start is None or seg.end is None:
+            current, closed = [end], False
             continue
         if not current:
             current = [np.array([[seg.start.x, seg.start.y]], dtype=float)]
-        if isinstance(seg, se.Close):
-            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
+        if kind == "close":
+            current.append(end)
             closed = True
-            continue
-        if isinstance(seg, se.Line):
-            current.append(np.array([[seg.end.x, seg.end.y]], dtype=float))
-            continue
-        probe = np.asarray(seg.npoint(np.linspace(0.0, 1.0, 17)), dtype=float)
-        length = float(np.linalg.norm(np.diff(probe, axis=0), axis=1).sum())
-        k = int(np.clip(np.ceil(length / tol), 8, 4000)) if np.isfinite(length) else 8
-        current.append(np.asarray(seg.npoint(np.linspace(0.0, 1.0, k + 1)[1:]), dtype=float))
+        elif kind == "line":
+            current.append(end)
+        else:
+            m = int(np.clip(np.ceil(lengths[k] / tol), 4, 4000))
+            current.append(np.asarray(seg.npoint(np.linspace(0.0, 1.0, m + 1)[1:]), dtype=float))
     if current:
         subpaths.append((current, closed))
     return [(np.vstack(parts), c) for parts, c in subpaths]
@@ -265,31 +287,48 @@ def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
             continue
         shapes.append((el, fill, stroke))
     raw = []
+    n_segments = 0
+    total_curve = 0.0
+    lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
     for el, fill, stroke in shapes:
         try:
             p = se.Path(el)
             p.reify()  # apply the element's full transform to its segments
-            bb = p.bbox()
+            segs = _segments(p)
         except Exception as exc:
             raise InputError(where, f"{name}: bad geometry in <{_tag(el)}>: {exc}") from None
-        if bb is None:
+        n_segments += len(segs)
+        if n_segments > MAX_SEGMENTS:
+            raise InputError(
+                where, f"{name}: over {MAX_SEGMENTS} path segments; simplify the drawing"
+            )
+        lengths: dict[int, float] = {}
+        pts = [np.array([[seg.end.x, seg.end.y]], dtype=float) for _, seg in segs]
+        for k, (kind, seg) in enumerate(segs):
+            if kind == "curve":
+                probe, lengths[k] = _curve_probe(seg)
+                total_curve += lengths[k]
+                pts.append(probe)
+        if not pts or len(segs) < 2:
             continue
-        if not np.isfinite(np.array(bb, dtype=float)).all():
+        allp = np.vstack(pts)
+        if not np.isfinite(allp).all():
             raise InputError(where, f"{name}: NaN or infinite coordinates in <{_tag(el)}>")
-        raw.append((el, p, bb, fill, stroke))
+        lo, hi = np.minimum(lo, allp.min(axis=0)), np.maximum(hi, allp.max(axis=0))
+        raw.append((el, segs, lengths, fill, stroke))
     if not raw:
         hint = " (text must be converted to paths)" if texts else ""
         raise InputError(where, f"{name}: no drawable geometry in the SVG{hint}")
-    boxes = np.array([r[2] for r in raw], dtype=float)
-    lo, hi = boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)
     diag = float(np.linalg.norm(hi - lo))
     if diag <= 0:
         raise InputError(where, f"{name}: the drawing has zero size")
-    tol = diag / FLATTEN_STEPS
+    # flatten curves to 1/FLATTEN_STEPS of the diagonal, coarser if that would exceed
+    # the vertex budget (a drawing made of a huge number of long curves)
+    tol = max(diag / FLATTEN_STEPS, total_curve / (MAX_VERTICES / 2))
     items = []
     vertices = 0
-    for el, p, _, fill, stroke in raw:
-        subs = _flatten(p, tol)
+    for el, segs, lengths, fill, stroke in raw:
+        subs = _flatten(segs, lengths, tol)
         flipped = []
         for pts, closed in subs:
             if not np.isfinite(pts).all():
