@@ -326,3 +326,31 @@ def test_crossing_scribbles_stay_bounded(tmp_path):
         + "</svg>"
     )
     check_targets(sample(formation("svg", {"path": f}, size=100.0), 500), 500)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    k=st.integers(min_value=3, max_value=12),
+    n=st.integers(min_value=1, max_value=250),
+    seed=st.integers(min_value=0, max_value=10_000),
+    mode=st.sampled_from(["outline", "fill"]),
+)
+def test_random_polygon_drawings_give_n_points_on_the_shape(k, n, seed, mode):
+    import shapely
+
+    from showc.shapes import drawing
+
+    rng = np.random.default_rng(seed)
+    ang = 2 * np.pi * (np.arange(k) + rng.uniform(0.1, 0.9, k)) / k
+    r = rng.uniform(0.3, 1.0, k)
+    poly = np.column_stack([r * np.cos(ang), r * np.sin(ang)]) * 50.0
+    item = drawing.Item(((poly, True),), (255, 0, 0, 255), None)
+    sampler = drawing.sample_outline if mode == "outline" else drawing.sample_fill
+    pts, colors = sampler([item], n)
+    assert pts.shape == (n, 2) and np.isfinite(pts).all()
+    assert (colors == [255, 0, 0, 255]).all()
+    shape = shapely.Polygon(poly)
+    target = shape.exterior if mode == "outline" else shape
+    assert shapely.distance(target, shapely.points(pts)).max() <= 1e-6 * 50.0
+    if n >= 2:
+        assert pdist(pts).min() > 0.0  # never two drones on one spot

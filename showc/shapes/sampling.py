@@ -277,7 +277,7 @@ def sample_curves(
     if iterations > 0 and n >= 3:
         fixed = np.zeros(n, dtype=bool)
         fixed[:n_pins] = True
-        project, tangent = curve_projector(lines, total / n / 16.0)
+        project, tangent = curve_projector(lines, min(total / n / 16.0, total / 2000.0))
         pts = relax(
             pts,
             project,
@@ -293,30 +293,43 @@ def sample_curves(
 def curve_projector(
     lines: list[Polyline], step: float
 ) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray, np.ndarray], np.ndarray]]:
-    """``(project, tangent)`` for the polylines: ``project(points (P, D))`` maps points to
-    nearby points on the curves; ``tangent(points, moves)`` keeps the moves' component
-    along the curve at each point.
+    """``(project, tangent)`` for the polylines: ``project(points (P, D))`` maps each
+    point to the closest point of the curve segments next to its nearest curve vertex
+    (so the result lies exactly on a curve); ``tangent(points, moves)`` keeps the moves'
+    component along the curve.
 
-    The curves are resampled every ``step``; a point goes to the nearest sample and then
-    along that sample's tangent (by at most ``step``), so it lands on the curve.
+    The curves are resampled every ``step`` (original vertices kept).
     """
-    dense, tangent = [], []
+    dense, tangent_v, has_next = [], [], []
     for ln in lines:
         q = _resample(ln.points, ln.closed, step)
         if len(q) < 2:
             continue
         t = np.gradient(q, axis=0)
         t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+        nxt = np.ones(len(q), dtype=bool)
+        nxt[-1] = False
         dense.append(q)
-        tangent.append(t)
+        tangent_v.append(t)
+        has_next.append(nxt)
     d = np.vstack(dense)
-    tg = np.vstack(tangent)
+    tg = np.vstack(tangent_v)
+    nx = np.concatenate(has_next)
+    pv = np.concatenate([[False], nx[:-1]])  # vertex i has a segment (i-1, i)
     tree = cKDTree(d)
+
+    def _closest(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        ab = b - a
+        t = np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+        return a + np.clip(t, 0.0, 1.0)[:, None] * ab
 
     def project(p: np.ndarray) -> np.ndarray:
         _, i = tree.query(p)
-        along = np.einsum("ij,ij->i", p - d[i], tg[i])
-        return d[i] + np.clip(along, -step, step)[:, None] * tg[i]
+        c1 = np.where(nx[i][:, None], _closest(p, d[i], d[np.minimum(i + 1, len(d) - 1)]), d[i])
+        c0 = np.where(pv[i][:, None], _closest(p, d[np.maximum(i - 1, 0)], d[i]), d[i])
+        e1 = np.linalg.norm(p - c1, axis=1)
+        e0 = np.linalg.norm(p - c0, axis=1)
+        return np.where((e0 < e1)[:, None], c0, c1)
 
     def tangent(p: np.ndarray, move: np.ndarray) -> np.ndarray:
         _, i = tree.query(p)
@@ -351,7 +364,8 @@ def _resample(p: np.ndarray, closed: bool, step: float) -> np.ndarray:
         return p
     cum = _cumlen(p)
     m = max(2, int(np.ceil(cum[-1] / step)) + 1)
-    t = np.linspace(0.0, cum[-1], m)
+    # uniform in arc length, plus every original vertex (so corners are not cut)
+    t = np.union1d(np.linspace(0.0, cum[-1], m), cum)
     return np.column_stack([np.interp(t, cum, p[:, c]) for c in range(p.shape[1])])
 
 
