@@ -354,3 +354,11 @@ def test_random_polygon_drawings_give_n_points_on_the_shape(k, n, seed, mode):
     assert shapely.distance(target, shapely.points(pts)).max() <= 1e-6 * 50.0
     if n >= 2:
         assert pdist(pts).min() > 0.0  # never two drones on one spot
+
+
+def test_mesh_texture_colors():
+    t = sample(mesh("textured.glb", center=(0, 0, 0)), 200)
+    left, right = t.points[:, 0] < -2.0, t.points[:, 0] > 2.0
+    assert left.sum() > 20 and right.sum() > 20
+    assert (t.colors[left, 0] > 200).all() and (t.colors[left, 2] < 60).all()
+    assert (t.colors[right, 2] > 200).all() and (t.colors[right, 0] < 60).all()

@@ -571,8 +571,3 @@ def relax(
         if fixed is not None:
             p[fixed] = points[fixed]
     return best.copy() if keep_best else p
-
-
-def _score(p: np.ndarray) -> tuple[float, float]:
-    d = nn_distances(p)
-    return (round(float(d.min()), 12), float(d.min() / d.mean()) if d.mean() > 0 else 0.0)

@@ -157,6 +157,27 @@ def main() -> None:
     box.visual.face_colors = fc
     box.export(HERE / "box_faces.glb")
     box.export(HERE / "box_faces.ply")
+    # a textured sheet (GLB with an image): left half red, right half blue in the texture
+    from PIL import Image
+
+    g = np.linspace(-1.0, 1.0, 21)
+    xx, yy = np.meshgrid(g, g)
+    verts = np.column_stack([xx.ravel(), yy.ravel(), np.zeros(xx.size)])
+    idx = np.arange(xx.size).reshape(21, 21)
+    a, b, c, d = (
+        idx[:-1, :-1].ravel(),
+        idx[:-1, 1:].ravel(),
+        idx[1:, 1:].ravel(),
+        idx[1:, :-1].ravel(),
+    )
+    faces = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    image = Image.new("RGB", (64, 8))
+    image.paste((255, 0, 0), (0, 0, 32, 8))
+    image.paste((0, 0, 255), (32, 0, 64, 8))
+    uv = (verts[:, :2] + 1.0) / 2.0
+    sheet = trimesh.Trimesh(verts, faces, process=False)
+    sheet.visual = trimesh.visual.TextureVisuals(uv=uv, image=image)
+    sheet.export(HERE / "textured.glb")
     cone = trimesh.creation.cone(radius=1.0, height=2.0, sections=48)
     cone.export(HERE / "cone.off")
     cone.export(HERE / "cone.obj")
