@@ -36,7 +36,7 @@ import secrets
 import struct
 import zipfile
 import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path, PurePosixPath
 from typing import Any, BinaryIO
@@ -281,19 +281,25 @@ def _attachments(compiled: Any) -> tuple[str | None, list[tuple[str, bytes]]]:
     if show is None:
         return None, []
     base = Path(show.path).resolve().parent if show.path else Path.cwd()
-    out: dict[str, bytes] = {}
+    files: dict[str, Path] = {}
     source_name = None
     if show.path is not None:
         source_name = Path(show.path).name
-        out[source_name] = Path(show.path).read_bytes()
+        files[source_name] = Path(show.path)
     for asset in show.assets:
         asset = Path(asset).resolve()
         try:
             name = asset.relative_to(base).as_posix()
         except ValueError:
             name = asset.name
-        out[name] = asset.read_bytes()
-    return source_name, sorted(out.items())
+        files[name] = asset
+    out = []
+    for name, file in sorted(files.items()):
+        try:
+            out.append((name, file.read_bytes()))
+        except OSError as exc:
+            raise InputError(str(file), f"cannot attach: {exc.strerror or exc}") from None
+    return source_name, out
 
 
 def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) -> dict[str, str]:
@@ -419,6 +425,7 @@ def write_mcap(
     *,
     scene: bool = True,
     compression_level: int = 0,
+    progress: Callable[[float], None] | None = None,
 ) -> None:
     """Write ``compiled`` (a CompiledShow, or anything with its attributes) to MCAP, atomically.
 
@@ -426,7 +433,8 @@ def write_mcap(
     .colors (T, N, 4) uint8``, and when present ``.show`` (schedule, controller, the show
     file and its assets to attach), ``.flight.stats`` (resolved controller gains) and
     ``.report`` (``.ok`` and the minimum separation). ``scene`` adds the small
-    ``/showc/scene`` topic; ``compression_level`` is zstd's (0 = its default).
+    ``/showc/scene`` topic; ``compression_level`` is zstd's (0 = its default);
+    ``progress`` is called with the fraction of frames written (about every 1 %, then 1.0).
 
     Raises ``InputError`` when the target folder cannot be written; on any error or
     KeyboardInterrupt no partial file is left and an existing ``path`` is untouched.
@@ -434,7 +442,7 @@ def write_mcap(
     import foxglove
     from foxglove.channels import PointCloudChannel, SceneUpdateChannel
     from foxglove.mcap import MCAPCompression, MCAPWriteOptions
-    from foxglove.messages import PointCloud
+    from foxglove.messages import PointCloud, Pose, Quaternion, Vector3
 
     path = Path(path)
     times, positions, colors = _check_frames(compiled)
@@ -454,6 +462,7 @@ def write_mcap(
         compression_threads=0,  # single-threaded zstd: the same bytes on every machine
     )
     point_fields = _point_fields()
+    identity = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(w=1.0))
     frame = np.zeros(n, dtype=_POINT_DTYPE)
 
     with _atomic_path(path) as tmp:
@@ -463,13 +472,17 @@ def write_mcap(
             drones = PointCloudChannel(TOPIC, context=ctx)
             if scene_msg is not None:
                 SceneUpdateChannel(SCENE_TOPIC, context=ctx).log(scene_msg, log_time=0)
+            every = max(1, times.shape[0] // 100)
             for k in range(times.shape[0]):
+                if progress is not None and k % every == 0:
+                    progress(k / times.shape[0])
                 frame["p"] = positions[k]
                 frame["c"] = colors[k]
                 t = int(ns[k])
                 msg = PointCloud(
                     timestamp=_timestamp(t),
                     frame_id=FRAME_ID,
+                    pose=identity,
                     point_stride=POINT_STRIDE,
                     fields=point_fields,
                     data=frame.tobytes(),
@@ -488,6 +501,8 @@ def write_mcap(
             )
         finally:
             writer.close()
+    if progress is not None:
+        progress(1.0)
 
 
 # --------------------------------------------------------------------------- MCAP reader

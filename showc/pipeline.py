@@ -52,6 +52,7 @@ class CompiledShow:
     positions: np.ndarray
     colors: np.ndarray
     report: Report
+    findings: tuple[Finding, ...] = ()  # found while planning (before verification)
 
     @property
     def name(self) -> str:
@@ -131,7 +132,8 @@ def spacing_findings(
             Finding(
                 check="min_separation",
                 message=(
-                    f"formation {f.name!r}: targets are at best {t.spacing:.2f} m apart, "
+                    f"formation {f.name!r}: targets are at best {t.spacing:.2f} m apart "
+                    f"(drones {min(i, j)} and {max(i, j)}), "
                     f"{need:g} m needed; at {show.drones} drones it fits at size >= {fit:.1f} m "
                     f"(now {extent:.1f} m)"
                 ),
@@ -176,7 +178,9 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     colors = colors_at(plan, flight.times)
     say("verify", 0.0)
     findings = [*spacing_findings(show, targets, plan), *flight.findings]
-    report = verify(flight.times, positions, limits=show.limits, plan=plan, findings=findings)
+    report = verify(
+        flight.times, positions, limits=show.limits, plan=plan, findings=findings, name=show.name
+    )
     say("verify", 1.0)
     return CompiledShow(
         show=show,
@@ -188,4 +192,5 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
         positions=positions,
         colors=colors,
         report=report,
+        findings=tuple(findings),
     )

@@ -16,6 +16,8 @@ duration and flown with the quintic (the verifier then flags what is violated).
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 from dataclasses import dataclass
 
@@ -61,6 +63,39 @@ class Profile:
     @property
     def duration(self) -> float:
         return self.t1 - self.t0
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """Scalar ``self(t)`` without array overhead (the simulator calls it every step)."""
+        T = self.t1 - self.t0
+        if T <= 0.0:
+            return (1.0 if t >= self.t0 else 0.0), 0.0, 0.0
+        tau = min(max((t - self.t0) / T, 0.0), 1.0)
+        if self.kind == "quintic":
+            s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+            ds = 30.0 * tau**2 * (1.0 - tau) ** 2
+            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+        else:
+            assert self.knots is not None and self.state is not None and self.jerk is not None
+            m = min(max(bisect.bisect_right(self._knots_list, tau) - 1, 0), len(self.jerk) - 1)
+            h = tau - self._knots_list[m]
+            s0, v0, a0 = self._state_list[m]
+            j = self._jerk_list[m]
+            s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
+            ds = v0 + h * (a0 + h * j / 2.0)
+            dds = a0 + h * j
+        return s, ds / T, dds / (T * T)
+
+    @functools.cached_property
+    def _knots_list(self) -> list[float]:
+        return [float(x) for x in self.knots]  # type: ignore[union-attr]
+
+    @functools.cached_property
+    def _state_list(self) -> list[tuple[float, float, float]]:
+        return [tuple(map(float, r)) for r in self.state]  # type: ignore[union-attr,misc]
+
+    @functools.cached_property
+    def _jerk_list(self) -> list[float]:
+        return [float(x) for x in self.jerk]  # type: ignore[union-attr]
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """s, s' (1/s), s'' (1/s^2) at show time(s) ``t``; clamped outside [t0, t1]."""
@@ -235,15 +270,26 @@ def design_profile(
 
 
 def shortest_duration(bounds: RateBounds, *, intervals: int = 48) -> float:
-    """Shortest window (s) in which ``design_profile`` succeeds (within ~1 %)."""
+    """Shortest window (s) in which ``design_profile`` succeeds (to ~0.5 %).
+
+    Starts from the bang-bang lower bound, grows 5 % at a time until a profile fits, then
+    bisects. Only called for transitions that do not fit (a few NLP solves each)."""
     lo = bang_bang_duration(bounds.max_rate, bounds.accel)
     if lo <= 0.0:
         return 0.0
+    start = lo
     hi = lo * 1.02
     while design_profile(0.0, hi, bounds, intervals=intervals) is None:
+        lo = hi
         hi *= 1.05
-        if hi > lo * 2.5:  # the quintic always fits by then
+        if hi > start * 2.5:  # the quintic always fits by then
             break
+    while hi - lo > 0.005 * hi:
+        mid = 0.5 * (lo + hi)
+        if design_profile(0.0, mid, bounds, intervals=intervals) is None:
+            lo = mid
+        else:
+            hi = mid
     return hi
 
 
@@ -268,6 +314,25 @@ def plan_references(
     """
     refs: list[TransitionReference] = []
     findings: list[Finding] = []
+    for k in range(len(plan.times) - 1):  # zero-length moves: an instantaneous jump
+        if plan.times[k + 1] <= plan.times[k] and not np.array_equal(
+            plan.positions[k], plan.positions[k + 1]
+        ):
+            full = rate_bounds(plan.positions[k], plan.positions[k + 1], limits)
+            tmin = shortest_duration(
+                full.scaled(*settings.margins[-1]), intervals=settings.intervals
+            )
+            where = f"{plan.labels[k]} -> {plan.labels[k + 1]}"
+            check = min(full.rate, key=lambda c: full.rate[c])
+            findings.append(
+                Finding(
+                    check=check,
+                    message=f"transition {where} has no time but needs at least {tmin:.2f} s",
+                    time=float(plan.times[k]),
+                    end=float(plan.times[k + 1]),
+                    where=where,
+                )
+            )
     for k, t0, t1, hold in plan.segments():
         if hold:
             continue

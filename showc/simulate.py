@@ -7,11 +7,18 @@ switches on for pairs nearer than ``d`` (``showc.control``). Integration is exac
 piecewise-constant command (q += v h + u h^2 / 2, v += u h).
 
 The only Python loop is over time steps. Neighbours come from a Verlet list: pairs within
-``d + skin`` found with a cKDTree, rebuilt only when some drone has moved more than half
-the skin since the last build, so every pair nearer than ``d`` is always in the list.
+``d + skin`` found with a cKDTree, rebuilt only when some drone may have moved more than
+half the skin since the last build (measured relative to the swarm's common shift, since
+distances do not change when everyone translates together, and looking one step ahead),
+so every pair that can come nearer than ``d`` during a step is in the list at its start.
 A step is split into sub-steps whenever a listed pair could close more than half of its
 remaining gap to ``rho_min`` within it, so the integrator does not step through the
-barrier singularity; if a pair still reaches ``rho_min`` it is reported as a Finding.
+barrier singularity; if a pair still reaches ``rho_min`` (or the sub-step cap binds) it
+is reported as a ``barrier`` Finding.
+
+Time grid: exported frames at k / export_rate (plus ``land`` when off that grid); steps
+of at most ``timestep`` cut so that every frame and keyframe time is a step boundary.
+Units: m, s, m/s, m/s^2. Arrays: positions (N, 3), trajectories (T, N, 3).
 """
 
 from __future__ import annotations
@@ -33,9 +40,11 @@ from showc.control import (
     design_gains,
     directed_ring,
     pair_state,
+    riccati_residual,
+    row_norms2,
 )
 from showc.references import QUINTIC_PEAK_ACCEL, Profile, ReferenceSettings, plan_references
-from showc.show import ControllerParams, Finding, FlightPlan, Limits
+from showc.show import ControllerParams, Finding, FlightPlan, InputError, Limits
 
 
 @dataclass(frozen=True)
@@ -59,9 +68,12 @@ class Flight:
 class SimSettings:
     """Simulator settings beyond the show's ``controller:`` block.
 
-    ``pinning`` virtual-leader gain g (1/1 of the consensus gains); ``ring_weight`` a_ij
-    of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
-    error terms; ``skin`` (m) Verlet skin; ``max_substeps`` per step; ``gap_fraction``
+    ``pinning`` virtual-leader gain g on every drone (so alpha of L + g I is g);
+    ``ring_weight`` a_ij of the directed ring; ``sat_position`` (m) / ``sat_velocity`` (m/s) saturation of the
+    error terms; ``skin`` (m) Verlet skin, or, when ``skin_steps`` > 0, chosen at each
+    rebuild as ``skin_steps`` steps at the current relative speed, within ``skin_range`` (m)
+    (hovering formations then keep a short list and never rebuild; fast transitions
+    rebuild about every skin_steps / 2 steps); ``max_substeps`` per step; ``gap_fraction``
     the share of a pair's gap to rho_min it may close in one sub-step.
     """
 
@@ -70,6 +82,8 @@ class SimSettings:
     sat_position: float = 2.0
     sat_velocity: float = 2.0
     skin: float = 2.0
+    skin_steps: float = 16.0
+    skin_range: tuple[float, float] = (1.0, 3.0)
     max_substeps: int = 64
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
@@ -78,8 +92,10 @@ class SimSettings:
 # --------------------------------------------------------------------------- time grid
 def export_times(land: float, export_rate: float) -> np.ndarray:
     """Frames k / export_rate for k = 0..floor(land * rate), plus ``land`` if off-grid (s)."""
-    if not export_rate > 0:
-        raise ValueError("export_rate must be positive")
+    if not (export_rate > 0 and math.isfinite(export_rate)):
+        raise InputError(
+            None, f"export_rate must be a positive number of frames per second, got {export_rate}"
+        )
     n = int(math.floor(land * export_rate + 1e-9))
     t = np.arange(n + 1, dtype=float) / export_rate
     t = t[t <= land + 1e-9]
@@ -153,7 +169,7 @@ def resolve_gains(
     if spacing <= rho_min:
         findings.append(
             Finding(
-                check="min_separation",
+                check="controller",
                 message=(
                     f"keyframe '{worst_label}' has spacing {spacing:.2f} m, not above "
                     f"rho_min = {rho_min:.2f} m: collision avoidance is switched off"
@@ -195,9 +211,21 @@ def resolve_gains(
         else:
             d = float(params.d)
     alpha = settings.pinning + (0.0 if settings.pinning > 0 else graph.alpha)
+    riccati = math.nan
     if params.k1 is None or params.k2 is None:
-        k1, k2, _ = design_gains(alpha)
+        k1, k2, P = design_gains(alpha)
         auto = 1.0
+        # The design's strict inequality A^T P + P A - 2 alpha P B B^T P < 0, checked.
+        riccati = float(np.max(np.linalg.eigvalsh(riccati_residual(P, alpha))))
+        if not riccati < 0.0:
+            findings.append(
+                Finding(
+                    check="controller",
+                    message=f"auto gains fail the Riccati inequality (largest eigenvalue {riccati:.3g})",
+                    value=riccati,
+                    limit=0.0,
+                )
+            )
     else:
         k1, k2 = float(params.k1), float(params.k2)
         auto = 0.0
@@ -230,6 +258,7 @@ def resolve_gains(
     info = {
         "alpha": alpha,
         "auto_gains": auto,
+        "riccati_max_eigenvalue": riccati,
         "stability_margin": margin,
         "spacing": spacing,
         "d_requested": float(params.d) if params.d is not None else math.nan,
@@ -238,6 +267,19 @@ def resolve_gains(
 
 
 # --------------------------------------------------------------------------- stepping
+def _half_range(v: np.ndarray) -> float:
+    """Norm of the per-component half range of rows v (N, 3): every |v_i - c| <= it for
+    c the mid-range, hence |v_i - v_j| <= 2 * it (m/s for velocities)."""
+    if v.size == 0:
+        return 0.0
+    # Column by column: numpy's axis-0 reduction of a narrow (N, 3) array is ~8x slower.
+    r2 = 0.0
+    for c in range(v.shape[1]):  # three components
+        col = v[:, c]
+        r2 += (0.5 * (float(col.max()) - float(col.min()))) ** 2
+    return math.sqrt(r2)
+
+
 class _Stepper:
     """Mutable integration state for one run (internal; arrays are (N, 3))."""
 
@@ -250,6 +292,9 @@ class _Stepper:
         skin: float,
         max_substeps: int,
         gap_fraction: float,
+        skin_steps: float = 0.0,
+        skin_range: tuple[float, float] = (0.5, 3.0),
+        h: float = 0.05,
     ) -> None:
         self.q = np.array(q, dtype=float)
         self.v = np.array(v, dtype=float)
@@ -259,15 +304,23 @@ class _Stepper:
         self.skin = skin
         self.max_substeps = max_substeps
         self.gap_fraction = gap_fraction
-        self.radius = gains.d + skin
+        self.skin_min, self.skin_max = skin_range
+        self.skin_steps = skin_steps
+        self.h = h
         self.rebuilds = 0
+        self.rebuild_cpu = 0.0
+        self.skin_sum = 0.0
+        self.pair_count = 0
         self.steps = 0
         self.substeps = 0
         self.active_steps = 0
         self.active_drone_steps = 0
         self.min_distance = math.inf
         self.crossings: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.capped: list[float] = []  # step start times where the sub-step cap bound
+        self._t = 0.0
         self.a_bound = gains.max_acceleration if math.isfinite(gains.max_acceleration) else 0.0
+        self.pairs = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._rebuild()
         self.ps = self._pairs_now()
 
@@ -278,43 +331,85 @@ class _Stepper:
             self.a_bound = gains.max_acceleration
 
     def _rebuild(self) -> None:
+        c0 = _time.process_time()
         if self.n < 2 or not self.gains.avoidance:
-            self.pairs = np.zeros((0, 2), dtype=np.int64)
+            pairs = np.zeros((0, 2), dtype=np.int64)
         else:
+            if self.skin_steps > 0:  # adaptive: about skin_steps steps at the current speed
+                vrel = _half_range(self.v)
+                self.skin = min(max(self.skin_steps * vrel * self.h, self.skin_min), self.skin_max)
             tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
-            self.pairs = tree.query_pairs(self.radius, output_type="ndarray").astype(np.int64)
+            pairs = tree.query_pairs(self.gains.d + self.skin, output_type="ndarray")
+        self.pairs = (np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
         self.q_build = self.q.copy()
+        self.moved_bound = 0.0
         self.rebuilds += 1
+        self.skin_sum += self.skin
+        self.pair_count += len(pairs)
+        self.rebuild_cpu += _time.process_time() - c0
 
     def _pairs_now(self) -> PairState | None:
-        if self.pairs.size == 0:
+        if self.pairs[0].size == 0:
             return None
         ps = pair_state(self.q, self.pairs)
-        if ps.rho.size:
-            self.min_distance = min(self.min_distance, float(ps.rho.min()))
+        self.min_distance = min(self.min_distance, float(ps.rho.min()))
         return ps
 
-    def _check_list(self) -> None:
+    def _check_list(self, vrel: float, h: float) -> None:
+        """Rebuild the list unless it still holds, at the end of the coming step of h s,
+        every pair nearer than d + the pairs' possible closing during that step.
+
+        Distances are translation invariant, so what counts is each drone's displacement
+        since the build relative to a common shift c (the mid-range of all displacements):
+        |dq_i - dq_j| <= 2 max_i |dq_i - c|. A formation climbing or translating together
+        then never triggers a rebuild. The list stays valid while that bound, plus the
+        coming step's relative motion (vrel h + a h^2 / 2 per drone), is within half the
+        skin; so any pair that can come nearer than d during the step is listed at its
+        start, where the sub-step rule sees it. A running bound spares the exact check
+        until it could matter."""
         if not self.gains.avoidance or self.n < 2:
             return
+        ahead = vrel * h + 0.5 * self.a_bound * h * h
+        if self.moved_bound + ahead <= 0.5 * self.skin:
+            self.moved_bound += ahead
+            return
         dq = self.q - self.q_build
-        if float(np.max(np.einsum("ij,ij->i", dq, dq))) > (0.5 * self.skin) ** 2:
+        for c in range(3):  # remove the common shift (mid-range), component by component
+            col = dq[:, c]
+            col -= 0.5 * (float(col.max()) + float(col.min()))
+        moved = math.sqrt(float(np.max(row_norms2(dq))))
+        if moved + ahead > 0.5 * self.skin:
             self._rebuild()
             self.ps = self._pairs_now()
+            moved = 0.0
+        self.moved_bound = moved + ahead
 
-    def _substeps(self, h: float) -> int:
+    def _substeps(self, h: float, vrel: float) -> int:
+        """Sub-steps so that no listed pair closes more than ``gap_fraction`` of its gap
+        to rho_min within one: worst closing = current closing speed + 2 a h (both drones
+        accelerating at the bound a toward each other)."""
         ps = self.ps
-        if ps is None or ps.rho.size == 0:
+        if ps is None:
             return 1
         gap = ps.rho - self.gains.rho_min
-        ok = gap > 0
-        if not np.any(ok):
+        grow = 2.0 * self.a_bound * h
+        # Cheap screen: no pair closes faster than |v_i - v_j| <= 2 vrel.
+        risky = np.flatnonzero(gap * self.gap_fraction < (2.0 * vrel + grow) * h)
+        if risky.size == 0:
             return 1
-        dv = self.v[ps.i[ok]] - self.v[ps.j[ok]]
-        closing = -np.einsum("ij,ij->i", ps.dq[ok], dv) / np.maximum(ps.rho[ok], 1e-12)
-        worst = np.maximum(closing, 0.0) + 2.0 * self.a_bound * h
-        need = float(np.max(worst * h / (self.gap_fraction * gap[ok])))
-        return int(min(self.max_substeps, max(1, math.ceil(need))))
+        g = gap[risky]
+        if np.any(g <= 0):
+            g = np.maximum(g, 1e-9 * self.gains.rho_min)
+        i, j = ps.i[risky], ps.j[risky]
+        dv = np.take(self.v, i, axis=0) - np.take(self.v, j, axis=0)
+        dq = ps.dq[risky]
+        closing = -np.einsum("ij,ij->i", dq, dv)
+        closing /= np.maximum(ps.rho[risky], 1e-12)
+        worst = np.maximum(closing, 0.0) + grow
+        need = math.ceil(float(np.max(worst * h / (self.gap_fraction * g))))
+        if need > self.max_substeps:
+            self.capped.append(self._t)
+        return int(min(self.max_substeps, max(1, need)))
 
     def step(
         self,
@@ -323,21 +418,26 @@ class _Stepper:
         reference: Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray | None]],
     ) -> None:
         """Advance from t by h (s). ``reference(t, h)`` -> r, rv at t and ra over [t, t+h]."""
-        self._check_list()
-        nsub = self._substeps(h)
+        self._t = t
+        vrel = _half_range(self.v)  # bounds |v_i - c| for a common c: |v_i - v_j| <= 2 vrel
+        self._check_list(vrel, h)
+        nsub = self._substeps(h, vrel)
         hs = h / nsub
         self.steps += 1
         self.substeps += nsub - 1
         any_active = False
         for m in range(nsub):  # sub-steps of one time step (usually one)
             if m:
-                self._check_list()
+                self._check_list(_half_range(self.v), hs)
             r, rv, ra = reference(t, hs)
             u, active = control(self.q, self.v, r, rv, ra, self.graph, self.gains, self.ps)
             if not math.isfinite(self.gains.max_acceleration):
-                self.a_bound = float(np.sqrt(np.max(np.einsum("ij,ij->i", u, u), initial=0.0)))
-            self.q += self.v * hs + 0.5 * hs * hs * u
-            self.v += u * hs
+                self.a_bound = math.sqrt(float(np.max(row_norms2(u), initial=0.0)))
+            self.q += self.v * hs
+            u *= hs
+            self.v += u
+            u *= 0.5 * hs
+            self.q += u
             t += hs
             na = int(np.count_nonzero(active))
             any_active |= na > 0
@@ -359,7 +459,6 @@ class _PlanReference:
     def __init__(self, plan: FlightPlan, profiles: dict[int, Profile]) -> None:
         self.plan = plan
         self.profiles = profiles
-        self.seg_t0 = np.asarray(plan.times[:-1], dtype=float)
         self._k = -1
         self._D: np.ndarray | None = None
         self._zero = np.zeros((plan.n_drones, 3))
@@ -382,9 +481,9 @@ class _PlanReference:
             self._D = plan.positions[k + 1] - plan.positions[k]
         D = self._D
         assert D is not None
-        s, sd, _ = prof(t)
-        _, _, sdd = prof(t + 0.5 * h)
-        return plan.positions[k] + D * float(s), D * float(sd), D * float(sdd)
+        s, sd, _ = prof.at(t)
+        _, _, sdd = prof.at(t + 0.5 * h)
+        return plan.positions[k] + D * s, D * sd, D * sdd
 
 
 def _label(plan: FlightPlan, t: float) -> str:
@@ -411,8 +510,9 @@ def simulate(
     frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
     1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float64 m.
     """
-    if not timestep > 0:
-        raise ValueError("timestep must be positive")
+    if not (timestep > 0 and math.isfinite(timestep)):
+        raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
+    _check_plan(plan)
     wall0 = _time.perf_counter()
     n = plan.n_drones
     land = float(plan.times[-1])
@@ -450,6 +550,9 @@ def simulate(
         settings.skin,
         settings.max_substeps,
         settings.gap_fraction,
+        settings.skin_steps,
+        settings.skin_range,
+        timestep,
     )
     # Frame / keyframe lookup by step index (both are breakpoints of the step grid).
     frame_of = dict(zip(_nearest(ends, times[1:]).tolist(), range(1, len(times)), strict=True))
@@ -460,6 +563,8 @@ def simulate(
     tol = limits.arrival_tolerance
     every = max(1, len(ends) // 100)
     t = 0.0
+    loop0 = _time.perf_counter()
+    cpu0 = _time.process_time()
     for s_idx, t_end in enumerate(ends):  # the only loop: over time steps
         if seg_gains:
             stepper.set_gains(seg_gains.get(reference.segment(t), gains))
@@ -472,7 +577,25 @@ def simulate(
             arrival_findings.extend(_arrival(plan, k, stepper.q, tol))
         if progress is not None and (s_idx % every == 0 or s_idx == len(ends) - 1):
             progress((s_idx + 1) / len(ends))
+    loop_time = _time.perf_counter() - loop0
+    loop_cpu = _time.process_time() - cpu0
     findings.extend(_crossing_findings(plan, stepper.crossings, gains.rho_min))
+    if stepper.capped:
+        t_cap = stepper.capped
+        findings.append(
+            Finding(
+                check="barrier",
+                message=(
+                    f"{len(t_cap)} steps needed more than {settings.max_substeps} sub-steps to "
+                    f"keep pairs from stepping through rho_min = {gains.rho_min:g} m "
+                    f"(first at t = {t_cap[0]:.2f} s): the flight there is not resolved"
+                ),
+                time=t_cap[0],
+                end=t_cap[-1],
+                limit=gains.rho_min,
+                where=_label(plan, t_cap[0]),
+            )
+        )
     findings.extend(arrival_findings)
     wall = _time.perf_counter() - wall0
     steps = max(stepper.steps, 1)
@@ -492,15 +615,35 @@ def simulate(
         "steps": float(stepper.steps),
         "substeps": float(stepper.substeps),
         "neighbour_rebuilds": float(stepper.rebuilds),
-        "skin": settings.skin,
+        "skin": stepper.skin_sum / max(stepper.rebuilds, 1),
         "avoidance_active_fraction": stepper.active_steps / steps,
-        "avoidance_drone_fraction": stepper.active_drone_steps / (steps * max(n, 1)),
+        "avoidance_drone_fraction": stepper.active_drone_steps
+        / ((steps + stepper.substeps) * max(n, 1)),
         "min_distance": stepper.min_distance if math.isfinite(stepper.min_distance) else math.nan,
         "barrier_crossings": float(sum(len(c[1]) for c in stepper.crossings)),
+        "substep_cap_hits": float(len(stepper.capped)),
         "nlp_profiles": float(sum(r.profile.kind == "nlp" for r in refs)),
         "wall_time": wall,
+        "loop_time": loop_time,
+        "loop_cpu_time": loop_cpu,
+        "rebuild_cpu_time": stepper.rebuild_cpu,
+        "setup_time": loop0 - wall0,
+        "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
     return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
+
+
+def _check_plan(plan: FlightPlan) -> None:
+    t = np.asarray(plan.times, dtype=float)
+    p = np.asarray(plan.positions)
+    if t.ndim != 1 or t.size < 1 or p.ndim != 3 or p.shape[0] != t.size or p.shape[2] != 3:
+        raise InputError(
+            None, f"flight plan needs times (K,) and positions (K, N, 3), got {t.shape}, {p.shape}"
+        )
+    if t[0] != 0.0 or np.any(np.diff(t) < 0) or not np.all(np.isfinite(t)):
+        raise InputError(None, "flight plan times must start at 0 and never decrease")
+    if not np.all(np.isfinite(p)):
+        raise InputError(None, "flight plan positions must be finite")
 
 
 def _nearest(grid: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -611,7 +754,10 @@ def simulate_consensus(
     skin: float = 1.0,
 ) -> ConsensusRun:
     """The design paper's setting: leaderless consensus on constant offsets h (N, 3) from
-    q0 (N, 3), with (``gains.avoidance``) or without the switched avoidance term."""
+    q0 (N, 3) (m), with (``gains.avoidance``) or without the switched avoidance term, for
+    ``duration`` s in steps of at most ``timestep`` s. Same stepper as ``simulate`` (Verlet
+    list, sub-steps); the reported pairwise distances are computed densely (O(N^2) per
+    step), so this is for the design's handful of drones, not for shows."""
     n = len(q0)
     v0 = np.zeros((n, 3)) if v0 is None else v0
     h = np.asarray(offsets, dtype=float)

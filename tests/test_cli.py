@@ -66,7 +66,7 @@ def test_compile_hello_writes_readable_mcap(hello_mcap):
     times, pos, col = read_points(out)
     assert pos.shape == (len(times), 64, 3)
     assert col.shape == (len(times), 64, 4)
-    assert times[0] == 0.0 and times[-1] == pytest.approx(75.0)
+    assert times[0] == 0.0 and times[-1] == pytest.approx(95.0)
     assert np.all(np.diff(times) > 0)
     # On the ground at both ends, airborne in between, within the altitude limit.
     assert np.allclose(pos[0, :, 2], 0.0, atol=1e-6)
@@ -166,19 +166,80 @@ def test_crowded_formation_exits_1_naming_formation_pair_time_amount(tmp_path):
     assert "FAIL" in text and "min_separation" in text
     assert "'ring'" in text  # the formation
     assert re.search(r"0\.\d+ m apart", text)  # the amount reached (2 pi 2 / 100 = 0.13 m)
-    assert re.search(r"drones? \(?\d+, \d+\)?|\b\d+\s*[-&,]\s*\d+\b", text)  # a pair
+    assert re.search(r"drones \d+ and \d+", text)  # a pair
     assert showc("check", out).returncode == 1
 
 
 def test_too_short_transition_exits_1_naming_the_limit(tmp_path):
-    # 30 m to fly in 4 s needs 7.5+ m/s average, far above max_speed_xy 2.
+    # 120 m east in 8 s at one altitude: only the horizontal limit can be broken.
     show = _write(
         tmp_path,
-        BASE.replace("at: 20", "at: 4").replace("land: 45", "land: 60")
-        + "limits: {max_speed_xy: 2.0}\n",
+        """\
+        show: fast
+        drones: 16
+        limits: {max_speed_xy: 4.0, max_acceleration: 20.0}
+        formations:
+          - name: west
+            at: 30
+            hold: 2
+            shape: {grid: {width: 12, height: 12}, plane: xz}
+            center: [-60, 0, 25]
+          - name: east
+            at: 40
+            shape: {grid: {width: 12, height: 12}, plane: xz}
+            center: [60, 0, 25]
+        land: 90
+        """,
     )
     proc = showc("compile", show, "-o", tmp_path / "o.mcap")
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "FAIL" in proc.stdout
-    assert re.search(r"max_speed_xy|max_speed_up|max_acceleration", proc.stdout)
-    assert "home -> ring" in proc.stdout or "ring" in proc.stdout
+    out = proc.stdout
+    # The planner names the transition, the window it has and the one it needs...
+    assert re.search(
+        r"max_speed_xy \[west -> east\]: .*has 8\.00 s but needs at least \d+\.\d+ s", out
+    )
+    # ...and the verifier the drones, the time and the amount.
+    assert re.search(
+        r"FAIL max_speed_xy +worst \d+\.\d+ m/s \(limit <= 4 m/s\) drones \d+ at t=3\d\.\d+ s", out
+    )
+    assert "PASS max_speed_up" in out and "PASS min_separation" in out
+
+
+def test_export_csv_npz_and_extract(hello_mcap, tmp_path):
+    out, _ = hello_mcap
+    proc = showc(
+        "export",
+        out,
+        "--csv",
+        tmp_path / "csv",
+        "--npz",
+        tmp_path / "h.npz",
+        "--extract",
+        tmp_path / "src",
+    )
+    assert proc.returncode == 0, proc.stderr
+    files = sorted((tmp_path / "csv").glob("*.csv"))
+    assert len(files) == 64
+    assert files[0].read_text().splitlines()[0] == "t_ms,x,y,z,r,g,b"
+    with np.load(tmp_path / "h.npz") as z:
+        assert z["positions"].shape[1:] == (64, 3)
+    # The MCAP carries its show: extracting it and checking it again passes.
+    assert (tmp_path / "src" / "hello.yaml").read_text() == (SHOWS / "hello.yaml").read_text()
+    assert showc("export", out).returncode == 2  # nothing asked for
+
+
+def test_check_every_bundled_show_with_junit(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    shows = sorted(SHOWS.glob("*.yaml"))
+    report = tmp_path / "report.xml"
+    proc = showc("check", *shows, "--junit", report, "-q")
+    assert proc.returncode == 0, proc.stdout
+    root = ET.parse(report).getroot()
+    assert root.tag == "testsuites"
+    suites = root.findall("testsuite")
+    assert sorted(s.get("file") for s in suites) == sorted(map(str, shows))
+    cases = root.findall(".//testcase")
+    assert len(cases) >= 10 * len(shows)
+    assert not root.findall(".//failure")
+    assert any("min_separation" in c.get("name", "") for c in cases)

@@ -12,10 +12,15 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import signal
+import subprocess
+import sys
 import threading
 import time
 import urllib.request
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -112,6 +117,9 @@ def make_show(n: int = 300, *, rate: float = 10.0, near_miss: bool = False) -> F
     return FakeShow("synthetic ring", Limits(), plan, times, positions, colors, report)
 
 
+SMALL = make_show(12)
+
+
 # --------------------------------------------------------------------------- fixtures
 @contextlib.contextmanager
 def viser_server():
@@ -130,6 +138,13 @@ def viser_server():
 def server():
     with viser_server() as s:
         yield s
+
+
+@pytest.fixture(scope="module")
+def player():
+    """A Preview of SMALL on its own server, for property tests (module scope)."""
+    with viser_server() as s:
+        yield Preview(SMALL, s, settings=PreviewSettings(stars=0))
 
 
 @pytest.fixture(scope="module")
@@ -233,9 +248,61 @@ def test_findings_list_jumps_to_each(preview, show):
     preview.play()
     preview.findings_dropdown.value = preview.findings_dropdown.options[0]
     assert not preview.playing
-    assert preview.time == pytest.approx(15.0)
+    assert preview.time == pytest.approx(15.25)  # the middle of its interval 15.0-15.5 s
     np.testing.assert_array_equal(preview.focus_cloud.points, preview.scene_points()[[0, 1]])
     assert "FAILED" in preview.safety_md.content and "2 finding" in preview.safety_md.content
+
+
+def test_highlights_equal_what_the_verifier_reports(server):
+    """Run the real verifier on the show and compare with the overlay frame by frame."""
+    from showc.verify import verify
+
+    show = make_show(300, near_miss=True)
+    report = verify(show.times, show.positions, limits=show.limits, plan=show.plan)
+    seps = [f for f in report.findings if f.check == "min_separation"]
+    assert not report.ok and len(seps) > 100  # straight-line transitions cross a lot
+    intervals: dict[tuple[int, int], list[tuple[float, float]]] = {}
+    for f in seps:
+        intervals.setdefault(tuple(sorted(f.drones)), []).append((f.time, f.end))
+    server.scene.reset()
+    server.gui.reset()
+    preview = Preview(replace(show, report=report), server, settings=PreviewSettings(stars=0))
+    eps = 1e-3  # s: at an interval's ends the distance is min_separation itself
+    checked = 0
+    for t in show.times[::4]:
+        preview.set_time(float(t))
+        red = set(map(tuple, preview.near.pairs[preview.near.danger].tolist()))
+        inside = {p for p, ivs in intervals.items() if any(a + eps < t < b - eps for a, b in ivs)}
+        edge = {
+            p
+            for p, ivs in intervals.items()
+            if any(abs(t - a) <= eps or abs(t - b) <= eps for a, b in ivs)
+        }
+        assert inside <= red <= inside | edge, t
+        checked += len(red)
+    assert checked > 1000
+    # The list holds the first 200 findings (by time) and each jump shows its pair in red.
+    assert len(preview.findings_dropdown.options) == 200
+    assert "first 200 of a kind listed" in preview.safety_md.content
+    # Separation findings come first in the filter; choosing it lists only them.
+    first = preview.check_dropdown.options[1]
+    assert first == f"min_separation ({len(seps)})"
+    preview.set_time(33.0)
+    preview.check_dropdown.value = first
+    assert preview.time == 33.0  # refilling the list does not jump
+    options = preview.findings_dropdown.options
+    assert len(options) == 200 and all(" min_separation " in o for o in options)
+    for option in options[::23]:
+        preview.findings_dropdown.value = option
+        preview.finding_button.value = True  # "Go to finding" (the first is already selected)
+        f = preview.findings[int(option.split(".")[0]) - 1]
+        assert preview.time == pytest.approx(0.5 * (f.time + f.end))
+        assert tuple(sorted(f.drones)) in set(
+            map(tuple, preview.near.pairs[preview.near.danger].tolist())
+        )
+        np.testing.assert_array_equal(
+            preview.focus_cloud.points, preview.scene_points()[list(f.drones)]
+        )
 
 
 # --------------------------------------------------------------------------- timeline
@@ -267,6 +334,61 @@ def test_play_advance_speed_and_loop(preview, show):
     assert not preview.playing
     preview.advance(1.0)
     assert preview.time == pytest.approx(0.0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    start=st.floats(0.0, 40.0),
+    speed=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
+    steps=st.lists(st.floats(0.0, 3.0), min_size=1, max_size=8),
+    loop=st.booleans(),
+)
+def test_playback_is_wall_time_times_speed(player, start, speed, steps, loop):
+    """Property: however the wall time is chopped into steps, the show time is the same."""
+    p = player
+    p.set_loop(loop)
+    p.set_speed(speed)
+    p.set_time(start)
+    p.play()
+    for dt in steps:
+        p.advance(dt)
+    total = start + speed * sum(steps)
+    if loop:
+        expected = total % 40.0 if total >= 40.0 else total
+        # A wrap lands the same place whatever the chopping, up to float rounding.
+        assert (
+            p.time == pytest.approx(expected, abs=1e-6) or abs(abs(p.time - expected) - 40.0) < 1e-6
+        )
+        assert p.playing
+    else:
+        assert p.time == pytest.approx(min(total, 40.0), abs=1e-9)
+        assert p.playing == (total < 40.0)
+    assert 0.0 <= p.time <= 40.0
+    np.testing.assert_array_equal(
+        p.scene_points(), frame_at(SMALL.times, SMALL.positions, SMALL.colors, p.time)[0]
+    )
+
+
+def test_slider_events_during_a_slow_render_are_coalesced(preview, monkeypatch):
+    """Events arriving while a frame renders collapse to the newest: no backlog, no lag."""
+    rendered: list[float] = []
+    real = Preview.set_time
+
+    def slow(self, t):
+        rendered.append(t)
+        time.sleep(0.3)
+        real(self, t)
+
+    monkeypatch.setattr(Preview, "set_time", slow)
+    first = threading.Thread(target=preview.scrub, args=(1.0,))
+    first.start()
+    while not rendered:
+        time.sleep(0.005)
+    for t in (2.0, 3.0, 4.0, 5.0):  # a drag, while frame 1.0 is still rendering
+        preview.time_slider.value = t
+    first.join(timeout=10)
+    assert rendered == [1.0, 5.0]
+    assert preview.time == 5.0
 
 
 def test_speed_is_clamped_to_the_supported_range(preview):
@@ -305,7 +427,7 @@ def test_jump_to_formation_by_name(preview, show):
     preview.set_time(5.0)
     assert preview.formation == "home -> ring"
     assert "`home -> ring`" in preview.status_md.content
-    assert preview.formation_dropdown.value == "square"  # a transition leaves it alone
+    assert preview.formation_dropdown.value == "ring"  # in a transition: the next formation
     preview.set_time(14.0)  # the dropdown follows the show without jumping
     assert preview.formation_dropdown.value == "ring" and preview.time == pytest.approx(14.0)
 
@@ -318,6 +440,13 @@ def test_trails_follow_the_last_seconds(preview, show):
     assert preview.trail_lines.visible and seg.shape == (k * show.positions.shape[1], 2, 3)
     # The newest segment of each drone starts at its current position.
     np.testing.assert_allclose(seg[: show.positions.shape[1], 0], preview.scene_points(), atol=1e-5)
+    # Trails fade from 80 % of the LED colour at the drone to black at the tail.
+    n = show.positions.shape[1]
+    cols = preview.trail_lines.colors
+    np.testing.assert_array_equal(
+        cols[:n, 0], (0.8 * preview.scene_colors().astype(float)).astype(np.uint8)
+    )
+    np.testing.assert_array_equal(cols[-n:, 1], 0)
     preview.trail_slider.value = 1.0
     np.testing.assert_allclose(
         preview.trail_lines.points[-show.positions.shape[1] :, 1],
@@ -353,13 +482,43 @@ def test_camera_starts_on_the_audience_side(preview, show):
     assert lo[0] <= cam.look_at[0] <= hi[0] and 0.0 < cam.look_at[2] <= hi[2]
 
 
-def test_bad_arrays_are_input_errors(server, show):
-    from dataclasses import replace
+def test_a_recording_read_back_from_mcap_previews_the_same(server, show, tmp_path):
+    from showc.export import read_mcap, write_mcap
 
+    write_mcap(tmp_path / "s.mcap", show)
+    rec = read_mcap(tmp_path / "s.mcap")
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(rec, server, settings=PreviewSettings(stars=0))
+    assert p.formation_names == ("home", "ring", "square", "land")
+    assert p.safety_md.content == "No verification report."  # a recording carries none
+    p.formation_dropdown.value = "square"
+    np.testing.assert_array_equal(p.scene_points(), show.positions[260])
+    np.testing.assert_array_equal(p.scene_colors(), show.colors[260, :, :3])
+    p.set_time(15.0)
+    assert (0, 1) in set(map(tuple, p.near.pairs[p.near.danger].tolist()))
+
+
+def test_a_single_frame_show_still_works(server, show):
+    one = replace(show, times=show.times[:1], positions=show.positions[:1], colors=show.colors[:1])
+    server.scene.reset()
+    server.gui.reset()
+    p = Preview(one, server, settings=PreviewSettings(stars=0))
+    p.play()
+    p.advance(1.0)
+    p.step(+1)
+    p.step(-1)
+    assert p.time == 0.0 and not p.playing and p.frame == 0
+    np.testing.assert_array_equal(p.scene_points(), show.positions[0])
+
+
+def test_bad_arrays_are_input_errors(server, show):
     with pytest.raises(InputError, match="positions must be"):
         Preview(replace(show, positions=show.positions[:, :, :2]), server)
     with pytest.raises(InputError, match="colors must be"):
         Preview(replace(show, colors=show.colors[:-1]), server)
+    with pytest.raises(InputError, match="no drones"):
+        Preview(replace(show, positions=show.positions[:, :0], colors=show.colors[:, :0]), server)
     with pytest.raises(InputError, match="strictly increasing"):
         Preview(replace(show, times=show.times[::-1].copy()), server)
 
@@ -383,6 +542,39 @@ def test_serve_reports_its_url_serves_the_client_and_stops(show):
         stop.set()
         thread.join(timeout=20)
     assert not thread.is_alive()
+
+
+def test_ctrl_c_shuts_down_cleanly_and_quietly(tmp_path):
+    """A real process: serve() prints nothing itself, and SIGINT ends it with exit code 0."""
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        "from tests.test_preview import make_show\n"
+        "from showc.preview import serve\n"
+        "serve(make_show(40), port=0, on_ready=lambda url: print('READY', url, flush=True))\n"
+        "print('RETURNED', flush=True)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        cwd=root,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith("READY http://127.0.0.1:"), line + proc.stderr.read()
+        url = line.split()[1]
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert resp.status == 200
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    assert out == "RETURNED\n"  # viser's own banner and "Server stopped" are swallowed
+    assert "Traceback" not in err
 
 
 # --------------------------------------------------------------------------- pure helpers
@@ -419,9 +611,6 @@ def test_frame_at_lies_on_the_segment_and_hits_frames(t):
     pk, _, kk = frame_at(show.times, show.positions, show.colors, float(show.times[k]))
     assert kk == k
     np.testing.assert_array_equal(pk, show.positions[k])
-
-
-SMALL = make_show(12)
 
 
 def test_alpha_is_brightness():

@@ -141,6 +141,7 @@ def test_auto_gains_come_from_the_riccati_design():
     assert flight.stats["k1"] == pytest.approx(1 / math.sqrt(2))
     assert flight.stats["k2"] == pytest.approx(math.sqrt((math.sqrt(2) + 1) / 2))
     assert flight.stats["auto_gains"] == 1.0
+    assert flight.stats["riccati_max_eigenvalue"] == pytest.approx(-1.0)  # -Q, Q = I
 
 
 def test_off_grid_landing_gets_a_final_frame_and_odd_timestep():
@@ -231,3 +232,111 @@ def test_profile_clamps_outside_window():
     p = Profile(1.0, 3.0)
     s, sd, sdd = p(np.array([0.0, 1.0, 3.0, 5.0]))
     assert np.allclose(s, [0, 0, 1, 1]) and np.allclose(sd, 0) and np.allclose(sdd, 0)
+
+
+def test_bad_arguments_raise_input_errors():
+    from showc.show import InputError
+
+    plan = make_plan(4, at=10.0, hold=0.0, back=12.0, alt=10.0)
+    with pytest.raises(InputError, match="timestep"):
+        fly(plan, dt=0.0)
+    with pytest.raises(InputError, match="export_rate"):
+        fly(plan, rate=-1.0)
+    bad = FlightPlan(plan.times[::-1].copy(), plan.positions, plan.colors, plan.labels)
+    with pytest.raises(InputError, match="times"):
+        fly(bad)
+
+
+def test_instant_jump_is_a_timing_finding():
+    a = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    b = a + [0.0, 0.0, 10.0]
+    plan = FlightPlan(
+        np.array([0.0, 5.0, 5.0, 15.0]),
+        np.stack([a, a, b, a]),
+        np.zeros((4, 2, 4), np.uint8),
+        ("home", "x", "y", "land"),
+    )
+    flight = fly(plan)
+    jump = [f for f in flight.findings if f.where == "x -> y" and f.check != "arrival"]
+    assert len(jump) == 1 and jump[0].check == "max_speed_up"
+
+
+@given(seed=st.integers(0, 2**31 - 1), skin_steps=st.sampled_from([0.0, 4.0, 16.0]))
+@settings(max_examples=15, deadline=None)
+def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
+    from showc.control import Gains, directed_ring
+    from showc.simulate import _Stepper
+
+    rng = np.random.default_rng(seed)
+    n = 40
+    q0 = rng.uniform(0.0, 12.0, (n, 3))
+    v0 = rng.uniform(-6.0, 6.0, (n, 3))
+    goal = rng.uniform(0.0, 12.0, (n, 3))
+    gains = Gains(rho_min=0.5, d=1.5, pinning=1.0, max_acceleration=4.0, sat_position=2.0)
+    st_ = _Stepper(q0, v0, directed_ring(n), gains, 1.0, 64, 0.5, skin_steps, (0.6, 3.0), 0.05)
+    zero = np.zeros((n, 3))
+    for k in range(60):
+        st_.step(0.05 * k, 0.05, lambda t, h: (goal, zero, None))
+        d = np.linalg.norm(st_.q[:, None] - st_.q[None], axis=2)
+        i, j = np.nonzero(np.triu(d < gains.d, 1))
+        listed = set(zip(st_.pairs[0].tolist(), st_.pairs[1].tolist(), strict=True))
+        listed |= {(b, a) for a, b in listed}
+        assert set(zip(i.tolist(), j.tolist(), strict=True)) <= listed
+
+
+def test_nlp_with_loose_bounds_is_the_minimum_jerk_quintic():
+    from showc.references import _solve_nlp
+
+    state, _ = _solve_nlp(10.0, RateBounds({"max_speed_xy": 10.0}, 10.0), 48)
+    tau = np.linspace(0.0, 1.0, 49)
+    quintic = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    assert np.abs(state[:, 0] - quintic).max() < 2e-3
+
+
+def test_shortest_duration_is_tight():
+    from showc.references import bang_bang_duration, shortest_duration
+
+    b = RateBounds({"max_speed_xy": 0.1}, 0.05)
+    tmin = shortest_duration(b)
+    assert tmin >= bang_bang_duration(0.1, 0.05)
+    assert design_profile(0.0, tmin, b) is not None
+    assert design_profile(0.0, 0.99 * tmin, b) is None
+
+
+@given(
+    n=st.integers(2, 20),
+    seed=st.integers(0, 2**31 - 1),
+    alt=st.floats(8.0, 40.0),
+)
+@settings(max_examples=6, deadline=None)
+def test_random_assigned_plans_with_enough_time_fly_clean(n, seed, alt):
+    rng = np.random.default_rng(seed)
+    home = HomeGrid().positions(n)
+    # Targets: a randomly rotated and shifted vertical ring spaced >= 3 m, then assignment
+    # on squared distance (home -> ring and ring -> home).
+    radius = max(4.0, 3.2 * n / (2 * np.pi))
+    a = np.arange(n) * 2 * np.pi / n + rng.uniform(0, 2 * np.pi)
+    y = np.full(n, rng.uniform(-5.0, 5.0))
+    targets = np.stack([radius * np.cos(a), y, alt + radius * np.sin(a)], 1)
+    targets[:, 2] = np.maximum(targets[:, 2], 3.0)
+    g = targets[assign(home, targets).perm]
+    lim = Limits()
+    up = float(np.max(g[:, 2]))
+    far = float(np.max(np.linalg.norm(g - home, axis=1)))
+    t1 = max(1.2 * 1.875 * up / lim.max_speed_up, 1.2 * 1.875 * far / lim.max_speed_xy, 6.0)
+    t2 = t1 + 3.0
+    t3 = t2 + max(1.2 * 1.875 * up / lim.max_speed_down, 6.0)
+    home_back = home[assign(g, home).perm]
+    plan = FlightPlan(
+        np.array([0.0, t1, t2, t3]),
+        np.stack([home, g, g, home_back]),
+        np.zeros((4, n, 4), np.uint8),
+        ("home", "ring", "ring", "land"),
+    )
+    flight = fly(plan, lim)
+    worst = check_limits(flight.times, flight.positions, lim)
+    if min(sp for _, sp in keyframe_spacings(plan)) >= 2.2:
+        assert flight.findings == (), flight.findings
+        assert worst["min_separation"] >= lim.min_separation
+    for key in ("max_speed_xy", "max_speed_up", "max_speed_down", "max_acceleration"):
+        assert worst[key] <= getattr(lim, key), key

@@ -91,6 +91,16 @@ def test_clean_show_passes(show):
     assert rep.series.speed_xy.shape == times.shape
 
 
+def test_geofence_clearance_reported(show):
+    times, pos, plan = show
+    fence = Geofence(floor=-1.0, ceiling=30.0, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.0)  # 1 m above the floor on the ground
+    fence = Geofence(floor=-5.0, ceiling=21.5, xmin=-100, xmax=100, ymin=-100, ymax=100)
+    c = verify(times, pos, limits=Limits(geofence=fence), plan=plan).check("geofence")
+    assert c.passed and c.value == pytest.approx(-1.5) and 20.0 <= c.time <= 30.0  # the ring
+
+
 def test_clean_show_float32_passes(show):
     times, pos, plan = show
     rep = verify(times, pos.astype(np.float32), limits=LIMITS, plan=plan)
@@ -146,6 +156,17 @@ def test_head_on_pass_within_speed_limits_missed_by_samples():
     assert f.drones == (0, 1)
     assert f.value == pytest.approx(1.3, abs=1e-6)
     assert 3.2 < f.time < 3.25 < f.end < 3.3
+    # entry and exit times match a fine sampling of the straight segments
+    u = np.linspace(0, 1, 100001)[:, None]
+    k = 32
+    gap = np.linalg.norm(
+        (pos[k, 0] + u * (pos[k + 1, 0] - pos[k, 0]))
+        - (pos[k, 1] + u * (pos[k + 1, 1] - pos[k, 1])),
+        axis=1,
+    )
+    inside = times[k] + u[gap < 1.5, 0] * (times[k + 1] - times[k])
+    assert f.time == pytest.approx(inside.min(), abs=1e-5)
+    assert f.end == pytest.approx(inside.max(), abs=1e-5)
     assert rep.check("min_separation").time == pytest.approx(3.25, abs=1e-3)
 
 
@@ -240,6 +261,9 @@ def test_external_findings_fail_under_their_own_name(show):
     assert rep.check("spacing").passed is False
     assert f in rep.findings
     assert "spacing" in rep.summary()
+    cases = ET.fromstring(rep.to_junit()).findall(".//testcase")
+    (case,) = [c for c in cases if c.get("name").startswith("spacing")]
+    assert case.get("name") == "spacing [ring]" and case.find("failure") is not None
 
 
 def test_nan_positions_fail(show):
@@ -278,6 +302,8 @@ def test_report_outputs(show, tmp_path):
     cases = root.findall(".//testcase")
     names = {c.get("name") for c in cases}
     assert "min_separation [ring]" in names and "max_speed_xy [ring -> descend]" in names
+    assert "arrival [ring]" in names and "arrival [lift -> ring]" not in names
+    assert "land [show]" in names and "max_flight_time [show]" in names
     failed = {c.get("name") for c in cases if c.find("failure") is not None}
     assert "max_speed_xy [ring -> descend]" in failed
     assert "max_speed_xy [ring]" not in failed
@@ -357,3 +383,227 @@ def test_broad_phase_matches_all_pairs(seed, n, skin, dtype):
     assert found <= {
         tuple(int(x) for x in (i[m], j[m])) for m in np.flatnonzero((d < 1.5 + tol).any(0))
     }
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(2, 30),
+    st.floats(-0.6, 0.6),
+    st.floats(-0.04, 0.04),
+    st.floats(0.0, 0.3),
+    st.sampled_from([np.float64, np.float32]),
+)
+def test_broad_phase_sound_under_rigid_and_scaling_motion(seed, n, turn, grow, noise, dtype):
+    """Formations that turn, shrink/grow and translate (what the similarity model of the
+    broad phase removes), plus per-drone noise and an occasional jump: per-interval minimum
+    still equals the all-pairs brute force."""
+    rng = np.random.default_rng(seed)
+    T = 40
+    base = rng.uniform(-5, 5, size=(n, 3))
+    ang = np.cumsum(rng.normal(turn / T * 4, 0.05, size=T))
+    scale = np.exp(np.cumsum(np.full(T, grow)))
+    shift = np.cumsum(rng.normal(0, 0.8, size=(T, 3)), axis=0)
+    c, s = np.cos(ang), np.sin(ang)
+    R = np.zeros((T, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1
+    pos = scale[:, None, None] * np.einsum("tij,nj->tni", R, base) + shift[:, None]
+    pos += rng.normal(0, noise, size=pos.shape)
+    if n > 2:
+        pos[T // 2, rng.integers(n)] += rng.normal(0, 6, size=3)  # a jump
+    pos = pos.astype(dtype)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(), plan=None, options=VerifyOptions(skin=1.0))
+    i, j = np.array(list(combinations(range(n), 2))).T
+    p = pos.astype(np.float64)
+    d, _ = closest_approach(p[:-1, i], p[1:, i], p[:-1, j], p[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    tol = 1e-4 if dtype == np.float32 else 1e-9
+    np.testing.assert_allclose(
+        rep.series.min_separation, np.minimum(per_frame, rep.series.horizon), atol=tol
+    )
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_shrinking_turning_formation(dtype):
+    """A 4 m lattice that shrinks to 1.2 m while turning: the broad phase reuses its pairs
+    over long epochs (the similarity model) and still sees every pair come close."""
+    T = 61
+    g = np.stack(np.meshgrid(np.arange(6), np.arange(6), [0.0], indexing="ij"), -1).reshape(-1, 3)
+    base = (g - g.mean(axis=0)) * 4.0
+    s = np.linspace(1.0, 0.3, T)
+    ang = np.linspace(0, 1.0, T)
+    c, sn = np.cos(ang), np.sin(ang)
+    R = np.zeros((T, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1
+    pos = (s[:, None, None] * np.einsum("tij,nj->tni", R, base) + [50.0, -20.0, 30.0]).astype(dtype)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(max_speed_xy=100), plan=None)
+    # segment chords of a turning lattice are a hair shorter than the spacing at the frames
+    i, j = np.array(list(combinations(range(len(base)), 2))).T
+    p = pos.astype(np.float64)
+    d, _ = closest_approach(p[:-1, i], p[1:, i], p[:-1, j], p[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    tol = 1e-4 if dtype == np.float32 else 1e-9
+    np.testing.assert_allclose(rep.series.min_separation, np.minimum(per_frame, 3.0), atol=tol)
+    assert rep.extra["separation_stats"]["tree_builds"] < T / 3  # candidates were reused
+    first = min(f.time for f in rep.findings if f.check == "min_separation")
+    t_cross = np.interp(1.5, (4 * s)[::-1], times[::-1])
+    assert abs(first - t_cross) < 0.1
+    n_close = len(rep.findings)
+    assert n_close == 60  # every lattice-neighbour pair (2 * 6 * 5), once each
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(-3e-5, 3e-5), st.floats(10.0, 400.0))
+def test_float32_kinematics_decided_in_float64(seed, rel, offset):
+    """Speeds and accelerations within a hair of the limit: the verdict on float32 data is
+    the one float64 arithmetic gives on the same float32 numbers."""
+    rng = np.random.default_rng(seed)
+    T, n = 12, 5
+    lim = Limits(min_separation=0.1)
+    v = lim.max_speed_xy * (1 + rel)
+    t = np.arange(T) / RATE
+    pos = np.zeros((T, n, 3))
+    pos[:, :, 0] = offset + v * t[:, None] + np.arange(n) * 3.0
+    pos[:, :, 1] = rng.uniform(-50, 50, size=n)
+    pos[:, :, 2] = 20.0
+    pos[T // 2 :, 2, 2] += (
+        0.5 * lim.max_acceleration * (1 + rel) * (t[T // 2 :] - t[T // 2 - 1]) ** 2
+    )
+    p32 = pos.astype(np.float32)
+    rep = verify(t, p32, limits=lim, plan=None)
+    p = p32.astype(np.float64)
+    V = np.diff(p, axis=0) * RATE
+    sxy = np.hypot(V[..., 0], V[..., 1])
+    A = np.linalg.norm(np.diff(V, axis=0) * RATE, axis=2)
+    assert rep.check("max_speed_xy").passed == bool(sxy.max() <= lim.max_speed_xy)
+    assert rep.check("max_speed_xy").value == pytest.approx(sxy.max(), rel=1e-12)
+    assert rep.check("max_acceleration").passed == bool(A.max() <= lim.max_acceleration)
+
+
+def test_single_frame_and_static_show():
+    pos = HomeGrid(spacing=1.0).positions(9)[None]
+    rep = verify(np.array([0.0]), pos, limits=Limits(), plan=None)
+    (c,) = [c for c in rep.checks if c.name == "min_separation"]
+    assert not c.passed and c.value == pytest.approx(1.0)
+    assert len(only(rep, "min_separation")) == 20  # 3 x 3 grid: 12 edges + 8 diagonals (1.41 m)
+
+
+def test_keyframes_between_frames_are_interpolated():
+    """A keyframe at 1.234 s (not on the 10 Hz grid) is checked at 1.234 s exactly."""
+    times = np.arange(0, 31) / RATE
+    pos = np.zeros((len(times), 1, 3))
+    pos[:, 0, 0] = 2.0 * times  # 2 m/s along x
+    pos[:, 0, 2] = 5.0
+    at = 1.234
+    target = np.array([[2.0 * at, 0.0, 5.0]])
+    kp = np.stack([pos[0], target, pos[-1]])
+    plan = FlightPlan(
+        np.array([0.0, at, 3.0]), kp, np.zeros((3, 1, 4), np.uint8), ("home", "dot", "land")
+    )
+    lim = Limits(arrival_tolerance=0.01)
+    assert verify(times, pos, limits=lim, plan=plan).check("arrival").passed
+    kp[1, 0, 0] += 0.05  # 5 cm ahead of where the drone is at 1.234 s
+    rep = verify(times, pos, limits=lim, plan=plan)
+    (f,) = only(rep, "arrival")
+    assert f.time == pytest.approx(at) and f.value == pytest.approx(0.05)
+
+
+def test_degenerate_pile_up_fails_without_exhausting_memory():
+    """400 drones piled on 4 spots: more pairs than the budget fails, never passes."""
+    rng = np.random.default_rng(1)
+    T, n = 5, 400
+    pos = np.repeat(rng.integers(0, 2, size=(1, n, 3)).astype(float), T, axis=0)
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(), plan=None, options=VerifyOptions(max_pairs=1000))
+    c = rep.check("min_separation")
+    assert not c.passed and c.value == 0.0
+    assert any("not verified" in f.message for f in only(rep, "min_separation"))
+    full = verify(times, pos, limits=Limits(), plan=None)  # within the default budget
+    assert not full.check("min_separation").passed and full.check("min_separation").value == 0.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_swarm_series_matches_brute_force(seed):
+    """A dense random swarm (hundreds of candidate pairs, minimum moving from pair to pair):
+    the per-frame closest approach equals the all-pairs brute force at every frame."""
+    rng = np.random.default_rng(seed)
+    T, n = 60, 60
+    start = rng.uniform(-5, 5, size=(n, 3))
+    vel = rng.normal(0, 1.0, size=(n, 3))
+    acc = rng.normal(0, 0.5, size=(T, n, 3))
+    v = vel[None] + np.cumsum(acc, axis=0) / RATE
+    pos = start[None] + np.cumsum(v, axis=0) / RATE
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(min_separation=1.5), plan=None)
+    assert rep.extra["separation_stats"]["pair_intervals_skipped"] > 0  # both stages ran
+    i, j = np.array(list(combinations(range(n), 2))).T
+    d, _ = closest_approach(pos[:-1, i], pos[1:, i], pos[:-1, j], pos[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    np.testing.assert_allclose(
+        rep.series.min_separation, np.minimum(per_frame, rep.series.horizon), atol=1e-9
+    )
+    bad = {(int(i[m]), int(j[m])) for m in np.flatnonzero((d < 1.5).any(axis=0))}
+    assert {f.drones for f in only(rep, "min_separation")} == bad
+
+
+def test_second_stage_pairs_are_not_skipped_when_they_are_closest():
+    """Loose-bound pairs (moving) are evaluated first; static pairs at 2.4 m must still be
+    found as the closest wherever the moving pairs (2.0..3.0 m apart) are farther."""
+    rng = np.random.default_rng(7)
+    T, npairs = 21, 40
+    t = np.arange(T) / (T - 1)
+    cells = np.stack(np.meshgrid(np.arange(9), np.arange(9), indexing="ij"), -1).reshape(-1, 2)
+    centres = np.zeros((2 * npairs, 3))
+    centres[:, :2] = cells[: 2 * npairs] * 12.0
+    axis = rng.normal(size=(2 * npairs, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    pos = np.zeros((T, 4 * npairs, 3))
+    # static pairs 0..npairs-1 at 2.4 m
+    for p in range(npairs):
+        pos[:, 2 * p] = centres[p] - 1.2 * axis[p]
+        pos[:, 2 * p + 1] = centres[p] + 1.2 * axis[p]
+    # moving pairs: drift 0.8 m (directions cancel out) and breathe 2.0..3.0 m
+    sep = 2.5 + 0.5 * np.sin(2 * np.pi * 2 * t)
+    for q in range(npairs):
+        p = npairs + q
+        drift = (1 if q % 2 else -1) * axis[p - q % 2] * 0.8
+        c = centres[p][None] + drift[None] * t[:, None]
+        pos[:, 2 * p] = c - 0.5 * sep[:, None] * axis[p]
+        pos[:, 2 * p + 1] = c + 0.5 * sep[:, None] * axis[p]
+    times = np.arange(T) / RATE
+    rep = verify(times, pos, limits=Limits(max_speed_xy=50), plan=None)
+    n = pos.shape[1]
+    i, j = np.array(list(combinations(range(n), 2))).T
+    d, _ = closest_approach(pos[:-1, i], pos[1:, i], pos[:-1, j], pos[1:, j])
+    per_int = d.min(axis=1)
+    per_frame = np.minimum(np.r_[per_int, np.inf], np.r_[np.inf, per_int])
+    assert (np.abs(per_frame - 2.4) < 1e-9).sum() > 3  # the static pairs matter somewhere
+    np.testing.assert_allclose(rep.series.min_separation, np.minimum(per_frame, 3.0), atol=1e-9)
+
+
+def test_json_schema_keys_are_stable(show):
+    """The documented schema (version 1): renaming or dropping a key is a breaking change."""
+    times, pos, plan = show
+    pos = pos.copy()
+    pos[frame(times, 35.0), 7, 0] += 2.0
+    d = json.loads(verify(times, pos, limits=LIMITS, plan=plan).to_json())
+    assert set(d) == {
+        "schema", "version", "ok", "name", "drones", "frames", "start", "end", "limits",
+        "checks", "violations", "windows", "closest_approach", "peaks",
+    }  # fmt: skip
+    assert set(d["checks"][0]) == {
+        "name", "passed", "skipped", "value", "limit", "unit", "sense", "drones", "time",
+        "count", "exact",
+    }  # fmt: skip
+    assert set(d["violations"][0]) == {
+        "check", "message", "drones", "start", "end", "value", "limit", "where",
+    }  # fmt: skip
+    assert set(d["windows"][0]) == {"label", "kind", "start", "end"}
+    assert set(d["closest_approach"]) == {"distance", "time", "drones", "exact"}
+    assert set(d["peaks"]["max_speed_xy"]) == {"value", "time", "drone"}
+    assert set(d["limits"]) >= {"min_separation", "max_speed_xy", "geofence"}
