@@ -362,3 +362,12 @@ def test_mesh_texture_colors():
     assert left.sum() > 20 and right.sum() > 20
     assert (t.colors[left, 0] > 200).all() and (t.colors[left, 2] < 60).all()
     assert (t.colors[right, 2] > 200).all() and (t.colors[right, 0] < 60).all()
+
+
+def test_svg_skips_masks_markers_clip_paths_and_unused_symbols():
+    from showc.shapes import svg as svg_mod
+
+    items = svg_mod.load_items(DATA / "unrendered.svg")
+    assert [it.fill for it in items] == [(255, 255, 255, 255), (0, 0, 255, 255)]
+    # the symbol is drawn where it is used (x=70, y=70 in SVG units, y flipped)
+    assert np.allclose(items[1].subpaths[0][0].mean(axis=0), [75.0, -75.0], atol=1.5)

@@ -148,6 +148,30 @@ def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
     size(root, 0)
 
 
+_UNRENDERED = {"mask", "marker", "clipPath", "pattern", "filter"}
+
+
+def _drop_unrendered(root: ElementTree.Element) -> None:
+    """Remove content that is never drawn by itself (masks, markers, clip paths,
+    patterns, filters) and move <symbol>s into <defs> as groups, so that they only
+    render through <use> (a symbol's own viewBox scaling is not applied)."""
+    ns = root.tag[: root.tag.index("}") + 1] if root.tag.startswith("{") else ""
+    defs = None
+    for parent in list(root.iter()):
+        for child in list(parent):
+            tag = _local(child.tag)
+            if tag in _UNRENDERED:
+                parent.remove(child)
+            elif tag == "symbol" and _local(parent.tag) != "defs":
+                if defs is None:
+                    defs = ElementTree.SubElement(root, ns + "defs")
+                parent.remove(child)
+                child.tag = ns + "g"
+                defs.append(child)
+            elif tag == "symbol":
+                child.tag = ns + "g"
+
+
 def _gradients(root: ElementTree.Element) -> dict[str, tuple[int, int, int, int]]:
     """Mean stop colour of every linear/radial gradient by id (following href chains)."""
     from svgelements import Color
@@ -266,8 +290,9 @@ def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
     data = read_svg(path, where)
     root = ElementTree.fromstring(data)  # already proven safe by defusedxml
     gradients = _gradients(root)
+    _drop_unrendered(root)
     try:
-        svg = se.SVG.parse(io.BytesIO(data), reify=True)
+        svg = se.SVG.parse(io.BytesIO(ElementTree.tostring(root)), reify=True)
         elements = list(svg.elements())
     except Exception as exc:  # svgelements raises assorted errors on malformed input
         raise InputError(where, f"{name}: cannot read SVG: {exc}") from None

@@ -97,6 +97,21 @@ def main() -> None:
 </svg>
 """
     )
+    # content that is never drawn by itself: clip paths, masks, patterns, markers, and a
+    # symbol (drawn once, where it is <use>d)
+    (HERE / "unrendered.svg").write_text(
+        """<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"
+     viewBox="0 0 100 100" fill="none">
+  <clipPath id="c"><rect x="0" y="0" width="100" height="100" fill="#ff0000"/></clipPath>
+  <mask id="m"><rect x="0" y="0" width="100" height="100" fill="#00ff00"/></mask>
+  <symbol id="s"><rect x="0" y="0" width="10" height="10" fill="#0000ff"/></symbol>
+  <pattern id="p"><rect x="0" y="0" width="10" height="10" fill="#ffff00"/></pattern>
+  <marker id="mk"><rect x="0" y="0" width="10" height="10" fill="#00ffff"/></marker>
+  <g clip-path="url(#c)"><circle cx="50" cy="50" r="20" fill="#ffffff"/></g>
+  <use xlink:href="#s" x="70" y="70"/>
+</svg>
+"""
+    )
     # bad inputs
     (HERE / "empty.svg").write_text(
         '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><g/><rect width="5" height="5" fill="none"/></svg>\n'
