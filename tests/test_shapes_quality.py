@@ -205,6 +205,17 @@ def test_primitive_quality():
         assert even >= 0.8 and fid <= 0.01 and cover <= 1.5
 
 
+def test_random_sampling_baseline_is_uneven():
+    """The metric discriminates: area-weighted random points score far below our sampler."""
+    m = mesh.load_mesh(DATA / "torus.stl")
+    pts, _ = trimesh.sample.sample_surface(m, 400, seed=0)
+    pts = np.asarray(pts)
+    fid, dense = measure_mesh_surface(m, pts)
+    even, _, cover = record("torus (random)", "baseline", pts, fid, dense)
+    assert even < 0.5
+    assert cover > 1.5
+
+
 def test_zz_print_quality_table():
     """Prints the table (pytest -s); runs last in this file."""
     if not ROWS:
