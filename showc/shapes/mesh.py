@@ -207,7 +207,10 @@ def volume_points(m, n: int, where: Any = None, name: str = "mesh") -> np.ndarra
     try:
         return lattice_fit(lambda a: fcc_lattice(lo, hi, a), inside, n, a0, boundary_distance=rim)
     except ValueError:
-        raise InputError(where, f"{name}: cannot fit {n} points inside the mesh") from None
+        raise InputError(
+            where,
+            f"{name}: the mesh is too thin to hold {n} drones on a lattice; use fill: surface",
+        ) from None
 
 
 class RayParity:
