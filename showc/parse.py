@@ -317,13 +317,9 @@ def _shape_spec(
     if plane not in {"xy", "xz", "yz"}:
         raise InputError(pos.loc((*path, "plane")), f"plane must be xy, xz or yz, got {plane!r}")
     mode = raw.get("mode", "outline")
-    if "mode" in raw and kind != "svg":
-        raise InputError(pos.loc((*path, "mode"), key=True), "'mode' applies to svg shapes only")
     if mode not in {"outline", "fill"}:
         raise InputError(pos.loc((*path, "mode")), f"mode must be outline or fill, got {mode!r}")
     fill = raw.get("fill", "surface")
-    if "fill" in raw and kind != "mesh":
-        raise InputError(pos.loc((*path, "fill"), key=True), "'fill' applies to mesh shapes only")
     if fill not in {"surface", "volume"}:
         raise InputError(pos.loc((*path, "fill")), f"fill must be surface or volume, got {fill!r}")
 
@@ -345,6 +341,9 @@ def _shape_spec(
     else:
         params = {"value": value}
         keys["value"] = pos.loc(kpath)
+    # Which kinds take which mode/fill is the shapes registry's business; it reports misuse
+    # at these locations.
+    keys.update({side: pos.loc((*path, side)) for side in SHAPE_SIDE_KEYS & raw.keys()})
     spec = ShapeSpec(
         kind=kind,
         params=params,

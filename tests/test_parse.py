@@ -188,3 +188,14 @@ def test_parse_color():
     assert parse_color([1, 2, 3]) == (1, 2, 3)
     with pytest.raises(ValueError):
         parse_color([1, 2, 300])
+
+
+def test_mode_and_fill_misuse_is_reported_at_the_side_key(tmp_path):
+    from showc.pipeline import compile_show
+
+    text = GOOD.replace("{circle: {radius: 10}, plane: xy}", "{line: {length: 20}, mode: fill}")
+    with pytest.raises(
+        InputError,
+        match=r"show\.yaml:7:\d+: formations\[0\]\.shape\.mode: mode 'fill' is not available for line",
+    ):
+        compile_show(write(tmp_path, text))
