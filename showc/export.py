@@ -44,7 +44,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 import showc
-from showc.show import FlightPlan, Geofence, InputError, Limits
+from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
 
 FORMAT_VERSION = 1
 TOPIC = "/drones"
@@ -96,6 +96,7 @@ class Recording:
     metadata: dict[str, str] = field(default_factory=dict)
     attachments: dict[str, bytes] = field(default_factory=dict)
     report: Any = None
+    findings: tuple[Finding, ...] = ()  # problems found while planning (metadata)
 
     @property
     def n_drones(self) -> int:
@@ -120,6 +121,9 @@ def _atomic_path(path: Path) -> Iterator[Path]:
     """
     path = Path(path)
     folder = path.parent
+    if path.exists() and not path.is_file():  # os.replace would swap out /dev/null itself
+        what = "a folder" if path.is_dir() else "not a regular file (a device or FIFO)"
+        raise InputError(str(path), f"cannot write here: {what}; give a file path")
     try:
         for _ in range(100):
             tmp = folder / f".{path.name}.{secrets.token_hex(4)}.tmp"
@@ -215,24 +219,66 @@ def _limit_value(value: Any) -> Any:
     return value
 
 
+def _number(key: str, value: Any, *, positive: bool = True, inf_ok: bool = False) -> float:
+    """``value`` as a float limit; ValueError unless a real number in the show file's domain."""
+    if isinstance(value, str) and value in ("inf", "-inf", "nan"):  # strict-JSON spelling
+        value = float(value)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{key} should be a number, got {value!r}")
+    value = float(value)
+    if math.isnan(value) or (math.isinf(value) and not inf_ok):
+        raise ValueError(f"{key} should be a finite number, got {value}")
+    if positive and not value > 0:
+        raise ValueError(f"{key} should be greater than 0, got {value:g}")
+    return value
+
+
 def _limits_from_metadata(meta: Mapping[str, str]) -> Limits:
+    """The file's own limits (its contract), validated as strictly as a show file's.
+
+    A missing limit takes its default; a NaN, infinite, zero, negative or non-numeric
+    one raises ValueError, so a tampered file can never switch a check off.
+    """
     kwargs: dict[str, Any] = {}
     for f in fields(Limits):
         key = f"limits.{f.name}"
         if key not in meta:
             continue
         value = json.loads(meta[key])
-        if f.name == "geofence" and value is not None:
-            poly = value.pop("polygon", None)
-            known = {g.name for g in fields(Geofence)} - {"polygon"}
-            gf: dict[str, Any] = {k: float(v) for k, v in value.items() if k in known}
-            if poly is not None:
-                gf["polygon"] = tuple((float(x), float(y)) for x, y in poly)
-            value = Geofence(**gf)
-        elif isinstance(value, str):  # "inf" / "nan" (strict JSON)
-            value = float(value)
+        if f.name == "geofence":
+            if value is not None:
+                value = _geofence_from_metadata(key, value)
+        elif f.name == "max_flight_time" and value is None:
+            pass
+        else:
+            value = _number(key, value)
         kwargs[f.name] = value
     return Limits(**kwargs)
+
+
+def _geofence_from_metadata(key: str, value: Any) -> Geofence:
+    if not isinstance(value, dict):
+        raise ValueError(f"{key} should be an object, got {value!r}")
+    poly = value.pop("polygon", None)
+    known = {g.name for g in fields(Geofence)} - {"polygon"}
+    gf: dict[str, Any] = {
+        k: _number(f"{key}.{k}", v, positive=False, inf_ok=k != "floor")
+        for k, v in value.items()
+        if k in known
+    }
+    if poly is not None:
+        if not isinstance(poly, list) or len(poly) < 3:
+            raise ValueError(f"{key}.polygon should list at least 3 [x, y] vertices")
+        pts = []
+        for p in poly:
+            if not isinstance(p, list) or len(p) != 2:
+                raise ValueError(f"{key}.polygon vertices should be [x, y], got {p!r}")
+            pts.append(tuple(_number(f"{key}.polygon", c, positive=False) for c in p))
+        gf["polygon"] = tuple(pts)
+    g = Geofence(**gf)
+    if not (g.ceiling > g.floor and g.xmax > g.xmin and g.ymax > g.ymin):
+        raise ValueError(f"{key} is empty (ceiling <= floor or max <= min)")
+    return g
 
 
 def _closest_approach(report: Any) -> dict[str, Any]:
@@ -343,6 +389,9 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
         meta["seed"] = _json(int(show.seed))
         meta["timestep"] = _json(float(show.timestep))
     meta["source_sha256"] = hashlib.sha256(source).hexdigest() if source is not None else ""
+    meta["planning_findings"] = _json(
+        [_finding_record(f) for f in getattr(compiled, "findings", ()) or ()]
+    )
     ok = getattr(report, "ok", None)
     meta["verdict"] = "unknown" if ok is None else ("pass" if ok else "fail")
     closest = _closest_approach(report)
@@ -350,6 +399,44 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
     meta["min_separation_time"] = _json(closest["time"])
     meta["min_separation_drones"] = _json(closest["drones"])
     return meta
+
+
+def _finding_record(f: Finding) -> dict[str, Any]:
+    return {
+        "check": str(f.check),
+        "message": str(f.message),
+        "time": None if f.time is None else float(f.time),
+        "drones": [int(i) for i in f.drones],
+        "value": None if f.value is None else float(f.value),
+        "limit": None if f.limit is None else float(f.limit),
+        "end": None if f.end is None else float(f.end),
+        "where": str(f.where),
+    }
+
+
+def _findings_from_metadata(meta: Mapping[str, str]) -> tuple[Finding, ...]:
+    """The planning findings a compile recorded (shape spacing, controller, timing...)."""
+    raw = json.loads(meta.get("planning_findings", "[]"))
+    if not isinstance(raw, list):
+        raise ValueError("planning_findings should be a list")
+    out = []
+    for r in raw:
+        if not isinstance(r, dict) or not isinstance(r.get("check"), str):
+            raise ValueError(f"bad planning finding {r!r}")
+        num = {
+            k: (None if r.get(k) is None else float(r[k]))
+            for k in ("time", "value", "limit", "end")
+        }
+        out.append(
+            Finding(
+                check=r["check"],
+                message=str(r.get("message", "")),
+                drones=tuple(int(i) for i in r.get("drones") or ()),
+                where=str(r.get("where", "")),
+                **num,
+            )
+        )
+    return tuple(out)
 
 
 def _plan_arrays(plan: FlightPlan) -> dict[str, np.ndarray]:
@@ -419,6 +506,22 @@ def _scene_update(compiled: Any) -> Any | None:
     return m.SceneUpdate(entities=entities)
 
 
+def _refuse_inputs(path: Path, compiled: Any) -> None:
+    """InputError when ``path`` is the show file or one of its assets: writing the MCAP
+    there would destroy the user's source (``showc compile show.yaml -o show.yaml``)."""
+    show = getattr(compiled, "show", None)
+    if show is None or not path.exists():
+        return
+    sources = [Path(show.path)] if getattr(show, "path", None) is not None else []
+    sources += [Path(a) for a in getattr(show, "assets", ())]
+    for src in sources:
+        with contextlib.suppress(OSError):
+            if os.path.samefile(path, src):
+                raise InputError(
+                    str(path), "refusing to overwrite an input of the show with its MCAP output"
+                )
+
+
 def write_mcap(
     path: str | os.PathLike[str],
     compiled: Any,
@@ -445,6 +548,7 @@ def write_mcap(
     from foxglove.messages import PointCloud, Pose, Quaternion, Vector3
 
     path = Path(path)
+    _refuse_inputs(path, compiled)
     times, positions, colors = _check_frames(compiled)
     ns = _time_ns(times)
     n = positions.shape[1]
@@ -606,6 +710,14 @@ def _read(f: BinaryIO, where: str) -> Recording:
         )
     n = int(meta["drones"])
     frames = int(meta["frames"])
+    if n < 1 or frames < 1:
+        raise InputError(where, f"metadata announces {n} drones and {frames} frames")
+    stats = summary.statistics
+    if stats is not None and stats.channel_message_counts:  # before allocating (T, N, 3)
+        ids = [i for i, ch in summary.channels.items() if ch.topic == TOPIC]
+        count = sum(stats.channel_message_counts.get(i, 0) for i in ids)
+        if count != frames:
+            raise InputError(where, f"{count} frames on {TOPIC}, the metadata announces {frames}")
 
     attachments: dict[str, bytes] = {}
     plan_npz = None
@@ -649,16 +761,38 @@ def _read(f: BinaryIO, where: str) -> Recording:
         k += 1
     if k != frames:
         raise InputError(where, f"{k} frames on {TOPIC}, the metadata announces {frames}")
+    if times_ns[0] < 0 or np.any(np.diff(times_ns) <= 0):
+        bad = int(np.argmax(np.diff(times_ns) <= 0)) + 1 if frames > 1 else 0
+        raise InputError(
+            where, f"frame {bad} at {times_ns[bad] / 1e9:g} s: frame times must strictly increase"
+        )
 
+    try:
+        limits = _limits_from_metadata(meta)
+    except (ValueError, TypeError) as exc:
+        raise InputError(where, f"invalid limits in the showc metadata: {exc}") from None
+    try:
+        planning = _findings_from_metadata(meta)
+    except (ValueError, TypeError) as exc:
+        raise InputError(where, f"invalid planning findings in the metadata: {exc}") from None
+    from showc.verify import check_plan
+
+    try:  # a plan that stops early would let `check` skip the schedule
+        check_plan(plan, times_ns / 1e9)
+        if plan.positions.shape[1] != n or plan.colors.shape != (*plan.positions.shape[:2], 4):
+            raise InputError(None, f"flight plan is not for {n} drones")
+    except InputError as exc:
+        raise InputError(where, f"{exc.message} (flight plan attachment)") from None
     return Recording(
         name=meta.get("name", ""),
-        limits=_limits_from_metadata(meta),
+        limits=limits,
         plan=plan,
         times=times_ns / 1e9,
         positions=positions,
         colors=colors,
         metadata=dict(meta),
         attachments=attachments,
+        findings=planning,
     )
 
 
