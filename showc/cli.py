@@ -78,7 +78,12 @@ def _load(path: str, args: argparse.Namespace):
         return replace(
             rec,
             report=verify(
-                rec.times, rec.positions, limits=rec.limits, plan=rec.plan, name=rec.name
+                rec.times,
+                rec.positions,
+                limits=rec.limits,
+                plan=rec.plan,
+                findings=rec.findings,
+                name=rec.name,
             ),
         )
     return _compile(path, args)

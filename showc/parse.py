@@ -21,6 +21,7 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from showc.show import (
+    MAX_EXTENT,
     ControllerParams,
     Formation,
     Geofence,
@@ -38,9 +39,11 @@ ASSET_KINDS = {"svg", "mesh"}  # shape kinds whose value is a file path
 SHAPE_SIDE_KEYS = {"plane", "mode", "fill"}
 
 # Scalars are strict (no "3" -> 3, no true -> 1.0); containers are lax so YAML lists fill tuples.
-Pos = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
-NonNeg = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
-Real = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+# Lengths, times and coordinates are bounded by MAX_EXTENT (100 km / 1e5 s): anything larger
+# is a typo, and would overflow squared distances downstream.
+Pos = Annotated[float, Strict(), Field(gt=0, le=MAX_EXTENT, allow_inf_nan=False)]
+NonNeg = Annotated[float, Strict(), Field(ge=0, le=MAX_EXTENT, allow_inf_nan=False)]
+Real = Annotated[float, Strict(), Field(ge=-MAX_EXTENT, le=MAX_EXTENT, allow_inf_nan=False)]
 Int = Annotated[int, Strict()]
 Str = Annotated[str, Strict()]
 Vec3 = tuple[Real, Real, Real]
@@ -57,7 +60,7 @@ class _Home(_Model):
 
 class _Geofence(_Model):
     floor: Real = 0.0
-    ceiling: Real = math.inf
+    ceiling: Real | None = None
     x: tuple[Real, Real] | None = None
     y: tuple[Real, Real] | None = None
     polygon: list[tuple[Real, Real]] | None = Field(None, min_length=3)
@@ -264,11 +267,28 @@ def _read_text(path: Path, file: str) -> str:
         raise InputError(where, f"not UTF-8 text (byte {e.start})") from None
 
 
+def _reject_aliases(yaml: YAML, text: str, file: str) -> None:
+    """A show needs no anchors or aliases; refusing them rules out alias bombs ("billion
+    laughs") and recursive documents before anything is expanded."""
+    from ruamel.yaml.events import AliasEvent
+
+    for event in yaml.parse(text):
+        if isinstance(event, AliasEvent):
+            m = event.start_mark
+            raise InputError(
+                Location(file, m.line + 1, m.column + 1),
+                f"YAML aliases (*{event.anchor}) are not allowed in a show file",
+            )
+
+
 def _load_yaml(text: str, file: str) -> Any:
     yaml = YAML(typ="rt")
     yaml.allow_duplicate_keys = False
     try:
+        _reject_aliases(yaml, text, file)
         return yaml.load(text)
+    except RecursionError:
+        raise InputError(Location(file, 1, 1), "YAML nested too deeply") from None
     except MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (0, 0)
@@ -301,6 +321,9 @@ def _shape_spec(
     raw: dict[str, Any], i: int, pos: _Positions, base_dir: Path
 ) -> tuple[ShapeSpec, Path | None]:
     path = ("formations", i, "shape")
+    for k in raw:
+        if not isinstance(k, str):
+            raise InputError(pos.loc(path), f"shape keys must be names, got {k!r}")
     kinds = [k for k in raw if k not in SHAPE_SIDE_KEYS]
     if len(kinds) != 1:
         what = "no shape kind" if not kinds else f"several shape kinds ({', '.join(kinds)})"
@@ -455,7 +478,8 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     geofence = None
     if lim.geofence is not None:
         g = lim.geofence
-        if g.ceiling <= g.floor:
+        ceiling = math.inf if g.ceiling is None else g.ceiling
+        if ceiling <= g.floor:
             raise InputError(
                 pos.loc(("limits", "geofence", "ceiling")), "ceiling must exceed floor"
             )
@@ -466,7 +490,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
                 )
         geofence = Geofence(
             floor=g.floor,
-            ceiling=g.ceiling,
+            ceiling=ceiling,
             xmin=g.x[0] if g.x else -math.inf,
             xmax=g.x[1] if g.x else math.inf,
             ymin=g.y[0] if g.y else -math.inf,

@@ -19,6 +19,10 @@ import numpy as np
 Vec3 = tuple[float, float, float]
 RGB = tuple[int, int, int]
 
+MAX_EXTENT = 100_000.0
+"""m: the largest length or coordinate a show may use (100 km). Anything larger is a typo,
+and squared distances of ~1e150 m would overflow the assignment and the simulator."""
+
 
 class ShowcError(Exception):
     """Base of every error showc reports to a user (CLI exit code 2)."""

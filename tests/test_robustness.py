@@ -91,7 +91,7 @@ def hello(hello_mcap):
 @pytest.mark.parametrize(
     ("old", "new", "says"),
     [
-        ("land: 25.0", "land: 1e300", "too many frames"),  # was ValueError in simulate
+        ("land: 25.0", "land: 1e300", "less than or equal to 100000"),  # was ValueError in simulate
         ("home: {spacing: 3.0}", "home: {spacing: 3.0}\ntimestep: 1.0e-300", "control steps"),
         ("drones: 4", "drones: -4", "drones"),
         ("at: 10.0", "at: .nan", "finite"),
@@ -135,13 +135,13 @@ def test_a_show_too_big_for_memory_is_refused_before_allocating():
         ("home: {spacing: 3.0}", "home: {spacing: 3.0}\nlimits: {min_separation: 1.0e300}"),
     ],
 )
-def test_absurd_but_valid_numbers_never_crash(tmp_path, capsys, old, new):
-    """Overflowing coordinates / limits: no traceback; the gate fails the show (exit 1)."""
+def test_absurd_numbers_are_input_errors(tmp_path, capsys, old, new):
+    """Overflowing coordinates / limits are refused at parse time (beyond 100 km)."""
     show = write_show(tmp_path, TINY.replace(old, new))
     with np.errstate(all="ignore"):
         rc, out, err = run_cli(capsys, "check", show)
-    assert rc == 1, err
-    assert "Traceback" not in err and "FAIL" in out
+    assert rc == 2, err
+    assert "less than or equal to 100000" in one_error_line(err, str(show))
 
 
 @pytest.mark.parametrize(
@@ -152,14 +152,6 @@ def test_absurd_but_valid_numbers_never_crash(tmp_path, capsys, old, new):
         ("radius: 5", "radius: 999999999999999999999999999999999999999999"),  # SVD no converge
     ],
 )
-@pytest.mark.xfail(
-    strict=True,
-    reason="parse.py / shapes accept lengths up to 1.8e308 m; inf distances then crash assign "
-    "(ValueError) or the SVD. Fix: in parse.py bound every length and coordinate, e.g. "
-    "`Pos = Annotated[float, Strict(), Field(gt=0, le=1e5, allow_inf_nan=False)]`, "
-    "`Real = Annotated[float, Strict(), Field(ge=-1e5, le=1e5, allow_inf_nan=False)]`, and the "
-    "same <= 1e5 m check in showc/shapes/base.py's positive-length validator",
-)
 def test_huge_lengths_are_input_errors(tmp_path, capsys, old, new):
     show = write_show(tmp_path, TINY.replace(old, new))
     with np.errstate(all="ignore"):
@@ -168,12 +160,6 @@ def test_huge_lengths_are_input_errors(tmp_path, capsys, old, new):
     one_error_line(err, str(show))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="parse._shape_spec joins shape keys with ', '.join(kinds): a non-string key (3: 4) "
-    "raises TypeError. Fix: `kinds = [str(k) for k in raw if k not in SHAPE_SIDE_KEYS]` "
-    "and look raw[...] up by the original key (or reject non-string keys with InputError)",
-)
 def test_integer_key_in_shape(tmp_path, capsys):
     show = write_show(
         tmp_path, TINY.replace("{circle: {radius: 5}}", "{circle: {radius: 5}, 3: 4}")
@@ -190,37 +176,18 @@ def test_integer_key_in_shape(tmp_path, capsys):
         "junk: " + "{a: " * 1200 + "1" + "}" * 1200,
     ],
 )
-@pytest.mark.xfail(
-    strict=True,
-    reason="RecursionError escapes parse._load_yaml (ruamel's composer recurses per level). "
-    "Fix in parse._load_yaml: `except RecursionError: raise InputError(Location(file, 1, 1), "
-    "'YAML nested too deeply') from None` (and the same around _plain)",
-)
 def test_deeply_nested_yaml(tmp_path, junk):
     show = write_show(tmp_path, TINY + junk + "\n")
     with pytest.raises(InputError):
         load_show(show)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a recursive alias (&r {show: *r}) makes parse._plain recurse forever "
-    "(RecursionError). Fix: reject aliases, see test_billion_laughs",
-)
 def test_recursive_alias(tmp_path):
     show = write_show(tmp_path, "&r {show: *r}\n")
     with pytest.raises(InputError):
         load_show(show)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="YAML alias bomb: ruamel keeps aliases shared, parse._plain expands them "
-    "(9^9 nodes from a 400-byte file: hangs, then exhausts memory). Fix in parse._load_yaml: "
-    "a show needs no aliases, so walk the composed node tree (yaml.compose) and raise "
-    "InputError(Location(file, line, col), 'YAML aliases (*name) are not allowed') for the "
-    "first AliasEvent/anchor, or give _plain a node budget (e.g. 1e5) and raise past it",
-)
 def test_billion_laughs(tmp_path):
     bomb = 'a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n'
     prev = "a"
@@ -789,13 +756,6 @@ def test_planning_findings_travel_in_the_mcap(tmp_path):
     ]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="`showc compile` exits 1 but `showc check` of its own MCAP exits 0: cli._load "
-    "verifies an MCAP without the planning findings. Fix in cli._load: "
-    "`verify(rec.times, rec.positions, limits=rec.limits, plan=rec.plan, "
-    "findings=rec.findings, name=rec.name)` (Recording.findings is read from the metadata)",
-)
 def test_checking_the_mcap_gives_the_compiles_verdict(tmp_path, capsys):
     show = write_show(tmp_path, _BAD_D)
     rc_compile, _, _ = run_cli(capsys, "compile", show, "-o", tmp_path / "d.mcap", "-q")

@@ -16,7 +16,7 @@ import numpy as np
 from showc.shapes import place
 from showc.shapes.base import WHITE, Local, Param, ShapeKind, Targets
 from showc.shapes.sampling import evenness, min_spacing, nn_distances
-from showc.show import Formation, InputError, Limits, ShapeSpec
+from showc.show import MAX_EXTENT, Formation, InputError, Limits, ShapeSpec
 
 
 def _registry() -> dict[str, ShapeKind]:
@@ -58,6 +58,8 @@ def _check_params(spec: ShapeSpec, kind: ShapeKind) -> dict[str, Any]:
                 raise InputError(where, f"{key} must be finite, got {value!r}")
             if p.kind == "length" and value <= 0:
                 raise InputError(where, f"{key} must be > 0 m, got {value:g}")
+            if abs(value) > MAX_EXTENT:
+                raise InputError(where, f"{key} must be at most {MAX_EXTENT:g} m, got {value:g}")
         elif p.kind == "text":
             if not isinstance(value, str) or not value.strip():
                 raise InputError(where, f"{key} must be a non-empty string, got {value!r}")
