@@ -282,3 +282,92 @@ def test_huge_mesh_is_refused_without_reading(tmp_path):
 
 def test_registry_lists_the_documented_kinds():
     assert {"circle", "sphere", "grid", "line", "box", "text", "svg", "mesh"} <= set(KINDS)
+
+
+def test_text_shorthand_and_font_errors():
+    t = sample(formation("text", {"value": "HI"}), 120)  # `text: "HI"` in the show
+    check_targets(t, 120)
+    with pytest.raises(InputError, match="font 'Nope Sans' not found"):
+        sample(formation("text", {"text": "HI", "font": "Nope Sans"}), 50)
+    with pytest.raises(InputError, match="text needs the string to show"):
+        sample(formation("text", {}), 50)
+
+
+def test_svg_with_too_many_segments_is_refused(monkeypatch):
+    from showc.shapes import svg as svg_mod
+
+    monkeypatch.setattr(svg_mod, "MAX_SEGMENTS", 50)
+    with pytest.raises(InputError, match="text_paths.svg: over 50 path segments; simplify"):
+        sample(svg("text_paths.svg"), 50)
+
+
+def test_fill_mode_refuses_huge_regions(monkeypatch):
+    from showc.shapes import drawing
+
+    monkeypatch.setattr(drawing, "MAX_FILL_VERTICES", 100)
+    with pytest.raises(InputError, match="over 100 vertices; simplify it or use mode: outline"):
+        sample(svg("text_paths.svg", mode="fill"), 50)
+
+
+def test_crossing_scribbles_stay_bounded(tmp_path):
+    # long self-crossing curves: noding them all would explode; it must stay quick
+    rng = np.random.default_rng(0)
+    paths = []
+    for _ in range(40):
+        p = rng.uniform(0, 1000, (31, 2))
+        d = "M " + " C ".join(
+            " ".join(f"{x:.1f} {y:.1f}" for x, y in p[i : i + 3]) for i in range(1, 31, 3)
+        )
+        paths.append(f'<path fill="none" stroke="#fff" d="{d}"/>')
+    f = tmp_path / "scribble.svg"
+    f.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 1000">'
+        + "".join(paths)
+        + "</svg>"
+    )
+    check_targets(sample(formation("svg", {"path": f}, size=100.0), 500), 500)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    k=st.integers(min_value=3, max_value=12),
+    n=st.integers(min_value=1, max_value=250),
+    seed=st.integers(min_value=0, max_value=10_000),
+    mode=st.sampled_from(["outline", "fill"]),
+)
+def test_random_polygon_drawings_give_n_points_on_the_shape(k, n, seed, mode):
+    import shapely
+
+    from showc.shapes import drawing
+
+    rng = np.random.default_rng(seed)
+    ang = 2 * np.pi * (np.arange(k) + rng.uniform(0.1, 0.9, k)) / k
+    r = rng.uniform(0.3, 1.0, k)
+    poly = np.column_stack([r * np.cos(ang), r * np.sin(ang)]) * 50.0
+    item = drawing.Item(((poly, True),), (255, 0, 0, 255), None)
+    sampler = drawing.sample_outline if mode == "outline" else drawing.sample_fill
+    pts, colors = sampler([item], n)
+    assert pts.shape == (n, 2) and np.isfinite(pts).all()
+    assert (colors == [255, 0, 0, 255]).all()
+    shape = shapely.Polygon(poly)
+    target = shape.exterior if mode == "outline" else shape
+    assert shapely.distance(target, shapely.points(pts)).max() <= 1e-6 * 50.0
+    if n >= 2:
+        assert pdist(pts).min() > 0.0  # never two drones on one spot
+
+
+def test_mesh_texture_colors():
+    t = sample(mesh("textured.glb", center=(0, 0, 0)), 200)
+    left, right = t.points[:, 0] < -2.0, t.points[:, 0] > 2.0
+    assert left.sum() > 20 and right.sum() > 20
+    assert (t.colors[left, 0] > 200).all() and (t.colors[left, 2] < 60).all()
+    assert (t.colors[right, 2] > 200).all() and (t.colors[right, 0] < 60).all()
+
+
+def test_svg_skips_masks_markers_clip_paths_and_unused_symbols():
+    from showc.shapes import svg as svg_mod
+
+    items = svg_mod.load_items(DATA / "unrendered.svg")
+    assert [it.fill for it in items] == [(255, 255, 255, 255), (0, 0, 255, 255)]
+    # the symbol is drawn where it is used (x=70, y=70 in SVG units, y flipped)
+    assert np.allclose(items[1].subpaths[0][0].mean(axis=0), [75.0, -75.0], atol=1.5)

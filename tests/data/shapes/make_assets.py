@@ -97,6 +97,21 @@ def main() -> None:
 </svg>
 """
     )
+    # content that is never drawn by itself: clip paths, masks, patterns, markers, and a
+    # symbol (drawn once, where it is <use>d)
+    (HERE / "unrendered.svg").write_text(
+        """<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"
+     viewBox="0 0 100 100" fill="none">
+  <clipPath id="c"><rect x="0" y="0" width="100" height="100" fill="#ff0000"/></clipPath>
+  <mask id="m"><rect x="0" y="0" width="100" height="100" fill="#00ff00"/></mask>
+  <symbol id="s"><rect x="0" y="0" width="10" height="10" fill="#0000ff"/></symbol>
+  <pattern id="p"><rect x="0" y="0" width="10" height="10" fill="#ffff00"/></pattern>
+  <marker id="mk"><rect x="0" y="0" width="10" height="10" fill="#00ffff"/></marker>
+  <g clip-path="url(#c)"><circle cx="50" cy="50" r="20" fill="#ffffff"/></g>
+  <use xlink:href="#s" x="70" y="70"/>
+</svg>
+"""
+    )
     # bad inputs
     (HERE / "empty.svg").write_text(
         '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><g/><rect width="5" height="5" fill="none"/></svg>\n'
@@ -157,6 +172,27 @@ def main() -> None:
     box.visual.face_colors = fc
     box.export(HERE / "box_faces.glb")
     box.export(HERE / "box_faces.ply")
+    # a textured sheet (GLB with an image): left half red, right half blue in the texture
+    from PIL import Image
+
+    g = np.linspace(-1.0, 1.0, 21)
+    xx, yy = np.meshgrid(g, g)
+    verts = np.column_stack([xx.ravel(), yy.ravel(), np.zeros(xx.size)])
+    idx = np.arange(xx.size).reshape(21, 21)
+    a, b, c, d = (
+        idx[:-1, :-1].ravel(),
+        idx[:-1, 1:].ravel(),
+        idx[1:, 1:].ravel(),
+        idx[1:, :-1].ravel(),
+    )
+    faces = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    image = Image.new("RGB", (64, 8))
+    image.paste((255, 0, 0), (0, 0, 32, 8))
+    image.paste((0, 0, 255), (32, 0, 64, 8))
+    uv = (verts[:, :2] + 1.0) / 2.0
+    sheet = trimesh.Trimesh(verts, faces, process=False)
+    sheet.visual = trimesh.visual.TextureVisuals(uv=uv, image=image)
+    sheet.export(HERE / "textured.glb")
     cone = trimesh.creation.cone(radius=1.0, height=2.0, sections=48)
     cone.export(HERE / "cone.off")
     cone.export(HERE / "cone.obj")
