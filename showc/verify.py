@@ -66,6 +66,7 @@ SCHEMA_VERSION = 1
 # How far (m) below the home plane a drone may dip (float32 noise at touch-down) before the
 # ``ground`` check calls it flying into the ground.
 GROUND_TOLERANCE = 0.01
+GEOFENCE_TOLERANCE = 0.01  # m outside the geofence that is float32 noise, not a violation
 
 # Check names in report order, with their unit and sense ("max": value must stay <= limit,
 # "min": value must stay >= limit).
@@ -1484,7 +1485,8 @@ def _geofence(
     still leave a non-convex polygon).
     """
     T, N = P.shape[:2]
-    tr = _Tracker("geofence", 0.0, "m", T, 2_000_000)
+    # A drone resting on a floor at z = 0 lands a few float32 ulps below it: tolerated.
+    tr = _Tracker("geofence", GEOFENCE_TOLERANCE, "m", T, 2_000_000)
     if g.polygon is not None:
         poly = np.asarray(g.polygon, dtype=np.float64)
         ea, eb = poly, np.roll(poly, -1, axis=0)
@@ -1547,7 +1549,9 @@ def _geofence(
     if not fs and worst[1] >= 0:
         v = worst[0] if g.polygon is None else max(worst[0], 0.0)
         v = v if math.isfinite(v) else None
-        c = Check("geofence", True, v, 0.0, "m", "max", (worst[1],), float(times[worst[2]]))
+        c = Check(
+            "geofence", True, v, GEOFENCE_TOLERANCE, "m", "max", (worst[1],), float(times[worst[2]])
+        )
     return c, fs
 
 

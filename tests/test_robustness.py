@@ -877,3 +877,27 @@ def test_disk_full_while_writing_is_one_line_and_keeps_the_old_file(tmp_path):
     assert "cannot write the MCAP" in one_error_line(p.stderr, "hello.mcap")
     assert out.read_bytes() == b"old"
     assert [x.name for x in tmp_path.iterdir()] == ["hello.mcap"]
+
+
+@pytest.mark.parametrize(
+    ("fence", "ok"),
+    [
+        ("{x: [-50, 50], y: [-50, 50], ceiling: 60}", True),
+        ("{polygon: [[-50, -50], [50, -50], [50, 50], [-50, 50]], ceiling: 60}", True),
+        ("{polygon: [[-50, 50], [50, 50], [50, -50], [-50, -50]], ceiling: 60}", True),  # cw
+        ("{x: [-4.95, 50], y: [-50, 50], ceiling: 60}", False),  # circle reaches x = -5
+        ("{x: [-50, 50], y: [-50, 50], ceiling: 14.9}", False),  # and z = 15
+    ],
+)
+def test_geofence_with_the_default_floor_does_not_fail_every_landing(tmp_path, capsys, fence, ok):
+    """Drones touch down a few float32 ulps (~3e-5 m) below z = 0: with the default floor 0
+    every geofenced show failed `geofence` at `land` by '0.000 m'. Now 1 cm is tolerated;
+    a 5 cm breach still fails."""
+    text = TINY.replace(
+        "home: {spacing: 3.0}", f"home: {{spacing: 3.0}}\nlimits: {{geofence: {fence}}}"
+    )
+    rc, out, _ = run_cli(capsys, "check", write_show(tmp_path, text), "--json")
+    gf = next(c for c in json.loads(out)["checks"] if c["name"] == "geofence")
+    assert gf["passed"] is ok and rc == (0 if ok else 1), gf
+    if not ok:
+        assert gf["value"] > 0.04
