@@ -269,15 +269,19 @@ def _duals(
     return u, v
 
 
-def _free_cost(a: np.ndarray, g: np.ndarray, perm: np.ndarray) -> np.ndarray | None:
-    """(N,) squared distance from each start to its nearest unused goal, or None when M == N."""
+def _free_cost(
+    a: np.ndarray, g: np.ndarray, perm: np.ndarray, rows: np.ndarray, cols: np.ndarray
+) -> np.ndarray | None:
+    """(N,) cheapest candidate edge from each start to an unused goal (inf if none), m^2;
+    None when M == N."""
     if len(g) == len(a):
         return None
     used = np.zeros(len(g), dtype=bool)
     used[perm] = True
-    free = np.flatnonzero(~used)
-    _, j = cKDTree(g[free]).query(a, k=1)
-    return _pair_cost(a, g[free[j]])
+    out = np.full(len(a), np.inf)
+    free = ~used[cols]
+    np.minimum.at(out, rows[free], _pair_cost(a[rows[free]], g[cols[free]]))
+    return out
 
 
 def _lifted_knn(a: np.ndarray, g: np.ndarray, v: np.ndarray, k: int) -> np.ndarray:
@@ -367,7 +371,7 @@ def _solve(
                 if k > 4 * len(g):
                     rows, cols = _edges_union((rows, cols), (np.arange(n), np.arange(n)), m=m)
                 continue
-        free_cost = _free_cost(a, g, perm)
+        free_cost = _free_cost(a, g, perm, rows, cols)
         try:
             u, v = _duals(a, g, perm, rows, cols, free_cost, u)
         except _NotOptimal:
@@ -382,6 +386,93 @@ def _solve(
     return perm, u, v, max_rounds
 
 
+def _auction(
+    cost: np.ndarray,
+    cand: np.ndarray,
+    m: int,
+    price: np.ndarray,
+    eps_seq: list[float],
+    pos: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Jacobi auction with epsilon scaling on a fixed candidate list.
+
+    Rows minimise ``cost + price`` over their candidates ``cand`` (N, K) (padding: cost inf);
+    ``price`` (M,) m^2 is the negated goal potential. All unassigned rows bid at once; a goal goes
+    to its highest bid (ties: lowest row index), so results are deterministic. Between phases a
+    row keeps its goal while it is within the new eps of its best. ``pos`` (N,) optionally gives
+    each row's held candidate slot (-1 none). Returns (price, pos, stuck): with ``stuck`` empty
+    every row is assigned with eps-complementary slackness for the last eps; otherwise ``stuck``
+    are rows left free by a price war (their candidates cannot all be matched) or a stall.
+    """
+    n, k = cost.shape
+    price = price.astype(np.float64, copy=True)
+    finite = cost[np.isfinite(cost)]
+    spread = float(finite.max() - finite.min()) + 1.0 if finite.size else 1.0
+    pos = np.full(n, -1, dtype=np.int64) if pos is None else pos.copy()
+    owner = np.full(m, -1, dtype=np.int64)
+    held = np.flatnonzero(pos >= 0)
+    owner[cand[held, pos[held]]] = held
+    for eps in eps_seq:
+        eps = max(eps, 16.0 * _EPS * (float(np.abs(price).max(initial=0.0)) + spread))
+        held = np.flatnonzero(pos >= 0)
+        if held.size:
+            val = cost[held] + price[cand[held]]
+            mine = val[np.arange(held.size), pos[held]]
+            drop = held[mine > val.min(axis=1) + eps]
+            owner[cand[drop, pos[drop]]] = -1
+            pos[drop] = -1
+        free = np.flatnonzero(pos < 0)
+        ceiling = float(price.max(initial=0.0)) + 4.0 * spread
+        for _ in range(20 * n + 1000):
+            if free.size == 0:
+                break
+            if float(price.max()) > ceiling:  # a price war: these rows lack candidates (Hall)
+                return price, pos, free
+            val = cost[free] + price[cand[free]]
+            r = np.arange(free.size)
+            i1 = np.argmin(val, axis=1)
+            w1 = val[r, i1]
+            if k > 1:
+                val[r, i1] = np.inf
+                w2 = np.minimum(val.min(axis=1), w1 + spread)
+            else:
+                w2 = w1 + spread
+            j = cand[free, i1]
+            bid = price[j] + (w2 - w1) + eps
+            if not np.all(np.isfinite(bid)):
+                return None
+            order = np.lexsort((free, -bid, j))
+            js = j[order]
+            first = np.ones(len(js), dtype=bool)
+            first[1:] = js[1:] != js[:-1]
+            win = order[first]
+            win_cols, win_rows = j[win], free[win]
+            prev = owner[win_cols]
+            prev = prev[prev >= 0]
+            pos[prev] = -1
+            price[win_cols] = bid[win]
+            owner[win_cols] = win_rows
+            pos[win_rows] = i1[win]
+            lost = np.ones(free.size, dtype=bool)
+            lost[win] = False
+            free = np.sort(np.concatenate([free[lost], prev]))
+        else:
+            return price, pos, free
+    return price, pos, np.zeros(0, dtype=np.int64)
+
+
+def _padded(rows: np.ndarray, cols: np.ndarray, w: np.ndarray, n: int):
+    """Edges (sorted by row) as padded (N, K) arrays of goal ids and costs (padding: inf)."""
+    deg = np.bincount(rows, minlength=n)
+    k = int(deg.max(initial=1))
+    pos = np.arange(len(rows)) - np.repeat(np.cumsum(deg) - deg, deg)
+    cand = np.zeros((n, k), dtype=np.int64)
+    cost = np.full((n, k), np.inf)
+    cand[rows, pos] = cols
+    cost[rows, pos] = w
+    return cand, cost
+
+
 def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
     d = a[:, None, :] - g[None, :, :]
     cost = np.einsum("ijk,ijk->ij", d, d)
@@ -391,15 +482,72 @@ def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
     return perm
 
 
+def _eps_schedule(start: float, final: float, factor: float = 6.0) -> list[float]:
+    """Decreasing eps values from ``start`` to ``final`` (m^2), each 1/factor of the previous."""
+    seq, e = [], max(start, final)
+    while e > final:
+        seq.append(e)
+        e /= factor
+    return [*seq, final]
+
+
+def _auction_solve(
+    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, eps_final: float, k: int = 16
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
+    """Square problem (M == N) by auction on dual-chosen candidates, grown until no pair beats
+    the candidates by more than eps: returns (perm, u, v, rounds) or None if the auction stalls.
+
+    Candidates: the k best goals per start under v0 and the k best starts per goal under u0.
+    Each row's slack ``c_i,perm(i) - v_perm(i) - min_j (c_ij - v_j)`` over all goals ends <= 2 eps,
+    so the cost is within 2 N eps of the optimum (the certificate then checks it exactly).
+    """
+    n, m = len(a), len(g)
+    by_row, by_col = _knn_edges(a, g, u0, v0, k, np.arange(n))
+    rows, cols = _edges_union(by_row, by_col, m=m)
+    scale = max(float(np.mean(u0 + v0[_lifted_knn(a, g, v0, 1)[:, 0]])), 0.0)
+    eps_seq = _eps_schedule(3e-2 * scale, eps_final)
+    price, pos, held_goal = -v0, None, np.zeros(n, dtype=np.int64)
+    for rounds in range(1, 40):
+        cand, cost = _padded(rows, cols, _pair_cost(a[rows], g[cols]), n)
+        if pos is not None:  # keep each row's goal across the rebuilt candidate lists
+            hit = cand == held_goal[:, None]
+            pos = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)
+        out = _auction(cost, cand, m, price, eps_seq, pos)
+        if out is None:
+            return None
+        price, pos, stuck = out
+        v = -price
+        if stuck.size:  # widen the stuck rows towards cheap (unfought) goals and go on
+            held_goal = np.where(pos >= 0, cand[np.arange(n), np.maximum(pos, 0)], -1)
+            kr = _lifted_knn(a[stuck], g, v, 2 * k)
+            rows, cols = _edges_union(
+                (rows, cols), (np.repeat(stuck, kr.shape[1]), kr.ravel()), m=m
+            )
+            continue
+        perm = cand[np.arange(n), pos]
+        best, arg = _c_min(a, g, v)
+        mine = _pair_cost(a, g[perm]) - v[perm]
+        bad = np.flatnonzero(mine > best + 2.0 * eps_final)  # 2x: rounding of the bids
+        if bad.size == 0:
+            return perm, best, v, rounds
+        held_goal = perm
+        # New edges break eps-CS by up to this much: scale eps down again from there.
+        eps_seq = _eps_schedule(float(np.max(mine[bad] - best[bad])), eps_final)
+        by_row, _ = _knn_edges(a, g, best, v, k, bad)
+        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, m=m)
+    return None
+
+
 def _multiscale(
-    a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
+    a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int, rtol: float, top: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Solve by coarse-to-fine: duals of a random 1/factor subsample guess the full duals.
 
     Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
     coarse v, extended to every goal by the c-transform of the coarse u, seeds the candidate
     graph of the full problem. The subsample is drawn from a generator seeded by the sizes only,
-    so results are deterministic.
+    so results are deterministic. Coarse levels stop at a loose eps; the top level goes to
+    eps = rtol/8 of the mean cost per drone.
     """
     n, m = len(a), len(g)
     if n <= dense_limit:
@@ -411,11 +559,18 @@ def _multiscale(
     mc = min(m, max(nc, int(round(m * nc / n))))
     ia = np.sort(rng.choice(n, nc, replace=False))
     ig = np.sort(rng.choice(m, mc, replace=False))
-    _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
+    _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor, rtol, top=False)
     v0, _ = _c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
     if m > n:
         v0 = np.minimum(v0, 0.0)
-    u0, _ = _c_min(a, g, v0)
+    u0, j0 = _c_min(a, g, v0)
+    if m == n:
+        mean_cost = float(np.mean(_pair_cost(a, g[j0])))
+        eps_final = (0.125 * rtol if top else 1e-4) * mean_cost
+        out = _auction_solve(a, g, u0, v0, eps_final)
+        if out is not None:
+            perm, u, v, rounds = out
+            return perm, u, v, [*log, f"auction {n}x{m} ({rounds} rounds)"]
     perm, u, v, rounds = _solve(a, g, u0, v0, None)
     return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
 
@@ -441,7 +596,7 @@ def assign(
         empty = np.zeros(0, dtype=np.int64)
         return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = _frame(a0, g0)
-    perm, u, v, log = _multiscale(a, g, dense_limit, factor=2)
+    perm, u, v, log = _multiscale(a, g, dense_limit, 4, rtol)
     cert = _certify_frame(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)

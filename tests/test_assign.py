@@ -154,3 +154,42 @@ def test_empty():
 def test_bad_input(starts, goals, message):
     with pytest.raises(InputError, match=message):
         assign(starts, goals)
+
+
+def _grid_to_sphere(n: int) -> tuple[np.ndarray, np.ndarray]:
+    k = int(np.ceil(np.sqrt(n)))
+    ij = np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), -1).reshape(-1, 2)[:n]
+    a = np.column_stack([2.0 * ij, np.zeros(n)])
+    r = np.sqrt(n / np.pi)
+    t = np.arange(n) + 0.5
+    phi, th = np.arccos(1 - 2 * t / n), np.pi * (1 + 5**0.5) * t
+    g = np.column_stack(
+        [r * np.cos(th) * np.sin(phi), r * np.sin(th) * np.sin(phi), 60 + r + r * np.cos(phi)]
+    )
+    return a, g
+
+
+@pytest.mark.parametrize("family", ["clouds", "grid_sphere", "copy", "more_goals"])
+def test_coarse_to_fine_path_matches_dense(family):
+    # A small dense_limit forces the multiscale auction/sparse path on a size dense can check.
+    rng = np.random.default_rng(11)
+    n = 600
+    if family == "clouds":
+        a = rng.uniform(0, 17, (n, 3))
+        g = rng.uniform(0, 17, (n, 3)) * [1.5, 1, 0.7] + [100, 0, 50]
+    elif family == "grid_sphere":
+        a, g = _grid_to_sphere(n)
+    elif family == "copy":
+        a = rng.uniform(0, 17, (n, 3))
+        g = 1.25 * a + [40, 10, 20]
+    else:
+        a = rng.uniform(0, 17, (n, 3))
+        g = rng.uniform(0, 19, (n + 90, 3))
+    res = assign(a, g, dense_limit=70)
+    assert "dense" in res.method and ("auction" in res.method or "sparse" in res.method)
+    assert len(np.unique(res.perm)) == n
+    assert res.certified
+    assert res.cost == pytest.approx(_dense_cost(a, g), rel=1e-9)
+    assert certify(a, g, res.perm, res.v).ok
+    again = assign(a, g, dense_limit=70)
+    assert np.array_equal(res.perm, again.perm)
