@@ -533,8 +533,9 @@ def _auction_solve(
         held_goal = perm
         # New edges break eps-CS by up to this much: scale eps down again from there.
         eps_seq = _eps_schedule(float(np.max(mine[bad] - best[bad])), eps_final)
-        by_row, _ = _knn_edges(a, g, best, v, k, bad)
-        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, m=m)
+        # The auction's potentials are far better than the guess: re-pick everyone's candidates.
+        by_row, by_col = _knn_edges(a, g, best, v, k, np.arange(n))
+        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, by_col, m=m)
     return None
 
 
