@@ -146,7 +146,16 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
+def _refuse_overwriting_inputs(outputs: list[str | None], inputs: list[str]) -> None:
+    """A report path that names an input (show file, MCAP) would destroy it: refuse."""
+    given = {Path(f).resolve() for f in inputs}
+    for out in outputs:
+        if out and Path(out).resolve() in given:
+            raise ShowcError(f"{out}: refusing to overwrite an input file with a report")
+
+
 def cmd_check(args: argparse.Namespace) -> int:
+    _refuse_overwriting_inputs([args.junit, args.plot], args.files)
     results = []
     for path in args.files:
         data = _load(path, args)

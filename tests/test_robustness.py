@@ -764,14 +764,6 @@ def test_checking_the_mcap_gives_the_compiles_verdict(tmp_path, capsys):
     assert rc_check == rc_compile
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a mesh with finite but huge vertices (1e300) passes mesh.py's finiteness check; "
-    "normalising it overflows to inf and cKDTree raises ValueError in sampling.relax. "
-    "Fix in showc/shapes/mesh.py after loading: `if not np.isfinite(np.ptp(v, axis=0)).all() "
-    "or not np.isfinite(mesh.area): raise InputError(where, f'{name}: the mesh coordinates are "
-    "too large')` (and the same check on the normalised points before sampling)",
-)
 def test_mesh_with_huge_coordinates(tmp_path, capsys):
     (tmp_path / "m.obj").write_text("v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nf 1 2 3\n")
     text = TINY.replace("{circle: {radius: 5}}", "{mesh: m.obj}")
@@ -824,14 +816,6 @@ def test_plot_is_written_atomically(tmp_path, capsys, hello_mcap, monkeypatch, e
     assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cli._write_text writes --junit wherever it is told, so `showc check show.yaml "
-    "--junit show.yaml` replaces the show file with XML. Fix in cli.cmd_check before "
-    "compiling: `if args.junit and any(Path(args.junit).resolve() == Path(f).resolve() for f "
-    "in args.files): raise ShowcError('--junit would overwrite an input file')` (the same "
-    "for --plot; write_mcap now refuses the show and its assets itself)",
-)
 def test_junit_onto_the_show_file_is_refused(tmp_path, capsys):
     show = write_show(tmp_path, TINY)
     rc, _, _ = run_cli(capsys, "check", show, "--junit", show)

@@ -71,6 +71,10 @@ def load_mesh(path: Path, where: Any = None):
         )
     if not np.isfinite(loaded.vertices).all():
         raise InputError(where, f"{path.name}: the mesh has NaN or infinite vertex coordinates")
+    with np.errstate(over="ignore", invalid="ignore"):
+        extent_ok = np.isfinite(np.ptp(loaded.vertices, axis=0)).all() and np.isfinite(loaded.area)
+    if not extent_ok or np.abs(loaded.vertices).max() > 1e150:
+        raise InputError(where, f"{path.name}: the mesh coordinates are too large to measure")
     if loaded.area <= 0:
         raise InputError(where, f"{path.name}: the mesh has zero surface area")
     return loaded
