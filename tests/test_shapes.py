@@ -371,3 +371,20 @@ def test_svg_skips_masks_markers_clip_paths_and_unused_symbols():
     assert [it.fill for it in items] == [(255, 255, 255, 255), (0, 0, 255, 255)]
     # the symbol is drawn where it is used (x=70, y=70 in SVG units, y flipped)
     assert np.allclose(items[1].subpaths[0][0].mean(axis=0), [75.0, -75.0], atol=1.5)
+
+
+def test_fill_with_fewer_drones_than_outline_rings():
+    """Regression (found by hypothesis): 'HI' has two outline rings, and filling it with two
+    drones grew the lattice spacing without bound (non-finite buffer distance)."""
+    import shapely
+
+    from showc.shapes import drawing, planar, text
+    from showc.shapes.sampling import min_spacing
+
+    items = text.text_items("HI", "DejaVu Sans")
+    region = shapely.union_all([drawing.item_region(it) for it in items if it.fill is not None])
+    for n in (1, 2, 3):
+        pts = planar.fill_region(region, n)
+        assert pts.shape == (n, 2)
+        assert shapely.contains_xy(region.buffer(1e-6), pts[:, 0], pts[:, 1]).all()
+    assert min_spacing(planar.fill_region(region, 2)) > 3.0  # one drone per letter

@@ -74,7 +74,9 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     lo, hi = ideal / 2.0, ideal * 2.0
     while count(lo) < n and lo > 1e-9 * ideal:
         lo /= 2.0
-    while count(hi) >= n:
+    # With at least one drone per outline ring, count() never drops below len(lines): stop
+    # growing once the spacing exceeds the whole outline (the lattice-only fallback follows).
+    while count(hi) >= n and hi < 2.0 * perimeter + ideal:
         hi *= 2.0
     for _ in range(30):
         mid = np.sqrt(lo * hi)
