@@ -252,7 +252,8 @@ class Report:
             if n > max_violations:
                 lines.append(f"  ... and {n - max_violations} more")
         lines.append("PASS" if self.ok else "FAIL")
-        return "\n".join(lines)
+        # Names come from the show file: no raw control characters (terminal escapes) in it.
+        return _CONTROL.sub("?", "\n".join(lines))
 
     # ------------------------------------------------------------------ json
     def to_dict(self) -> dict[str, Any]:
@@ -1901,6 +1902,7 @@ def _limits_dict(lim: Limits) -> dict[str, Any]:
     }
 
 
+_CONTROL = re.compile("[\x00-\x09\x0b-\x1f\x7f]")
 _XML_INVALID = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 
 

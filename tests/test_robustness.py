@@ -699,6 +699,9 @@ def test_control_characters_in_names_keep_the_junit_report_valid(tmp_path, capsy
     rc, _, err = run_cli(capsys, "check", show, "--junit", tmp_path / "r.xml")
     assert rc == 0, err
     suite = ET.parse(tmp_path / "r.xml").getroot()[0]
+    rc, out, _ = run_cli(capsys, "check", show)
+    summary = out[out.index("showc check:") :]  # the verifier's part (cli's header: see report)
+    assert "\x1b" not in summary and "\x07" not in summary  # no terminal escapes from a name
     assert {c.get("name") for c in suite} >= {"arrival [a\ufffdb]]>]"}
 
 
