@@ -89,10 +89,15 @@ def _load(path: str, args: argparse.Namespace):
     return _compile(path, args)
 
 
+def _printable(text: str) -> str:
+    """Names come from files: never let them send escape sequences to the terminal."""
+    return "".join(c if c.isprintable() else "?" for c in text)
+
+
 def _header(data) -> str:
     n = data.positions.shape[1]
     dur = float(data.times[-1]) if len(data.times) else 0.0
-    return f"{data.name}: {n} drones, {dur:.1f} s, {len(data.times)} frames"
+    return f"{_printable(data.name)}: {n} drones, {dur:.1f} s, {len(data.times)} frames"
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
@@ -188,6 +193,8 @@ def _write_text(path: Path, text: str) -> None:
     try:
         tmp.write_text(text)
         os.replace(tmp, path)
+    except OSError as e:
+        raise ShowcError(f"{path}: cannot write: {e.strerror or e}") from None
     finally:
         tmp.unlink(missing_ok=True)
 

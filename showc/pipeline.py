@@ -17,7 +17,7 @@ from showc.assign import Assignment, assign
 from showc.lights import colors_at
 from showc.parse import load_show
 from showc.shapes import Targets, sample_formation
-from showc.show import Finding, FlightPlan, Limits, Show
+from showc.show import Finding, FlightPlan, InputError, Limits, Show
 from showc.simulate import Flight, simulate
 from showc.verify import Report, verify
 
@@ -166,14 +166,17 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     say("assign", 0.0)
     plan, transitions = build_plan(show, home, targets)
     say("assign", 1.0)
-    flight = simulate(
-        plan,
-        limits=show.limits,
-        params=show.controller,
-        timestep=show.timestep,
-        export_rate=show.export_rate,
-        progress=lambda frac: say("simulate", frac),
-    )
+    try:
+        flight = simulate(
+            plan,
+            limits=show.limits,
+            params=show.controller,
+            timestep=show.timestep,
+            export_rate=show.export_rate,
+            progress=lambda frac: say("simulate", frac),
+        )
+    except InputError as e:  # e.g. a show too long for memory: name the show file
+        raise InputError(e.where or (str(show.path) if show.path else None), e.message) from None
     positions = np.asarray(flight.positions, dtype=np.float32)
     colors = colors_at(plan, flight.times)
     say("verify", 0.0)
