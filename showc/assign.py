@@ -10,6 +10,15 @@ duality for the assignment polytope). The certificate is phrased as a lower boun
 Squared-distance costs are translation invariant for square problems (M == N): shifting either
 cloud adds the same constant to every perfect matching. Both clouds are centred first, which keeps
 the cost values small and well conditioned. For M > N only a common shift is allowed.
+
+Solvers: up to ``DENSE_LIMIT`` drones dense ``linear_sum_assignment`` (exact), its duals recovered
+by relaxation on the residual graph. Above, coarse to fine: a random quarter of the problem is
+solved first, its potentials (which for uniform clouds do not depend on the point count) pick
+k-nearest candidate goals per drone in the power-diagram sense (a lifted 4-D KD-tree), and an
+epsilon-scaling Jacobi auction, vectorised over drones, drives eps down to ``rtol/8`` of the mean
+cost; candidate lists grow until no pair of all N x M beats them. The result is optimal to within
+the certified gap (<= rtol * cost), i.e. equal to the dense optimum to 1e-9 relative. Rectangular
+problems above the dense limit use scipy's LAPJVsp on the candidate graph instead of the auction.
 """
 
 from __future__ import annotations
@@ -585,9 +594,10 @@ def assign(
 ) -> Assignment:
     """Match starts (N, 3) to goals (M, 3), M >= N, minimising the sum of squared distances (m).
 
-    Up to ``dense_limit`` drones dense ``linear_sum_assignment``; above, coarse-to-fine sparse
-    matching (scipy LAPJVsp on candidate graphs chosen by dual potentials, grown until the duals
-    hold for all pairs). Either way the returned potentials are certified over all N x M pairs
+    Up to ``dense_limit`` drones dense ``linear_sum_assignment``; above, coarse-to-fine
+    auction on candidate graphs chosen by dual potentials, grown until the duals hold for all
+    pairs (see the module docstring). Either way the returned potentials are certified over all
+    N x M pairs
     (``certified``; ``gap`` <= ``rtol * cost`` plus rounding). Deterministic; raises
     ``InputError`` on malformed input or M < N. Memory: O((N + M) k) plus 64 MB check blocks.
     """
