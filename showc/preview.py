@@ -441,36 +441,22 @@ class Preview:
             visible=False,
         )
         blank = np.zeros((1, 3), dtype=np.float32)
-        self.danger_cloud = scene.add_point_cloud(
-            "/safety/danger",
-            points=blank,
-            colors=DANGER_RGB,
-            point_size=self.drone_size * 2.2,
-            point_shape="circle",
-            point_shading="flat",
-            precision="float32",
-            visible=False,
-        )
-        self.warning_cloud = scene.add_point_cloud(
-            "/safety/warning",
-            points=blank,
-            colors=WARNING_RGB,
-            point_size=self.drone_size * 2.0,
-            point_shape="circle",
-            point_shading="flat",
-            precision="float32",
-            visible=False,
-        )
-        self.focus_cloud = scene.add_point_cloud(
-            "/safety/focus",
-            points=blank,
-            colors=FOCUS_RGB,
-            point_size=self.drone_size * 3.0,
-            point_shape="diamond",
-            point_shading="flat",
-            precision="float32",
-            visible=False,
-        )
+
+        def overlay(name: str, rgb: tuple[int, int, int], scale: float, shape: str):
+            return scene.add_point_cloud(
+                f"/safety/{name}",
+                points=blank,
+                colors=rgb,
+                point_size=self.drone_size * scale,
+                point_shape=shape,
+                point_shading="flat",
+                precision="float32",
+                visible=False,
+            )
+
+        self.danger_cloud = overlay("danger", DANGER_RGB, 2.2, "circle")
+        self.warning_cloud = overlay("warning", WARNING_RGB, 2.0, "circle")
+        self.focus_cloud = overlay("focus", FOCUS_RGB, 3.0, "diamond")
         # Created after the overlay halos: three.js draws equal-depth sprites in creation
         # order with a less-or-equal depth test, so each LED stays visible over its halo.
         n = self.positions.shape[1]
