@@ -52,7 +52,7 @@ class Flight:
     """A simulated show.
 
     ``times`` (T,) float64 s: exported frames 0, 1/export_rate, ..., plus ``land`` when it
-    is not on that grid. ``positions`` (T, N, 3) float64 m at those times (straight lines
+    is not on that grid. ``positions`` (T, N, 3) float32 m at those times, the exported precision (straight lines
     in between). ``findings``: infeasible timing, unreached targets, barrier crossings,
     controller settings that cannot work. ``stats``: resolved gains (k1, k2, b, rho_min,
     d, delta, ...) and run figures (steps, substeps, avoidance fractions, min distance).
@@ -90,7 +90,7 @@ class SimSettings:
     # Guards against shows that cannot fit a machine (a typo like land: 1e7 or timestep:
     # 1e-9): refused with a clear message before anything large is allocated.
     max_steps: int = 100_000_000
-    max_position_bytes: int = 32 << 30  # exported (T, N, 3) float64 positions
+    max_position_bytes: int = 16 << 30  # exported (T, N, 3) float32 positions
 
 
 # --------------------------------------------------------------------------- time grid
@@ -505,7 +505,7 @@ def _label(plan: FlightPlan, t: float) -> str:
 # --------------------------------------------------------------------------- simulate
 def _check_size(land: float, frames: int, n: int, timestep: float, settings: SimSettings) -> None:
     """InputError when the show cannot fit this machine: too many control steps (land / timestep)
-    or exported positions (frames x n x 3 float64) above ``settings.max_position_bytes``."""
+    or exported positions (frames x n x 3 float32) above ``settings.max_position_bytes``."""
     steps = land / timestep
     if steps > settings.max_steps:
         raise InputError(
@@ -513,7 +513,7 @@ def _check_size(land: float, frames: int, n: int, timestep: float, settings: Sim
             f"land = {land:g} s at timestep {timestep:g} s is {steps:.3g} control steps "
             f"(at most {settings.max_steps:,}): use a longer timestep or a shorter show",
         )
-    need = frames * n * 3 * 8
+    need = frames * n * 3 * 4
     if need > settings.max_position_bytes:
         raise InputError(
             None,
@@ -537,7 +537,8 @@ def simulate(
 
     ``timestep`` (s) is the longest control step; steps are cut so that every exported
     frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
-    1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float64 m.
+    1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float32 m (the state itself is
+    integrated in float64; frames are stored at the precision the MCAP carries).
     """
     if not (timestep > 0 and math.isfinite(timestep)):
         raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
@@ -566,7 +567,7 @@ def simulate(
                 gains, max_acceleration=max(gains.max_acceleration, 1.5 * need)
             )
 
-    positions = np.empty((len(times), n, 3))
+    positions = np.empty((len(times), n, 3), dtype=np.float32)
     positions[0] = plan.positions[0]
     kf_times = np.asarray(plan.times, dtype=float)
     ends = step_grid(
