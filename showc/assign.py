@@ -501,7 +501,7 @@ def _eps_schedule(start: float, final: float, factor: float = 6.0) -> list[float
 
 
 def _auction_solve(
-    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, eps_final: float, k: int = 16
+    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, eps_final: float, k: int = 32
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
     """Square problem (M == N) by auction on dual-chosen candidates, grown until no pair beats
     the candidates by more than eps: returns (perm, u, v, rounds) or None if the auction stalls.
