@@ -12,7 +12,7 @@ cloud adds the same constant to every perfect matching. Both clouds are centred 
 the cost values small and well conditioned. For M > N only a common shift is allowed.
 
 Solvers: up to ``DENSE_LIMIT`` drones dense ``linear_sum_assignment`` (exact), its duals recovered
-by relaxation on the residual graph. Above, coarse to fine: a random quarter of the problem is
+by relaxation on the residual graph. Above, coarse to fine: a random half of the problem is
 solved first, its potentials (which for uniform clouds do not depend on the point count) pick
 k-nearest candidate goals per drone in the power-diagram sense (a lifted 4-D KD-tree), and an
 epsilon-scaling Jacobi auction, vectorised over drones, drives eps down to ``rtol/8`` of the mean
@@ -607,7 +607,7 @@ def assign(
         empty = np.zeros(0, dtype=np.int64)
         return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = _frame(a0, g0)
-    perm, u, v, log = _multiscale(a, g, dense_limit, 4, rtol)
+    perm, u, v, log = _multiscale(a, g, dense_limit, 2, rtol)
     cert = _certify_frame(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)
