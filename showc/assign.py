@@ -491,7 +491,7 @@ def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
     return perm
 
 
-def _eps_schedule(start: float, final: float, factor: float = 6.0) -> list[float]:
+def _eps_schedule(start: float, final: float, factor: float = 10.0) -> list[float]:
     """Decreasing eps values from ``start`` to ``final`` (m^2), each 1/factor of the previous."""
     seq, e = [], max(start, final)
     while e > final:
