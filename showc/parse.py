@@ -12,6 +12,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -519,10 +520,4 @@ def load_show(path: str | Path) -> Show:
     file = str(path)
     text = _read_text(p, file)
     show = parse_show(text, file=file, base_dir=p.resolve().parent)
-    return _with_path(show, p.resolve())
-
-
-def _with_path(show: Show, path: Path) -> Show:
-    from dataclasses import replace
-
-    return replace(show, path=path)
+    return replace(show, path=p.resolve())
