@@ -13,12 +13,15 @@ the cost values small and well conditioned. For M > N only a common shift is all
 
 Solvers: up to ``DENSE_LIMIT`` drones dense ``linear_sum_assignment`` (exact), its duals recovered
 by relaxation on the residual graph. Above, coarse to fine: a random half of the problem is
-solved first, its potentials (which for uniform clouds do not depend on the point count) pick
-k-nearest candidate goals per drone in the power-diagram sense (a lifted 4-D KD-tree), and an
-epsilon-scaling Jacobi auction, vectorised over drones, drives eps down to ``rtol/8`` of the mean
-cost; candidate lists grow until no pair of all N x M beats them. The result is optimal to within
-the certified gap (<= rtol * cost), i.e. equal to the dense optimum to 1e-9 relative. Rectangular
-problems above the dense limit use scipy's LAPJVsp on the candidate graph instead of the auction.
+solved first, and its potentials (which for uniform clouds do not depend on the point count)
+seed the full problem. Each level keeps, per drone, the k goals with the smallest reduced cost
+``c_ij - v_j`` and, per goal, the k best drones (an exact power-distance query on a kd tree whose
+nodes bound ``v`` by a plane, so pruning stays tight however far the formations move), and runs
+Jonker-Volgenant shortest augmenting paths (Dijkstra on reduced costs, compiled with numba) from
+the warm-started potentials. The duals are then checked against every goal through the same
+tree; drones with a cheaper goal outside their candidates get it added and are re-augmented,
+until no pair of all N x M beats the candidates. The result is exactly optimal; ``certify`` then
+checks the potentials over all N x M pairs by brute force.
 """
 
 from __future__ import annotations
@@ -26,10 +29,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numba import njit
 from scipy.optimize import linear_sum_assignment
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import min_weight_full_bipartite_matching
-from scipy.spatial import cKDTree
 
 from showc.show import InputError
 
@@ -293,27 +294,333 @@ def _free_cost(
     return out
 
 
-def _lifted_knn(a: np.ndarray, g: np.ndarray, v: np.ndarray, k: int) -> np.ndarray:
-    """(N, k) goals with the k smallest ``c_ij - v_j`` per row (power-diagram neighbours).
+# --- compiled kernels ---------------------------------------------------------------------------
+# Loops that visit drones one at a time (tree searches, Dijkstra) are compiled with numba: there
+# is no vectorised form of a shortest-path search, and numpy per-call overhead dominated the
+# auction this replaced. Each kernel is deterministic (ties go to the lower index).
 
-    ``|a - g|^2 - v_j = |(a, 0) - (g, sqrt(max v - v_j))|^2 - max v``: a 4-D nearest-neighbour
-    query on lifted goals.
+_LEAF = 8  # points per kd-tree leaf
+
+
+@njit(cache=True)
+def _tree_build(p, leaf):  # pragma: no cover - compiled
+    """Balanced kd tree over p (M, 3): (order (M,), node lo (K,), hi (K,), children (K, 2)).
+
+    Nodes split at the median of their widest axis (stable sort); node ``nd`` holds the points
+    ``order[lo[nd]:hi[nd]]``; leaves (<= ``leaf`` points) have children -1.
     """
-    k = min(k, len(g))
-    lift = np.sqrt(np.maximum(v.max(initial=0.0) - v, 0.0))
-    tree = cKDTree(np.column_stack([g, lift]))
-    _, idx = tree.query(np.column_stack([a, np.zeros(len(a))]), k=k)
-    return np.asarray(idx, dtype=np.int64).reshape(len(a), k)
+    m = p.shape[0]
+    order = np.arange(m)
+    cap = 2 * (m // max(leaf // 2, 1) + 1) + 1
+    lo = np.empty(cap, np.int64)
+    hi = np.empty(cap, np.int64)
+    child = np.full((cap, 2), -1, np.int64)
+    lo[0], hi[0] = 0, m
+    nn = 1
+    stack = np.empty(256, np.int64)
+    stack[0] = 0
+    sp = 1
+    key = np.empty(m)
+    while sp > 0:
+        sp -= 1
+        nd = stack[sp]
+        a, b = lo[nd], hi[nd]
+        if b - a <= leaf:
+            continue
+        widest, ax = -1.0, 0
+        for d in range(3):
+            mn, mx = np.inf, -np.inf
+            for t in range(a, b):
+                x = p[order[t], d]
+                mn = min(mn, x)
+                mx = max(mx, x)
+            if mx - mn > widest:
+                widest, ax = mx - mn, d
+        seg = order[a:b].copy()
+        for t in range(b - a):
+            key[t] = p[seg[t], ax]
+        o = np.argsort(key[: b - a], kind="mergesort")
+        for t in range(b - a):
+            order[a + t] = seg[o[t]]
+        mid = (a + b) // 2
+        left, right = nn, nn + 1
+        nn += 2
+        lo[left], hi[left], lo[right], hi[right] = a, mid, mid, b
+        child[nd, 0], child[nd, 1] = left, right
+        stack[sp], stack[sp + 1] = right, left
+        sp += 2
+    return order, lo[:nn].copy(), hi[:nn].copy(), child[:nn].copy()
+
+
+@njit(cache=True)
+def _tree_bounds(p, v, lo, hi, bmax):  # pragma: no cover - compiled
+    """Per node, for points p (M, 3) and potentials v (M,) in tree order: centre (K, 3) and
+    radius (K,) of a ball holding the node, the half-slope ``beta`` (K, 3) of a least-squares
+    plane through v, and ``top`` (K,) with ``v_j <= top + 2 beta . (p_j - centre)`` in the node.
+    Any beta gives a valid bound; it is capped at ``bmax`` (m) so that near-degenerate nodes
+    cannot make the bound lose precision."""
+    k = lo.size
+    cen = np.zeros((k, 3))
+    rad = np.zeros(k)
+    beta = np.zeros((k, 3))
+    top = np.zeros(k)
+    for nd in range(k):
+        a, b = lo[nd], hi[nd]
+        n = b - a
+        c0 = c1 = c2 = vm = 0.0
+        for t in range(a, b):
+            c0 += p[t, 0]
+            c1 += p[t, 1]
+            c2 += p[t, 2]
+            vm += v[t]
+        c0, c1, c2, vm = c0 / n, c1 / n, c2 / n, vm / n
+        s00 = s01 = s02 = s11 = s12 = s22 = r0 = r1 = r2 = rr = 0.0
+        for t in range(a, b):
+            x0, x1, x2 = p[t, 0] - c0, p[t, 1] - c1, p[t, 2] - c2
+            rr = max(rr, x0 * x0 + x1 * x1 + x2 * x2)
+            w = v[t] - vm
+            s00 += x0 * x0
+            s01 += x0 * x1
+            s02 += x0 * x2
+            s11 += x1 * x1
+            s12 += x1 * x2
+            s22 += x2 * x2
+            r0 += x0 * w
+            r1 += x1 * w
+            r2 += x2 * w
+        ridge = 1e-9 * (s00 + s11 + s22) + 1e-300  # flat or single-point nodes
+        s = np.linalg.solve(
+            np.array([[s00 + ridge, s01, s02], [s01, s11 + ridge, s12], [s02, s12, s22 + ridge]]),
+            np.array([r0, r1, r2]),
+        )
+        b0, b1, b2 = 0.5 * s[0], 0.5 * s[1], 0.5 * s[2]
+        bn = np.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+        if not bn <= bmax:  # also catches NaN
+            f = bmax / bn if bn > 0 and np.isfinite(bn) else 0.0
+            b0, b1, b2 = b0 * f, b1 * f, b2 * f
+        tp = -np.inf
+        for t in range(a, b):
+            tp = max(
+                tp, v[t] - 2.0 * (b0 * (p[t, 0] - c0) + b1 * (p[t, 1] - c1) + b2 * (p[t, 2] - c2))
+            )
+        cen[nd, 0], cen[nd, 1], cen[nd, 2] = c0, c1, c2
+        beta[nd, 0], beta[nd, 1], beta[nd, 2] = b0, b1, b2
+        rad[nd] = np.sqrt(rr)
+        top[nd] = tp
+    return cen, rad, beta, top
+
+
+@njit(cache=True)
+def _node_bound(q0, q1, q2, nd, cen, rad, beta, top):  # pragma: no cover - compiled
+    # min over the node's ball of |q - p|^2 - (top + 2 beta.(p - c))
+    #   = min |q + beta - p|^2 - |beta|^2 - 2 beta.(q - c) - top.
+    b0, b1, b2 = beta[nd, 0], beta[nd, 1], beta[nd, 2]
+    c0, c1, c2 = cen[nd, 0], cen[nd, 1], cen[nd, 2]
+    d0, d1, d2 = q0 + b0 - c0, q1 + b1 - c1, q2 + b2 - c2
+    gap = max(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - rad[nd], 0.0)
+    lin = b0 * (q0 - c0) + b1 * (q1 - c1) + b2 * (q2 - c2)
+    return gap * gap - (b0 * b0 + b1 * b1 + b2 * b2) - 2.0 * lin - top[nd]
+
+
+@njit(cache=True)
+def _tree_query(q, p, v, lo, hi, child, cen, rad, beta, top, k, margin):  # pragma: no cover
+    """The k smallest ``|q_i - p_j|^2 - v_j`` per query row: (idx (N, k) in tree order, val (N, k)),
+    ascending, ties to the lower tree index. Branch and bound, nearer child first; node bounds
+    are lowered by ``margin`` (m^2) so that rounding never prunes a true neighbour."""
+    n = q.shape[0]
+    idx = np.full((n, k), -1, np.int64)
+    val = np.full((n, k), np.inf)
+    st_n = np.empty(512, np.int64)
+    st_l = np.empty(512)
+    for i in range(n):
+        q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
+        sp = 1
+        st_n[0] = 0
+        st_l[0] = -np.inf
+        while sp > 0:
+            sp -= 1
+            nd = st_n[sp]
+            if st_l[sp] >= val[i, k - 1]:
+                continue
+            left, right = child[nd, 0], child[nd, 1]
+            if left < 0:
+                for j in range(lo[nd], hi[nd]):
+                    x0, x1, x2 = q0 - p[j, 0], q1 - p[j, 1], q2 - p[j, 2]
+                    w = x0 * x0 + x1 * x1 + x2 * x2 - v[j]
+                    if w < val[i, k - 1]:
+                        s = k - 1
+                        while s > 0 and val[i, s - 1] > w:
+                            val[i, s] = val[i, s - 1]
+                            idx[i, s] = idx[i, s - 1]
+                            s -= 1
+                        val[i, s] = w
+                        idx[i, s] = j
+                continue
+            bl = _node_bound(q0, q1, q2, left, cen, rad, beta, top) - margin
+            br = _node_bound(q0, q1, q2, right, cen, rad, beta, top) - margin
+            if bl <= br:  # the stack pops the nearer child first
+                st_n[sp], st_l[sp], st_n[sp + 1], st_l[sp + 1] = right, br, left, bl
+            else:
+                st_n[sp], st_l[sp], st_n[sp + 1], st_l[sp + 1] = left, bl, right, br
+            sp += 2
+    return idx, val
+
+
+@njit(cache=True)
+def _heap_push(hd, hj, hpos, size, d, j):  # pragma: no cover - compiled
+    """Insert or decrease column j to distance d in the indexed min-heap on (d, j)."""
+    k = hpos[j]
+    if k < 0:
+        k = size
+        size += 1
+    hd[k], hj[k], hpos[j] = d, j, k
+    while k > 0:
+        up = (k - 1) >> 1
+        if hd[up] < hd[k] or (hd[up] == hd[k] and hj[up] < hj[k]):
+            break
+        hd[up], hd[k] = hd[k], hd[up]
+        hj[up], hj[k] = hj[k], hj[up]
+        hpos[hj[up]], hpos[hj[k]] = up, k
+        k = up
+    return size
+
+
+@njit(cache=True)
+def _heap_pop(hd, hj, hpos, size):  # pragma: no cover - compiled
+    j, d = hj[0], hd[0]
+    hpos[j] = -1
+    size -= 1
+    if size > 0:
+        hd[0], hj[0] = hd[size], hj[size]
+        hpos[hj[0]] = 0
+        k = 0
+        while True:
+            c = 2 * k + 1
+            if c >= size:
+                break
+            if c + 1 < size and (hd[c + 1] < hd[c] or (hd[c + 1] == hd[c] and hj[c + 1] < hj[c])):
+                c += 1
+            if hd[k] < hd[c] or (hd[k] == hd[c] and hj[k] < hj[c]):
+                break
+            hd[c], hd[k] = hd[k], hd[c]
+            hj[c], hj[k] = hj[k], hj[c]
+            hpos[hj[c]], hpos[hj[k]] = c, k
+            k = c
+    return j, d, size
+
+
+@njit(cache=True)
+def _augment(
+    indptr, indices, cost, v, col_of_row, row_of_col, mcost, free_rows
+):  # pragma: no cover
+    """Jonker-Volgenant shortest augmenting paths on a sparse candidate graph, in place.
+
+    Edges of row i are ``indices/cost[indptr[i]:indptr[i + 1]]`` (m^2). Invariant (kept): every
+    matched row's edge has the smallest ``cost - v`` among its edges. For each row of
+    ``free_rows`` in turn, Dijkstra on reduced costs finds the nearest free column; potentials
+    ``v`` (M,) of the columns settled on the way drop by their distance short of it, and the path
+    flips. ``col_of_row`` (N,), ``row_of_col`` (M,) (-1 free) and ``mcost`` (N,), the cost of
+    each row's matched edge, are updated. Returns the rows with no path to a free column.
+    """
+    m = v.size
+    dist = np.full(m, np.inf)
+    pred = np.full(m, -1, np.int64)
+    pcost = np.zeros(m)
+    done = np.zeros(m, np.bool_)
+    touched = np.empty(m, np.int64)
+    settled = np.empty(m, np.int64)
+    hd = np.empty(m)
+    hj = np.empty(m, np.int64)
+    hpos = np.full(m, -1, np.int64)
+    stuck = np.empty(free_rows.size, np.int64)
+    nstuck = 0
+    for t in range(free_rows.size):
+        r = free_rows[t]
+        ntouch = nset = size = 0
+        u_r = np.inf
+        for e in range(indptr[r], indptr[r + 1]):
+            u_r = min(u_r, cost[e] - v[indices[e]])
+        i, base, ui = r, 0.0, u_r
+        found, reach = -1, 0.0
+        while True:
+            for e in range(indptr[i], indptr[i + 1]):
+                j = indices[e]
+                if done[j]:
+                    continue
+                nd = base + max(cost[e] - v[j] - ui, 0.0)  # reduced costs are >= 0 up to rounding
+                if nd < dist[j]:
+                    if dist[j] == np.inf:
+                        touched[ntouch] = j
+                        ntouch += 1
+                    dist[j], pred[j], pcost[j] = nd, i, cost[e]
+                    size = _heap_push(hd, hj, hpos, size, nd, j)
+            if size == 0:
+                break
+            j, base, size = _heap_pop(hd, hj, hpos, size)
+            done[j] = True
+            settled[nset] = j
+            nset += 1
+            i = row_of_col[j]
+            if i < 0:
+                found, reach = j, base
+                break
+            ui = mcost[i] - v[j]
+        if found >= 0:
+            for q in range(nset):
+                v[settled[q]] -= reach - dist[settled[q]]
+            j = found
+            while True:
+                i = pred[j]
+                prev = col_of_row[i]
+                col_of_row[i], row_of_col[j], mcost[i] = j, i, pcost[j]
+                if i == r:
+                    break
+                j = prev
+        else:
+            stuck[nstuck] = r
+            nstuck += 1
+        for q in range(size):
+            hpos[hj[q]] = -1
+        for q in range(ntouch):
+            j = touched[q]
+            dist[j], done[j], pred[j] = np.inf, False, -1
+    return stuck[:nstuck]
+
+
+# --- candidate graphs -------------------------------------------------------------------------
+
+
+def _power_knn(q: np.ndarray, p: np.ndarray, w: np.ndarray, k: int) -> np.ndarray:
+    """(N, k) indices into p (M, 3) of the k smallest ``|q_i - p_j|^2 - w_j`` per row of q (N, 3).
+
+    Exact (a kd tree whose nodes bound w by a plane), ascending, ties to the lower index in the
+    tree's order. w (M,) in m^2.
+    """
+    k = min(k, len(p))
+    order, lo, hi, child = _tree_build(np.ascontiguousarray(p), _LEAF)
+    ps, ws = np.ascontiguousarray(p[order]), np.ascontiguousarray(w[order], dtype=np.float64)
+    extent = float(np.max(np.einsum("ij,ij->i", q, q), initial=0.0))
+    extent += float(np.max(np.einsum("ij,ij->i", p, p), initial=0.0))
+    cen, rad, beta, top = _tree_bounds(ps, ws, lo, hi, 2.0 * np.sqrt(extent) + 1.0)
+    scale = 5.0 * extent + float(np.abs(w).max())
+    idx, _ = _tree_query(
+        np.ascontiguousarray(q), ps, ws, lo, hi, child, cen, rad, beta, top, k, 1e-9 * (scale + 1)
+    )
+    return order[idx]
 
 
 def _c_min(a: np.ndarray, g: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Fast ``min_j (c_ij - v_j)`` (N,) and its argmin, through the lifted 4-D tree."""
-    j = _lifted_knn(a, g, v, 1)[:, 0]
+    """``min_j (c_ij - v_j)`` (N,) over all goals and its argmin (N,), through the power tree."""
+    j = _power_knn(a, g, v, 1)[:, 0]
     return _pair_cost(a, g[j]) - v[j], j
 
 
 def _edges_union(*pairs: tuple[np.ndarray, np.ndarray], m: int) -> tuple[np.ndarray, np.ndarray]:
-    key = np.unique(np.concatenate([r.astype(np.int64) * m + c for r, c in pairs]))
+    """Distinct edges of all (rows, cols) pairs, sorted by row then column."""
+    key = np.sort(np.concatenate([r.astype(np.int64) * m + c for r, c in pairs]))
+    keep = np.ones(len(key), dtype=bool)
+    keep[1:] = key[1:] != key[:-1]
+    key = key[keep]
     return key // m, key % m
 
 
@@ -321,165 +628,20 @@ def _knn_edges(
     a: np.ndarray, g: np.ndarray, u: np.ndarray, v: np.ndarray, k: int, rows: np.ndarray
 ) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """Candidate edges: k best goals (under v) of ``rows`` and k best starts (under u) per goal."""
-    kr = _lifted_knn(a[rows], g, v, k)
+    kr = _power_knn(a[rows], g, v, k)
     by_row = (np.repeat(rows, kr.shape[1]), kr.ravel())
-    kc = _lifted_knn(g, a, u, k)
+    kc = _power_knn(g, a, u, k)
     by_col = (kc.ravel(), np.repeat(np.arange(len(g)), kc.shape[1]))
     return by_row, by_col
 
 
-def _sparse_perm(
-    a: np.ndarray, g: np.ndarray, rows: np.ndarray, cols: np.ndarray, u: np.ndarray, v: np.ndarray
-) -> np.ndarray:
-    """Optimal perm restricted to candidate edges (scipy LAPJVsp); ValueError if none is full.
-
-    For M == N the weights are reduced costs c_ij - u_i - v_j (the same optimum: every perfect
-    matching shifts by one constant), which gives LAPJVsp a near-optimal start.
-    """
-    n, m = len(a), len(g)
-    w = _pair_cost(a[rows], g[cols]) - u[rows]
-    if m == n:
-        w = w - v[cols]
-    w = w - w.min(initial=0.0) + 1.0  # strictly positive: no explicit zeros
-    r, c = min_weight_full_bipartite_matching(csr_matrix((w, (rows, cols)), shape=(n, m)))
-    perm = np.empty(n, dtype=np.int64)
-    perm[r] = c
-    return perm
-
-
-def _solve(
-    a: np.ndarray,
-    g: np.ndarray,
-    u0: np.ndarray,
-    v0: np.ndarray,
-    perm: np.ndarray | None,
-    k: int = 8,
-    max_rounds: int = 40,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """Optimal perm with duals feasible for all pairs (checked through the lifted tree).
-
-    Starts from guessed potentials (u0 (N,), v0 (M,)); ``perm`` given (already optimal, from the
-    dense solver) or found on a sparse candidate graph that grows wherever the recovered duals
-    are violated. Returns (perm, u, v, rounds).
-    """
-    n, m = len(a), len(g)
-    by_row, by_col = _knn_edges(a, g, u0, v0, k, np.arange(n))
-    rows, cols = _edges_union(by_row, by_col, m=m)
-    fixed = perm is not None
-    u, v = u0, v0
+def _row_tol(a: np.ndarray, g: np.ndarray) -> float:
+    """Per-row rounding allowance of reduced costs (m^2)."""
     scale = float(np.max(np.einsum("ij,ij->i", a, a))) + float(np.max(np.einsum("ij,ij->i", g, g)))
-    tol_row = 64.0 * _EPS * (scale + 1.0)
-    for rounds in range(1, max_rounds + 1):
-        if not fixed:
-            try:
-                perm = _sparse_perm(a, g, rows, cols, u, v)
-            except ValueError:  # no full matching among the candidates yet: widen them
-                k *= 2
-                by_row, by_col = _knn_edges(a, g, u, v, k, np.arange(n))
-                rows, cols = _edges_union((rows, cols), by_row, by_col, m=m)
-                if k > 4 * len(g):
-                    rows, cols = _edges_union((rows, cols), (np.arange(n), np.arange(n)), m=m)
-                continue
-        free_cost = _free_cost(a, g, perm, rows, cols)
-        try:
-            u, v = _duals(a, g, perm, rows, cols, free_cost, u)
-        except _NotOptimal:
-            raise AssertionError("LAPJVsp returned a non-optimal matching") from None
-        vv = np.minimum(v, 0.0) if m > n else v
-        best, arg = _c_min(a, g, vv)
-        bad = np.flatnonzero(best < u - tol_row)
-        if len(bad) == 0:
-            return perm, u, v, rounds
-        by_row, by_col = _knn_edges(a, g, u, vv, k, bad)
-        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, by_col, m=m)
-    return perm, u, v, max_rounds
+    return 64.0 * _EPS * (scale + 1.0)
 
 
-def _auction(
-    cost: np.ndarray,
-    cand: np.ndarray,
-    m: int,
-    price: np.ndarray,
-    eps_seq: list[float],
-    pos: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Jacobi auction with epsilon scaling on a fixed candidate list.
-
-    Rows minimise ``cost + price`` over their candidates ``cand`` (N, K) (padding: cost inf);
-    ``price`` (M,) m^2 is the negated goal potential. All unassigned rows bid at once; a goal goes
-    to its highest bid (ties: lowest row index), so results are deterministic. Between phases a
-    row keeps its goal while it is within the new eps of its best. ``pos`` (N,) optionally gives
-    each row's held candidate slot (-1 none). Returns (price, pos, stuck): with ``stuck`` empty
-    every row is assigned with eps-complementary slackness for the last eps; otherwise ``stuck``
-    are rows left free by a price war (their candidates cannot all be matched) or a stall.
-    """
-    n, k = cost.shape
-    price = price.astype(np.float64, copy=True)
-    finite = cost[np.isfinite(cost)]
-    spread = float(finite.max() - finite.min()) + 1.0 if finite.size else 1.0
-    pos = np.full(n, -1, dtype=np.int64) if pos is None else pos.copy()
-    owner = np.full(m, -1, dtype=np.int64)
-    held = np.flatnonzero(pos >= 0)
-    owner[cand[held, pos[held]]] = held
-    for eps in eps_seq:
-        eps = max(eps, 16.0 * _EPS * (float(np.abs(price).max(initial=0.0)) + spread))
-        held = np.flatnonzero(pos >= 0)
-        if held.size:
-            val = cost[held] + price[cand[held]]
-            mine = val[np.arange(held.size), pos[held]]
-            drop = held[mine > val.min(axis=1) + eps]
-            owner[cand[drop, pos[drop]]] = -1
-            pos[drop] = -1
-        free = np.flatnonzero(pos < 0)
-        ceiling = float(price.max(initial=0.0)) + 4.0 * spread
-        for _ in range(20 * n + 1000):
-            if free.size == 0:
-                break
-            if float(price.max()) > ceiling:  # a price war: these rows lack candidates (Hall)
-                return price, pos, free
-            val = cost[free] + price[cand[free]]
-            r = np.arange(free.size)
-            i1 = np.argmin(val, axis=1)
-            w1 = val[r, i1]
-            if k > 1:
-                val[r, i1] = np.inf
-                w2 = np.minimum(val.min(axis=1), w1 + spread)
-            else:
-                w2 = w1 + spread
-            j = cand[free, i1]
-            bid = price[j] + (w2 - w1) + eps
-            if not np.all(np.isfinite(bid)):
-                return None
-            order = np.lexsort((free, -bid, j))
-            js = j[order]
-            first = np.ones(len(js), dtype=bool)
-            first[1:] = js[1:] != js[:-1]
-            win = order[first]
-            win_cols, win_rows = j[win], free[win]
-            prev = owner[win_cols]
-            prev = prev[prev >= 0]
-            pos[prev] = -1
-            price[win_cols] = bid[win]
-            owner[win_cols] = win_rows
-            pos[win_rows] = i1[win]
-            lost = np.ones(free.size, dtype=bool)
-            lost[win] = False
-            free = np.sort(np.concatenate([free[lost], prev]))
-        else:
-            return price, pos, free
-    return price, pos, np.zeros(0, dtype=np.int64)
-
-
-def _padded(rows: np.ndarray, cols: np.ndarray, w: np.ndarray, n: int):
-    """Edges (sorted by row) as padded (N, K) arrays of goal ids and costs (padding: inf)."""
-    deg = np.bincount(rows, minlength=n)
-    k = int(deg.max(initial=1))
-    pos = np.arange(len(rows)) - np.repeat(np.cumsum(deg) - deg, deg)
-    cand = np.zeros((n, k), dtype=np.int64)
-    cost = np.full((n, k), np.inf)
-    cand[rows, pos] = cols
-    cost[rows, pos] = w
-    return cand, cost
+# --- solvers ----------------------------------------------------------------------------------
 
 
 def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -491,97 +653,108 @@ def _dense_perm(a: np.ndarray, g: np.ndarray) -> np.ndarray:
     return perm
 
 
-def _eps_schedule(start: float, final: float, factor: float = 10.0) -> list[float]:
-    """Decreasing eps values from ``start`` to ``final`` (m^2), each 1/factor of the previous."""
-    seq, e = [], max(start, final)
-    while e > final:
-        seq.append(e)
-        e /= factor
-    return [*seq, final]
+def _dense_duals(
+    a: np.ndarray, g: np.ndarray, perm: np.ndarray, k: int = 8, max_rounds: int = 40
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Potentials (u (N,), v (M,)) certifying the optimal ``perm``, by relaxation on a candidate
+    graph that grows wherever the recovered duals are violated. Returns (u, v, rounds)."""
+    n, m = len(a), len(g)
+    u, v = np.zeros(n), np.zeros(m)
+    rows, cols = _edges_union(*_knn_edges(a, g, u, v, k, np.arange(n)), m=m)
+    tol_row = _row_tol(a, g)
+    for rounds in range(1, max_rounds + 1):
+        try:
+            u, v = _duals(a, g, perm, rows, cols, _free_cost(a, g, perm, rows, cols), u)
+        except _NotOptimal:
+            raise AssertionError("linear_sum_assignment returned a non-optimal matching") from None
+        best, arg = _c_min(a, g, np.minimum(v, 0.0) if m > n else v)
+        bad = np.flatnonzero(best < u - tol_row)
+        if len(bad) == 0:
+            return u, v, rounds
+        by_row, _ = _knn_edges(a, g, u, v, k, bad)
+        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, m=m)
+    return u, v, max_rounds  # the all-pairs certificate will say it is not proven
 
 
-def _auction_solve(
-    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, eps_final: float, k: int = 32
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
-    """Square problem (M == N) by auction on dual-chosen candidates, grown until no pair beats
-    the candidates by more than eps: returns (perm, u, v, rounds) or None if the auction stalls.
+def _csr(rows: np.ndarray, cols: np.ndarray, a: np.ndarray, g: np.ndarray):
+    """Edges sorted by row (as ``_edges_union`` leaves them) as CSR: indptr, indices, costs m^2."""
+    return np.searchsorted(rows, np.arange(len(a) + 1)), cols, _pair_cost(a[rows], g[cols])
 
-    Candidates: the k best goals per start under v0 and the k best starts per goal under u0.
-    Each row's slack ``c_i,perm(i) - v_perm(i) - min_j (c_ij - v_j)`` over all goals ends <= 2 eps,
-    so the cost is within 2 N eps of the optimum (the certificate then checks it exactly).
+
+def _sparse_solve(
+    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, k: int = 32, max_rounds: int = 200
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Optimal perm and potentials by shortest augmenting paths on a growing candidate graph.
+
+    Candidates: the k best goals per start under the guess v0 (M,) and the k best starts per
+    goal under u0 (N,). After each pass the duals are checked against every goal; rows with a
+    cheaper goal outside their candidates gain it (and their k best under the new v) and are
+    augmented again. For M > N the potentials start at 0 and only fall, so unused goals keep
+    v = 0 (the LP's complementary slackness for "each goal at most once"); a pass that finds
+    violations restarts from v = 0 on the grown graph. Returns (perm, u, v, rounds).
     """
     n, m = len(a), len(g)
-    by_row, by_col = _knn_edges(a, g, u0, v0, k, np.arange(n))
-    rows, cols = _edges_union(by_row, by_col, m=m)
-    scale = max(float(np.mean(u0 + v0[_lifted_knn(a, g, v0, 1)[:, 0]])), 0.0)
-    eps_seq = _eps_schedule(3e-2 * scale, eps_final)
-    price, pos, held_goal = -v0, None, np.zeros(n, dtype=np.int64)
-    for rounds in range(1, 40):
-        cand, cost = _padded(rows, cols, _pair_cost(a[rows], g[cols]), n)
-        if pos is not None:  # keep each row's goal across the rebuilt candidate lists
-            hit = cand == held_goal[:, None]
-            pos = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)
-        out = _auction(cost, cand, m, price, eps_seq, pos)
-        if out is None:
-            return None
-        price, pos, stuck = out
-        v = -price
-        if stuck.size:  # widen the stuck rows towards cheap (unfought) goals and go on
-            held_goal = np.where(pos >= 0, cand[np.arange(n), np.maximum(pos, 0)], -1)
-            kr = _lifted_knn(a[stuck], g, v, 2 * k)
+    rows, cols = _edges_union(*_knn_edges(a, g, u0, v0, k, np.arange(n)), m=m)
+    # For M > N the search starts from v = 0: potentials then only fall, so unused goals keep
+    # v = 0 and used ones v <= 0 (complementary slackness for "each goal at most once").
+    v = np.zeros(m) if m > n else v0.astype(np.float64, copy=True)
+    col_of_row = np.full(n, -1, dtype=np.int64)
+    row_of_col = np.full(m, -1, dtype=np.int64)
+    mcost = np.zeros(n)
+    tol_row = _row_tol(a, g)
+    free = np.arange(n)
+    u = np.zeros(n)
+    for rounds in range(1, max_rounds + 1):
+        stuck = _augment(*_csr(rows, cols, a, g), v, col_of_row, row_of_col, mcost, free)
+        if stuck.size:  # no free goal reachable (Hall): connect them to their best free goals
+            fc = np.flatnonzero(row_of_col < 0)
+            kr = fc[_power_knn(a[stuck], g[fc], v[fc], k)]
             rows, cols = _edges_union(
                 (rows, cols), (np.repeat(stuck, kr.shape[1]), kr.ravel()), m=m
             )
+            free = stuck
             continue
-        perm = cand[np.arange(n), pos]
+        u = mcost - v[col_of_row]
         best, arg = _c_min(a, g, v)
-        mine = _pair_cost(a, g[perm]) - v[perm]
-        bad = np.flatnonzero(mine > best + 2.0 * eps_final)  # 2x: rounding of the bids
-        if bad.size == 0:
-            return perm, best, v, rounds
-        held_goal = perm
-        # New edges break eps-CS by up to this much: scale eps down again from there.
-        eps_seq = _eps_schedule(float(np.max(mine[bad] - best[bad])), eps_final)
-        # The auction's potentials are far better than the guess: re-pick everyone's candidates.
-        by_row, by_col = _knn_edges(a, g, best, v, k, np.arange(n))
-        rows, cols = _edges_union((rows, cols), (bad, arg[bad]), by_row, by_col, m=m)
-    return None
+        free = np.flatnonzero(best < u - tol_row)
+        if free.size == 0:
+            return col_of_row, u, v, rounds
+        kr = _power_knn(a[free], g, v, k)
+        rows, cols = _edges_union(
+            (rows, cols), (free, arg[free]), (np.repeat(free, kr.shape[1]), kr.ravel()), m=m
+        )
+        if m > n:  # a goal freed now would keep v < 0: start over on the grown graph
+            v[:], col_of_row[:], row_of_col[:], free = 0.0, -1, -1, np.arange(n)
+        else:
+            row_of_col[col_of_row[free]] = -1
+            col_of_row[free] = -1
+    raise AssertionError(f"sparse assignment did not converge in {max_rounds} rounds")
 
 
 def _multiscale(
-    a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int, rtol: float, top: bool = True
+    a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Solve by coarse-to-fine: duals of a random 1/factor subsample guess the full duals.
 
     Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
-    coarse v, extended to every goal by the c-transform of the coarse u, seeds the candidate
-    graph of the full problem. The subsample is drawn from a generator seeded by the sizes only,
-    so results are deterministic. Coarse levels stop at a loose eps; the top level goes to
-    eps = rtol/8 of the mean cost per drone.
+    coarse u, extended to every goal by its c-transform, seeds the candidate graph and the
+    potentials of the full problem. The subsample is drawn from a generator seeded by the sizes
+    only, so results are deterministic.
     """
     n, m = len(a), len(g)
     if n <= dense_limit:
         perm = _dense_perm(a, g)
-        perm, u, v, rounds = _solve(a, g, np.zeros(n), np.zeros(m), perm)
+        u, v, rounds = _dense_duals(a, g, perm)
         return perm, u, v, [f"dense {n}x{m} ({rounds} dual rounds)"]
     rng = np.random.default_rng([n, m])
     nc = max(1, n // factor)
     mc = min(m, max(nc, int(round(m * nc / n))))
     ia = np.sort(rng.choice(n, nc, replace=False))
     ig = np.sort(rng.choice(m, mc, replace=False))
-    _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor, rtol, top=False)
+    _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
     v0, _ = _c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
-    if m > n:
-        v0 = np.minimum(v0, 0.0)
-    u0, j0 = _c_min(a, g, v0)
-    if m == n:
-        mean_cost = float(np.mean(_pair_cost(a, g[j0])))
-        eps_final = (0.125 * rtol if top else 1e-4) * mean_cost
-        out = _auction_solve(a, g, u0, v0, eps_final)
-        if out is not None:
-            perm, u, v, rounds = out
-            return perm, u, v, [*log, f"auction {n}x{m} ({rounds} rounds)"]
-    perm, u, v, rounds = _solve(a, g, u0, v0, None)
+    u0, _ = _c_min(a, g, v0)
+    perm, u, v, rounds = _sparse_solve(a, g, u0, v0)
     return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
 
 
@@ -594,11 +767,10 @@ def assign(
 ) -> Assignment:
     """Match starts (N, 3) to goals (M, 3), M >= N, minimising the sum of squared distances (m).
 
-    Up to ``dense_limit`` drones dense ``linear_sum_assignment``; above, coarse-to-fine
-    auction on candidate graphs chosen by dual potentials, grown until the duals hold for all
-    pairs (see the module docstring). Either way the returned potentials are certified over all
-    N x M pairs
-    (``certified``; ``gap`` <= ``rtol * cost`` plus rounding). Deterministic; raises
+    Up to ``dense_limit`` drones dense ``linear_sum_assignment``; above, coarse to fine,
+    shortest augmenting paths on candidate graphs chosen by dual potentials, grown until the
+    duals hold for all pairs (see the module docstring). Either way the returned potentials are
+    certified over all N x M pairs (``certified``; ``gap`` <= ``rtol * cost`` plus rounding). Deterministic; raises
     ``InputError`` on malformed input or M < N. Memory: O((N + M) k) plus 64 MB check blocks.
     """
     a0, g0 = _validate(starts, goals)
@@ -607,7 +779,7 @@ def assign(
         empty = np.zeros(0, dtype=np.int64)
         return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = _frame(a0, g0)
-    perm, u, v, log = _multiscale(a, g, dense_limit, 2, rtol)
+    perm, u, v, log = _multiscale(a, g, dense_limit, 2)
     cert = _certify_frame(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)

@@ -171,7 +171,7 @@ def _grid_to_sphere(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.parametrize("family", ["clouds", "grid_sphere", "copy", "more_goals"])
 def test_coarse_to_fine_path_matches_dense(family):
-    # A small dense_limit forces the multiscale auction/sparse path on a size dense can check.
+    # A small dense_limit forces the multiscale sparse path on a size dense can check.
     rng = np.random.default_rng(11)
     n = 600
     if family == "clouds":
@@ -186,10 +186,53 @@ def test_coarse_to_fine_path_matches_dense(family):
         a = rng.uniform(0, 17, (n, 3))
         g = rng.uniform(0, 19, (n + 90, 3))
     res = assign(a, g, dense_limit=70)
-    assert "dense" in res.method and ("auction" in res.method or "sparse" in res.method)
+    assert "dense" in res.method and "sparse" in res.method
     assert len(np.unique(res.perm)) == n
     assert res.certified
     assert res.cost == pytest.approx(_dense_cost(a, g), rel=1e-9)
     assert certify(a, g, res.perm, res.v).ok
     again = assign(a, g, dense_limit=70)
     assert np.array_equal(res.perm, again.perm)
+
+
+@SETTINGS
+@given(instances(max_n=60))
+def test_sparse_path_is_optimal_and_certified(inst):
+    # dense_limit below N forces the coarse-to-fine shortest-augmenting-path solver, so its
+    # optimum is compared with scipy's on every example (ties, far offsets, spare goals).
+    a, g = inst
+    res = assign(a, g, dense_limit=4)
+    assert len(np.unique(res.perm)) == len(a)
+    assert res.cost == pytest.approx(_dense_cost(a, g), rel=1e-9, abs=1e-9)
+    assert res.certified and certify(a, g, res.perm, res.v).ok
+    if len(g) > len(a):
+        assert np.all(res.v <= 1e-9)
+
+
+@SETTINGS
+@given(
+    st.integers(1, 300),
+    st.integers(1, 40),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.0, 1.0, 100.0, 1e4]),
+    st.booleans(),
+)
+def test_power_knn_is_exact(m, k, seed, spread, flat):
+    # The kd tree prunes with plane bounds on the potentials: it must still return exactly the
+    # k smallest |q - p|^2 - w of brute force, however rough w is.
+    from showc.assign import _power_knn
+
+    rng = np.random.default_rng(seed)
+    p = np.round(rng.uniform(-20, 20, (m, 3)))  # rounded: many ties
+    if flat:
+        p[:, 2] = 0.0
+    q = rng.uniform(-30, 30, (50, 3))
+    w = rng.normal(scale=spread, size=m) + 0.3 * np.einsum("ij,ij->i", p, p)
+    idx = _power_knn(q, p, w, k)
+    brute = ((q[:, None, :] - p[None, :, :]) ** 2).sum(-1) - w[None, :]
+    kk = min(k, m)
+    got = np.take_along_axis(brute, idx, axis=1)
+    want = np.sort(brute, axis=1)[:, :kk]
+    assert idx.shape == (50, kk)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * (1 + np.abs(want).max()))
+    assert all(len(set(r)) == kk for r in idx.tolist())
