@@ -236,3 +236,14 @@ def test_power_knn_is_exact(m, k, seed, spread, flat):
     assert idx.shape == (50, kk)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * (1 + np.abs(want).max()))
     assert all(len(set(r)) == kk for r in idx.tolist())
+
+
+def test_default_path_above_dense_limit_is_certified():
+    # The solver a 3,000-drone take-off really uses (no dense cross-check at this size: the
+    # all-pairs certificate is the proof).
+    a, g = _grid_to_sphere(3000)
+    res = assign(a, g)
+    assert "sparse 3000x3000" in res.method
+    assert res.certified and certify(a, g, res.perm, res.v).ok
+    assert len(np.unique(res.perm)) == 3000
+    assert np.array_equal(res.perm, assign(a, g).perm)
