@@ -695,15 +695,12 @@ def _sparse_solve(
     """
     n, m = len(a), len(g)
     rows, cols = _edges_union(*_knn_edges(a, g, u0, v0, k, np.arange(n)), m=m)
-    # For M > N the search starts from v = 0: potentials then only fall, so unused goals keep
-    # v = 0 and used ones v <= 0 (complementary slackness for "each goal at most once").
     v = np.zeros(m) if m > n else v0.astype(np.float64, copy=True)
     col_of_row = np.full(n, -1, dtype=np.int64)
     row_of_col = np.full(m, -1, dtype=np.int64)
     mcost = np.zeros(n)
     tol_row = _row_tol(a, g)
     free = np.arange(n)
-    u = np.zeros(n)
     for rounds in range(1, max_rounds + 1):
         stuck = _augment(*_csr(rows, cols, a, g), v, col_of_row, row_of_col, mcost, free)
         if stuck.size:  # no free goal reachable (Hall): connect them to their best free goals
@@ -728,7 +725,11 @@ def _sparse_solve(
         else:
             row_of_col[col_of_row[free]] = -1
             col_of_row[free] = -1
-    raise AssertionError(f"sparse assignment did not converge in {max_rounds} rounds")
+    # Not reached in practice (each round adds every violated pair). The matching is complete,
+    # so return it: the all-pairs certificate then reports it as not proven optimal.
+    if np.any(col_of_row < 0):
+        raise AssertionError(f"sparse assignment left drones unmatched after {max_rounds} rounds")
+    return col_of_row, mcost - v[col_of_row], v, max_rounds
 
 
 def _multiscale(
