@@ -137,11 +137,16 @@ def c_transform(
     return (out, arg) if with_argmin else out
 
 
+def _extent(a: np.ndarray, g: np.ndarray) -> float:
+    """``max |a_i|^2 + max |g_j|^2`` (m^2): the scale of every cost and potential."""
+    return float(np.max(np.einsum("ij,ij->i", a, a), initial=0.0)) + float(
+        np.max(np.einsum("ij,ij->i", g, g), initial=0.0)
+    )
+
+
 def _tolerance(a: np.ndarray, g: np.ndarray, cost: float, rtol: float) -> float:
     """Allowed certificate gap: relative ``rtol`` plus a float64 rounding allowance (m^2)."""
-    scale = float(np.max(np.einsum("ij,ij->i", a, a), initial=0.0))
-    scale += float(np.max(np.einsum("ij,ij->i", g, g), initial=0.0))
-    return rtol * abs(cost) + 64.0 * _EPS * max(len(a), 1) * max(scale, 1.0)
+    return rtol * abs(cost) + 64.0 * _EPS * max(len(a), 1) * max(_extent(a, g), 1.0)
 
 
 def _certify_frame(
@@ -467,6 +472,19 @@ def _tree_query(q, p, v, lo, hi, child, cen, rad, beta, top, k, margin):  # prag
 
 
 @njit(cache=True)
+def _heap_less(hd, hj, x, y):  # pragma: no cover - compiled
+    """Slot x orders before slot y: smaller distance, ties to the lower column."""
+    return hd[x] < hd[y] or (hd[x] == hd[y] and hj[x] < hj[y])
+
+
+@njit(cache=True)
+def _heap_swap(hd, hj, hpos, x, y):  # pragma: no cover - compiled
+    hd[x], hd[y] = hd[y], hd[x]
+    hj[x], hj[y] = hj[y], hj[x]
+    hpos[hj[x]], hpos[hj[y]] = x, y
+
+
+@njit(cache=True)
 def _heap_push(hd, hj, hpos, size, d, j):  # pragma: no cover - compiled
     """Insert or decrease column j to distance d in the indexed min-heap on (d, j)."""
     k = hpos[j]
@@ -474,14 +492,9 @@ def _heap_push(hd, hj, hpos, size, d, j):  # pragma: no cover - compiled
         k = size
         size += 1
     hd[k], hj[k], hpos[j] = d, j, k
-    while k > 0:
-        up = (k - 1) >> 1
-        if hd[up] < hd[k] or (hd[up] == hd[k] and hj[up] < hj[k]):
-            break
-        hd[up], hd[k] = hd[k], hd[up]
-        hj[up], hj[k] = hj[k], hj[up]
-        hpos[hj[up]], hpos[hj[k]] = up, k
-        k = up
+    while k > 0 and _heap_less(hd, hj, k, (k - 1) >> 1):
+        _heap_swap(hd, hj, hpos, k, (k - 1) >> 1)
+        k = (k - 1) >> 1
     return size
 
 
@@ -494,17 +507,13 @@ def _heap_pop(hd, hj, hpos, size):  # pragma: no cover - compiled
         hd[0], hj[0] = hd[size], hj[size]
         hpos[hj[0]] = 0
         k = 0
-        while True:
+        while 2 * k + 1 < size:
             c = 2 * k + 1
-            if c >= size:
-                break
-            if c + 1 < size and (hd[c + 1] < hd[c] or (hd[c + 1] == hd[c] and hj[c + 1] < hj[c])):
+            if c + 1 < size and _heap_less(hd, hj, c + 1, c):
                 c += 1
-            if hd[k] < hd[c] or (hd[k] == hd[c] and hj[k] < hj[c]):
+            if not _heap_less(hd, hj, c, k):
                 break
-            hd[c], hd[k] = hd[k], hd[c]
-            hj[c], hj[k] = hj[k], hj[c]
-            hpos[hj[c]], hpos[hj[k]] = c, k
+            _heap_swap(hd, hj, hpos, c, k)
             k = c
     return j, d, size
 
@@ -599,8 +608,7 @@ def _power_knn(q: np.ndarray, p: np.ndarray, w: np.ndarray, k: int) -> np.ndarra
     k = min(k, len(p))
     order, lo, hi, child = _tree_build(np.ascontiguousarray(p), _LEAF)
     ps, ws = np.ascontiguousarray(p[order]), np.ascontiguousarray(w[order], dtype=np.float64)
-    extent = float(np.max(np.einsum("ij,ij->i", q, q), initial=0.0))
-    extent += float(np.max(np.einsum("ij,ij->i", p, p), initial=0.0))
+    extent = _extent(q, p)
     cen, rad, beta, top = _tree_bounds(ps, ws, lo, hi, 2.0 * np.sqrt(extent) + 1.0)
     scale = 5.0 * extent + float(np.abs(w).max())
     idx, _ = _tree_query(
@@ -637,8 +645,7 @@ def _knn_edges(
 
 def _row_tol(a: np.ndarray, g: np.ndarray) -> float:
     """Per-row rounding allowance of reduced costs (m^2)."""
-    scale = float(np.max(np.einsum("ij,ij->i", a, a))) + float(np.max(np.einsum("ij,ij->i", g, g)))
-    return 64.0 * _EPS * (scale + 1.0)
+    return 64.0 * _EPS * (_extent(a, g) + 1.0)
 
 
 # --- solvers ----------------------------------------------------------------------------------
