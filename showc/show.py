@@ -208,6 +208,8 @@ class Finding:
     ``check`` names the limit or rule (``min_separation``, ``max_speed_xy``, ``arrival``...),
     ``drones`` the drone ids involved, ``time`` the show time in s (start of the
     violating interval), ``value``/``limit`` the measured worst value and the limit.
+    ``severity`` is ``"error"`` (the show fails, exit 1) or ``"warning"`` (reported, exit 0:
+    a margin within 1 % of a limit, an SVG element that is not drawn...).
     """
 
     check: str
@@ -218,6 +220,7 @@ class Finding:
     limit: float | None = None
     end: float | None = None  # s, end of the violating interval if known
     where: str = ""  # formation or transition label, e.g. "ring" or "ring -> star"
+    severity: str = "error"  # "error" | "warning"
 
 
 @dataclass(frozen=True)

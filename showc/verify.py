@@ -186,8 +186,10 @@ class Report:
 
     @property
     def ok(self) -> bool:
-        """True when every check passed and no finding was reported."""
-        return all(c.passed for c in self.checks) and not self.findings
+        """True when every check passed and no error finding was reported (warnings pass)."""
+        return all(c.passed for c in self.checks) and not any(
+            f.severity == "error" for f in self.findings
+        )
 
     @property
     def violations(self) -> tuple[Finding, ...]:

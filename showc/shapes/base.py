@@ -18,12 +18,15 @@ class Targets:
     """A formation's targets, placed in the world.
 
     ``points`` (N, 3) float64 m; ``colors`` (N, 4) uint8 RGBA; ``spacing`` the minimum
-    pairwise distance of ``points`` in m (inf when N < 2).
+    pairwise distance of ``points`` in m (inf when N < 2). ``warnings``: plain-text notes
+    for the designer (e.g. SVG elements that are not drawn); the pipeline reports them as
+    warning findings.
     """
 
     points: np.ndarray
     colors: np.ndarray
     spacing: float
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
