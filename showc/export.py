@@ -431,7 +431,7 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
 
 
 def _finding_record(f: Finding) -> dict[str, Any]:
-    return {
+    rec: dict[str, Any] = {
         "check": str(f.check),
         "message": str(f.message),
         "time": None if f.time is None else float(f.time),
@@ -441,6 +441,12 @@ def _finding_record(f: Finding) -> dict[str, Any]:
         "end": None if f.end is None else float(f.end),
         "where": str(f.where),
     }
+    # Only when not the default, so files without such findings keep their bytes.
+    if f.severity != "error":
+        rec["severity"] = str(f.severity)
+    if f.planning:
+        rec["planning"] = True
+    return rec
 
 
 def _findings_from_metadata(meta: Mapping[str, str]) -> tuple[Finding, ...]:
@@ -456,12 +462,17 @@ def _findings_from_metadata(meta: Mapping[str, str]) -> tuple[Finding, ...]:
             k: (None if r.get(k) is None else float(r[k]))
             for k in ("time", "value", "limit", "end")
         }
+        severity = r.get("severity", "error")
+        if severity not in ("error", "warning"):
+            raise ValueError(f"bad planning finding severity {severity!r}")
         out.append(
             Finding(
                 check=r["check"],
                 message=str(r.get("message", "")),
                 drones=tuple(int(i) for i in r.get("drones") or ()),
                 where=str(r.get("where", "")),
+                severity=severity,
+                planning=r.get("planning") is True,
                 **num,
             )
         )

@@ -6,8 +6,9 @@ parse -> shapes -> assign -> simulate -> verify. Writing files (MCAP, CSV) is le
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ from showc.assign import Assignment, assign
 from showc.lights import colors_at
 from showc.parse import load_show
 from showc.shapes import Targets, sample_formation
-from showc.show import Finding, FlightPlan, InputError, Limits, Show
+from showc.show import MAX_EXTENT, Finding, FlightPlan, Formation, InputError, Limits, Show
 from showc.simulate import Flight, simulate
 from showc.verify import Report, verify
 
@@ -108,17 +109,45 @@ def build_plan(
     return plan, tuple(transitions)
 
 
+GROUND_CLEARANCE = 0.5
+"""m: the least height above the home plane (the ground) a formation target may have. A
+target lower than that puts a hovering drone into, or just over, the ground: a planning
+finding (check ``ground``) before anything is flown."""
+
+FLIGHT_SPACING = math.sqrt(2.0) * 1.05
+"""Spacing between a formation's targets, as a multiple of ``min_separation``, that the
+advice for a crowded shape asks for. Targets exactly ``min_separation`` apart are not
+enough to fly: the squared-distance assignment keeps the synchronised straight-line paths
+of a transition only ``spacing / sqrt(2)`` apart, and the controller's avoidance radius
+``d`` sits between ``min_separation`` and that (README "Flight simulation",
+``simulate.resolve_gains``). So the spacing must exceed ``sqrt(2) * min_separation``; 5 %
+more keeps ``d`` clear of the barrier."""
+
+
+def _sample(show: Show, i: int, f: Formation) -> Targets:
+    """Formation ``f`` (index ``i``) sampled as ``compile_show`` samples it (same stream)."""
+    return sample_formation(f, show.drones, limits=show.limits, rng=show.rng(i + 1))
+
+
+def _up(x: float, step: float = 0.1) -> float:
+    """``x`` rounded up to a multiple of ``step`` (advice that is met when followed)."""
+    return math.ceil(x / step - 1e-9) * step
+
+
 def spacing_findings(
     show: Show, targets: list[Targets] | tuple[Targets, ...], plan: FlightPlan
 ) -> list[Finding]:
     """A Finding for every formation whose best spacing is below ``min_separation``.
 
     Names the closest pair of drones (ids after assignment), the spacing reached, the
-    spacing needed and the size at which the shape would fit.
+    spacing needed and the size at which the shape flies: targets ``FLIGHT_SPACING *
+    min_separation`` apart. The size is exact: a shape's samples do not depend on its size,
+    so spacing is proportional to size, measured once more at size 1 m.
     """
     need = show.limits.min_separation
+    fly = FLIGHT_SPACING * need
     out = []
-    for f, t in zip(show.formations, targets, strict=True):
+    for fi, (f, t) in enumerate(zip(show.formations, targets, strict=True)):
         if t.spacing >= need:
             continue
         k = plan.labels.index(f.name)
@@ -126,16 +155,29 @@ def spacing_findings(
         dist, nn = cKDTree(pts).query(pts, k=2)
         i = int(np.argmin(dist[:, 1]))
         j = int(nn[i, 1])
-        extent = float(np.ptp(t.points, axis=0).max())
-        fit = extent * need / max(t.spacing, 1e-9)
+        per_m = _sample(show, fi, replace(f, size=1.0)).spacing  # spacing at size 1 m
+        if not (per_m > 0 and math.isfinite(per_m)):
+            advice = "some targets coincide, so no size fits: use fewer drones or another shape"
+        else:
+            now = t.spacing / per_m
+            fit = _up(fly / per_m)
+            advice = (
+                f"at {show.drones} drones it fits at size >= {fit:.1f} m (now {now:.1f} m): "
+                f"set size: {fit:.1f}, which puts targets {fly:.2f} m apart, the spacing the "
+                f"flight needs"
+            )
+            if fit > MAX_EXTENT:
+                advice = (
+                    f"at {show.drones} drones it would need size {fit:.3g} m, more than a show "
+                    "may use: use fewer drones"
+                )
         out.append(
             Finding(
                 check="min_separation",
                 message=(
-                    f"formation {f.name!r}: targets are at best {t.spacing:.2f} m apart "
-                    f"(drones {min(i, j)} and {max(i, j)}), "
-                    f"{need:g} m needed; at {show.drones} drones it fits at size >= {fit:.1f} m "
-                    f"(now {extent:.1f} m)"
+                    f"formation {f.name!r} is too crowded: its targets are at best "
+                    f"{t.spacing:.2f} m apart (drones {min(i, j)} and {max(i, j)}), "
+                    f"min_separation is {need:g} m; {advice}"
                 ),
                 time=f.at,
                 end=f.end,
@@ -143,9 +185,72 @@ def spacing_findings(
                 value=t.spacing,
                 limit=need,
                 where=f.name,
+                planning=True,
             )
         )
     return out
+
+
+def ground_findings(show: Show, plan: FlightPlan) -> list[Finding]:
+    """A Finding (check ``ground``) for every formation with a target lower than
+    ``GROUND_CLEARANCE`` above the home plane: names the lowest target (drone id after
+    assignment, its height) and how far to raise the formation's ``center``."""
+    ground = float(np.min(plan.positions[0, :, 2]))  # the home plane, as ``verify`` uses it
+    out = []
+    for f in show.formations:
+        k = plan.labels.index(f.name)
+        h = plan.positions[k, :, 2] - ground  # (N,) m above the ground
+        i = int(np.argmin(h))
+        low = float(h[i])
+        if low >= GROUND_CLEARANCE:
+            continue
+        raise_by = _up(GROUND_CLEARANCE - low)
+        fix = (
+            f"raise its center by {raise_by:.1f} m (center z >= {f.center[2] + raise_by:.1f}) to "
+            f"keep the {GROUND_CLEARANCE:g} m clearance"
+        )
+        if low < 0:
+            below = int(np.count_nonzero(h < 0))
+            what = (
+                f"formation {f.name!r} is underground: {below} of {len(h)} targets are below "
+                f"the ground, the lowest {-low:.2f} m under it (drone {i})"
+            )
+        else:
+            what = (
+                f"formation {f.name!r} is too close to the ground: its lowest target is "
+                f"{low:.2f} m above it (drone {i}), under the {GROUND_CLEARANCE:g} m clearance"
+            )
+        out.append(
+            Finding(
+                check="ground",
+                message=f"{what}; {fix}",
+                time=f.at,
+                end=f.end,
+                drones=(i,),
+                value=low,
+                limit=GROUND_CLEARANCE,
+                where=f.name,
+                planning=True,
+            )
+        )
+    return out
+
+
+def shape_warnings(show: Show, targets: list[Targets] | tuple[Targets, ...]) -> list[Finding]:
+    """Each formation's ``Targets.warnings`` as a warning Finding (check ``shape``)."""
+    return [
+        Finding(
+            check="shape",
+            message=f"formation {f.name!r}: {w}",
+            time=f.at,
+            end=f.end,
+            where=f.name,
+            severity="warning",
+            planning=True,
+        )
+        for f, t in zip(show.formations, targets, strict=True)
+        for w in t.warnings
+    ]
 
 
 def compile_show(source: str | Path | Show, *, progress: Progress | None = None) -> CompiledShow:
@@ -166,6 +271,12 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     say("assign", 0.0)
     plan, transitions = build_plan(show, home, targets)
     say("assign", 1.0)
+    # Found before anything is flown: the likely causes of what the flight then violates.
+    planning = [
+        *spacing_findings(show, targets, plan),
+        *ground_findings(show, plan),
+        *shape_warnings(show, targets),
+    ]
     try:
         flight = simulate(
             plan,
@@ -180,7 +291,7 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     positions = np.asarray(flight.positions, dtype=np.float32)
     colors = colors_at(plan, flight.times)
     say("verify", 0.0)
-    findings = [*spacing_findings(show, targets, plan), *flight.findings]
+    findings = [*planning, *flight.findings]
     report = verify(
         flight.times, positions, limits=show.limits, plan=plan, findings=findings, name=show.name
     )

@@ -347,9 +347,9 @@ def plan_references(
 ) -> tuple[list[TransitionReference], list[Finding]]:
     """One profile per moving segment of ``plan`` (holds are skipped) and timing findings.
 
-    A segment whose window fits no profile within the limits yields one Finding per
-    violated limit (``check`` the limit name, ``where`` ``"A -> B"``), and is flown with
-    the quintic in its window.
+    A segment whose window fits no profile within the limits yields one Finding (``check``
+    the limit that binds, ``where`` ``"A -> B"``, the shortfall and the fix in its message),
+    and is flown with the quintic in its window.
     """
     refs: list[TransitionReference] = []
     findings: list[Finding] = []
@@ -366,10 +366,14 @@ def plan_references(
             findings.append(
                 Finding(
                     check=check,
-                    message=f"transition {where} has no time but needs at least {tmin:.2f} s",
+                    message=(
+                        f"transition {where} has no time but needs at least "
+                        f"{_ceil2(tmin):.2f} s: give {plan.labels[k + 1]!r} a later time"
+                    ),
                     time=float(plan.times[k]),
                     end=float(plan.times[k + 1]),
                     where=where,
+                    planning=True,
                 )
             )
     for k, t0, t1, hold in plan.segments():
@@ -395,6 +399,42 @@ def plan_references(
     return refs, findings
 
 
+_MOVES = {  # limit -> (what the drone does, unit)
+    "max_speed_xy": ("fly {:.1f} m horizontally", "m/s"),
+    "max_speed_up": ("climb {:.1f} m", "m/s"),
+    "max_speed_down": ("descend {:.1f} m", "m/s"),
+    "max_acceleration": ("move {:.1f} m", "m/s^2"),
+}
+
+
+def _ceil2(x: float) -> float:
+    """``x`` s rounded up to 0.01 s: a window of the printed length is long enough."""
+    return math.ceil(x * 100.0 - 1e-6) / 100.0
+
+
+def binding_limit(x: np.ndarray, g: np.ndarray, limits: Limits) -> tuple[str, int, float]:
+    """The limit that sets a transition's shortest duration, for lines x (N, 3) -> g (N, 3).
+
+    Returns (limit name, drone, its distance in m along what that limit bounds). The
+    slowest speed limit binds when cruising at it takes longer than the acceleration-
+    limited rest-to-rest move of the farthest drone (2 / sqrt(accel bound)), else
+    ``max_acceleration`` binds.
+    """
+    disp = np.asarray(g, float) - np.asarray(x, float)
+    dist = {
+        "max_speed_xy": np.hypot(disp[:, 0], disp[:, 1]),
+        "max_speed_up": np.maximum(disp[:, 2], 0.0),
+        "max_speed_down": np.maximum(-disp[:, 2], 0.0),
+        "max_acceleration": np.linalg.norm(disp, axis=1),
+    }
+    b = rate_bounds(x, g, limits)
+    speed = min(b.rate, key=lambda c: b.rate[c])
+    rate = b.rate[speed]
+    name = speed if 1.0 / rate >= 2.0 / math.sqrt(b.accel) else "max_acceleration"
+    i = int(np.argmax(dist[name]))
+    return name, i, float(dist[name][i])
+
+
 def _timing_findings(
     plan: FlightPlan,
     k: int,
@@ -405,55 +445,46 @@ def _timing_findings(
     limits: Limits,
     tmin: float,
 ) -> list[Finding]:
+    """One Finding for a transition whose window is shorter than ``tmin`` s: the shortfall,
+    the limit that binds (``check``) and the drone that needs the time. ``value``/``limit``
+    are that limit's peak if the window is flown as is (with the quintic) and the limit."""
     T = t1 - t0
-    where = f"{plan.labels[k]} -> {plan.labels[k + 1]}"
-    disp = g - x
-    rate = QUINTIC_PEAK_RATE / T
-    accel = QUINTIC_PEAK_ACCEL / (T * T)
-    xy = np.hypot(disp[:, 0], disp[:, 1])
-    peaks = {
-        "max_speed_xy": (xy * rate, limits.max_speed_xy, "horizontal speed", "m/s"),
-        "max_speed_up": (np.maximum(disp[:, 2], 0) * rate, limits.max_speed_up, "climb", "m/s"),
-        "max_speed_down": (
-            np.maximum(-disp[:, 2], 0) * rate,
-            limits.max_speed_down,
-            "descent",
-            "m/s",
-        ),
-        "max_acceleration": (
-            np.linalg.norm(disp, axis=1) * accel,
-            limits.max_acceleration,
-            "acceleration",
-            "m/s^2",
-        ),
-    }
-    out = []
-    for check, (vals, lim, what, unit) in peaks.items():
-        worst = int(np.argmax(vals))
-        if vals[worst] > lim:
-            out.append(
-                Finding(
-                    check=check,
-                    message=(
-                        f"transition {where} has {T:.2f} s but needs at least {tmin:.2f} s "
-                        f"within the limits: peak {what} {vals[worst]:.2f} {unit} > {lim:g}"
-                    ),
-                    time=t0,
-                    end=t1,
-                    drones=(worst,),
-                    value=float(vals[worst]),
-                    limit=float(lim),
-                    where=where,
-                )
-            )
-    if not out:  # the quintic fits only just outside; still say why
-        out.append(
-            Finding(
-                check="max_acceleration",
-                message=f"transition {where} has {T:.2f} s but needs at least {tmin:.2f} s",
-                time=t0,
-                end=t1,
-                where=where,
-            )
+    a, b = plan.labels[k], plan.labels[k + 1]
+    where = f"{a} -> {b}"
+    check, i, dist = binding_limit(x, g, limits)
+    lim = float(getattr(limits, check))
+    move, unit = _MOVES[check]
+    quintic = QUINTIC_PEAK_ACCEL / (T * T) if check == "max_acceleration" else QUINTIC_PEAK_RATE / T
+    need = _ceil2(tmin)
+    short = need - T
+    pct = 100.0 * short / T
+    pct_text = f"{pct:.1f}" if pct >= 0.1 else f"{pct:.2f}"
+    until = _ceil2(t0 + tmin)
+    fix = (
+        f"set land: {until:.2f} or later"
+        if b == "land"
+        else f"start {b!r} at {until:.2f} s or later (or end {a!r} by {_floor2(t1 - tmin):.2f} s)"
+        if a != "home"
+        else f"start {b!r} at {until:.2f} s or later"
+    )
+    return [
+        Finding(
+            check=check,
+            message=(
+                f"transition {where} is {short:.2f} s too short ({pct_text} %): it has "
+                f"{T:.2f} s and needs {need:.2f} s for drone {i} to "
+                f"{move.format(dist)} within {check} {lim:g} {unit}; {fix}"
+            ),
+            time=t0,
+            end=t1,
+            drones=(i,),
+            value=float(dist * quintic),
+            limit=lim,
+            where=where,
+            planning=True,
         )
-    return out
+    ]
+
+
+def _floor2(x: float) -> float:
+    return math.floor(x * 100.0 + 1e-6) / 100.0

@@ -209,7 +209,10 @@ class Finding:
     ``drones`` the drone ids involved, ``time`` the show time in s (start of the
     violating interval), ``value``/``limit`` the measured worst value and the limit.
     ``severity`` is ``"error"`` (the show fails, exit 1) or ``"warning"`` (reported, exit 0:
-    a margin within 1 % of a limit, an SVG element that is not drawn...).
+    a margin within 1 % of a limit, an SVG element that is not drawn...). ``planning`` is
+    True for what the compiler found before flying anything (a crowded shape, a transition
+    too short, targets underground, controller settings): the likely cause of violations in
+    its window, so reports list it first and group those violations under it.
     """
 
     check: str
@@ -221,6 +224,7 @@ class Finding:
     end: float | None = None  # s, end of the violating interval if known
     where: str = ""  # formation or transition label, e.g. "ring" or "ring -> star"
     severity: str = "error"  # "error" | "warning"
+    planning: bool = False  # found while planning, before simulation
 
 
 @dataclass(frozen=True)

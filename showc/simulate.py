@@ -180,12 +180,14 @@ def resolve_gains(
             Finding(
                 check="controller",
                 message=(
-                    f"keyframe '{worst_label}' has spacing {spacing:.2f} m, not above "
-                    f"rho_min = {rho_min:.2f} m: collision avoidance is switched off"
+                    f"{_point_name(worst_label)} has points only {spacing:.2f} m apart, not "
+                    f"more than the closest allowed distance {rho_min:.2f} m: the collision "
+                    "avoidance is switched off for the whole show"
                 ),
                 value=spacing,
                 limit=rho_min,
                 where=worst_label,
+                planning=True,
             )
         )
     d = d_auto
@@ -195,11 +197,13 @@ def resolve_gains(
                 Finding(
                     check="controller",
                     message=(
-                        f"controller d = {params.d:g} m is not above rho_min = {rho_min:g} m: "
-                        f"flying with d = {d_auto:.2f} m"
+                        f"controller d = {params.d:g} m (where the avoidance starts) is not "
+                        f"above the closest allowed distance {rho_min:g} m: flying with "
+                        f"d = {d_auto:.2f} m"
                     ),
                     value=float(params.d),
                     limit=rho_min,
+                    planning=True,
                 )
             )
         elif params.d >= spacing:
@@ -208,13 +212,15 @@ def resolve_gains(
                 Finding(
                     check="controller",
                     message=(
-                        f"controller d = {params.d:g} m is not below the spacing of "
-                        f"{', '.join(repr(b) for b in bad)} (min {spacing:.2f} m): drones would "
-                        f"hold in a permanent push; flying with d = {d_auto:.2f} m"
+                        f"controller d = {params.d:g} m (where the avoidance starts) is not "
+                        f"below the spacing of {', '.join(repr(b) for b in bad)} (closest "
+                        f"points {spacing:.2f} m apart): drones would push each other "
+                        f"all the time; flying with d = {d_auto:.2f} m"
                     ),
                     value=float(params.d),
                     limit=spacing,
                     where=worst_label,
+                    planning=True,
                 )
             )
         else:
@@ -230,9 +236,13 @@ def resolve_gains(
             findings.append(
                 Finding(
                     check="controller",
-                    message=f"auto gains fail the Riccati inequality (largest eigenvalue {riccati:.3g})",
+                    message=(
+                        "the automatic gains fail their stability test (Riccati inequality: "
+                        f"largest eigenvalue {riccati:.3g}, must be below 0)"
+                    ),
                     value=riccati,
                     limit=0.0,
+                    planning=True,
                 )
             )
     else:
@@ -245,10 +255,12 @@ def resolve_gains(
                 check="controller",
                 message=(
                     f"gains k1 = {k1:g}, k2 = {k2:g} do not stabilise the formation "
-                    f"(closed-loop pole real part {margin:.3g} >= 0)"
+                    f"(closed-loop pole real part {margin:.3g}, must be below 0): use "
+                    "k1: auto, k2: auto"
                 ),
                 value=margin,
                 limit=0.0,
+                planning=True,
             )
         )
     gains = Gains(
@@ -273,6 +285,11 @@ def resolve_gains(
         "d_requested": float(params.d) if params.d is not None else math.nan,
     }
     return gains, findings, info
+
+
+def _point_name(label: str) -> str:
+    """A plan label in plain words: 'the home grid' or "formation 'ring'"."""
+    return "the home grid" if label in ("home", "land") else f"formation {label!r}"
 
 
 # --------------------------------------------------------------------------- stepping
@@ -617,9 +634,11 @@ def simulate(
             Finding(
                 check="barrier",
                 message=(
-                    f"{len(t_cap)} steps needed more than {settings.max_substeps} sub-steps to "
-                    f"keep pairs from stepping through rho_min = {gains.rho_min:g} m "
-                    f"(first at t = {t_cap[0]:.2f} s): the flight there is not resolved"
+                    f"the collision avoidance needed finer integration steps than allowed "
+                    f"(more than {settings.max_substeps} per control step) {len(t_cap)} times "
+                    f"to keep drones farther apart than {gains.rho_min:g} m (first at "
+                    f"t = {t_cap[0]:.2f} s): the flight there is not resolved; give the "
+                    "formations more spacing or use a shorter timestep"
                 ),
                 time=t_cap[0],
                 end=t_cap[-1],
@@ -745,8 +764,9 @@ def _crossing_findings(plan: FlightPlan, crossings: list, rho_min: float) -> lis
             Finding(
                 check="barrier",
                 message=(
-                    f"{ids.size} drones reached the avoidance barrier rho_min = {rho_min:g} m "
-                    f"in {where} (closest {worst:.3f} m) between t = {t0:.2f} and {t1:.2f} s"
+                    f"{ids.size} drones came as close as the closest allowed distance "
+                    f"{rho_min:g} m in {where} (closest {worst:.3f} m) between t = {t0:.2f} "
+                    f"and {t1:.2f} s: the collision avoidance could not keep them apart"
                 ),
                 time=t0,
                 end=t1,

@@ -640,6 +640,8 @@ def verify(
     # Findings from earlier stages: failures under their own names.
     extra = list(findings)
     for f in extra:
+        if f.severity == "warning":  # reported, never a failure
+            continue
         c = checks.get(f.check)
         if c is None:
             unit, sense = _CHECKS.get(f.check, ("", "max"))
@@ -1797,7 +1799,7 @@ def _with_where(f: Finding, windows: tuple[Window, ...]) -> Finding:
         return f
     for i, w in enumerate(windows):
         if _in_window(f, w, last=i == len(windows) - 1):
-            return Finding(f.check, f.message, f.time, f.drones, f.value, f.limit, f.end, w.label)
+            return dataclasses.replace(f, where=w.label)
     return f
 
 

@@ -167,7 +167,10 @@ def test_too_short_transition_is_reported_with_shortest_duration_and_flown():
     refs, _ = plan_references(plan, Limits())
     first = next(r for r in refs if r.k == 0)
     assert not first.feasible and first.min_duration > 10.0  # 30 m at 3 m/s takes > 10 s
-    assert f"{first.min_duration:.2f} s" in timing[0].message
+    # One finding for the transition, the shortest window rounded up to 0.01 s.
+    assert len(timing) == 1 and timing[0].planning
+    need = math.ceil(first.min_duration * 100 - 1e-6) / 100
+    assert f"needs {need:.2f} s" in timing[0].message
     assert flight.positions.shape[0] == 261  # still flown
 
 
@@ -208,7 +211,7 @@ def test_d_above_formation_spacing_is_reported_not_flown():
     plan = make_plan(16)
     flight = fly(plan, params=ControllerParams(d=5.0))
     bad = [f for f in flight.findings if f.check == "controller"]
-    assert len(bad) == 1 and "permanent push" in bad[0].message
+    assert len(bad) == 1 and "push each other all the time" in bad[0].message
     assert flight.stats["d"] < 3.0 and flight.stats["d_requested"] == 5.0
     assert not [f for f in flight.findings if f.check == "arrival"]
 
