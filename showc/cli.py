@@ -124,18 +124,20 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 
 def _print_planning(compiled) -> None:
-    """Problems found before verification (shape spacing, infeasible timing...) come first:
-    they are usually the cause of the violations the verifier lists after them."""
-    if compiled.findings:
-        print(f"{len(compiled.findings)} problem(s) found while planning:")
-        for f in compiled.findings[:10]:
-            print(
-                f"  - {f.check} [{f.where}]: {f.message}"
-                if f.where
-                else f"  - {f.check}: {f.message}"
-            )
-        if len(compiled.findings) > 10:
-            print(f"  ... and {len(compiled.findings) - 10} more")
+    """Problems found before verification that the report does not list.
+
+    The report's summary opens with what was found while planning (crowded shapes, timing,
+    formations underground), each with the violations it explains, so this prints only
+    findings missing from the report (none for a compile), names made printable."""
+    listed = {id(f) for f in getattr(compiled.report, "findings", ())}
+    missing = [f for f in compiled.findings if id(f) not in listed]
+    if missing:
+        print(f"{len(missing)} problem(s) found while planning:")
+        for f in missing[:10]:
+            where = f" [{f.where}]" if f.where else ""
+            print(_printable(f"  - {f.check}{where}: {f.message}"))
+        if len(missing) > 10:
+            print(f"  ... and {len(missing) - 10} more")
 
 
 def _merge_junit(parts: list[tuple[str, str]]) -> str:

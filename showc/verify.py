@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from showc.findings import Cause, by_check, group_by_cause, printable, windows_of
 from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
 
 SCHEMA = "showc.verify.report"
@@ -63,6 +64,9 @@ _WINDOWED = {
     "hold",
 }
 SCHEMA_VERSION = 1
+NEAR_LIMIT = 0.01
+"""A passing check whose worst value is within this fraction of its limit (1 %: 1.507 m
+against min_separation 1.5 m) is reported as a warning: it passes (exit 0), but barely."""
 # How far (m) below the home plane a drone may dip (float32 noise at touch-down) before the
 # ``ground`` check calls it flying into the ground.
 GROUND_TOLERANCE = 0.01
@@ -235,27 +239,77 @@ class Report:
             }
         return out
 
+    # ------------------------------------------------------------------ causes
+    @property
+    def causes(self) -> tuple[Cause, ...]:
+        """Errors found while planning, each with the violations it explains (cause first)."""
+        return group_by_cause(self.findings)[0]
+
+    @property
+    def warnings(self) -> tuple[Finding, ...]:
+        """What passes but deserves a look: warning findings (e.g. SVG elements not drawn)
+        and every check whose worst value is within ``NEAR_LIMIT`` (1 %) of its limit."""
+        given = [f for f in self.findings if f.severity == "warning"]
+        named = {f.check for f in given}
+        near = [
+            _with_where(w, self.windows)
+            for c in self.checks
+            if c.name not in named and (w := _near_limit(c))
+        ]
+        return tuple(given) + tuple(near)
+
     # ------------------------------------------------------------------ text
     def summary(self, *, max_violations: int = 5) -> str:
-        """Human summary: one line per check, then the first few violations and the count."""
+        """Human summary: the causes found while planning with the violations they explain,
+        one line per check, the first few other violations, the warnings and the verdict."""
+        causes, others = group_by_cause(self.findings)
         lines = []
         title = f"showc check{': ' + self.name if self.name else ''}"
         t = self.series.times
         span = f"{t[0]:.1f}-{t[-1]:.1f} s" if len(t) else "no frames"
         lines.append(f"{title} ({self.n_drones} drones, {len(t)} frames, {span})")
+        if causes:
+            n = len(causes)
+            lines.append(f"{n} problem{'s' if n != 1 else ''} found while planning (fix first):")
+            for c in causes:
+                lines.append(f"  - {_finding_text(c.finding)}")
+                lines += [f"      {line}" for line in _caused_lines(c.caused)]
         width = max((len(c.name) for c in self.checks), default=10)
         for c in self.checks:
-            lines.append(f"  {_status(c):4} {c.name:<{width}}  {_worst_text(c)}")
-        n = len(self.findings)
+            lines.append(f"  {_status(c):4} {c.name:<{width}}  {self._check_text(c)}")
+        n = len(others)
         if n:
-            lines.append(f"{n} violation{'s' if n != 1 else ''}:")
-            for f in self.findings[:max_violations]:
+            head = "other violation" if causes else "violation"
+            lines.append(f"{n} {head}{'s' if n != 1 else ''}:")
+            for f in others[:max_violations]:
                 lines.append(f"  - {_finding_text(f)}")
             if n > max_violations:
                 lines.append(f"  ... and {n - max_violations} more")
+        warn = self.warnings
+        if warn:
+            lines.append(f"{len(warn)} warning{'s' if len(warn) != 1 else ''} (not failures):")
+            lines += [f"  - {_finding_text(f)}" for f in warn[:max_violations]]
+            if len(warn) > max_violations:
+                lines.append(f"  ... and {len(warn) - max_violations} more")
         lines.append("PASS" if self.ok else "FAIL")
-        # Names come from the show file: no raw control characters (terminal escapes) in it.
-        return _CONTROL.sub("?", "\n".join(lines))
+        # Names come from the show file: no control characters (terminal escapes, line
+        # breaks that fake a verdict) inside a line.
+        return "\n".join(printable(line) for line in lines)
+
+    def _check_text(self, c: Check) -> str:
+        """The check line's text: its worst value with the sense that is checked, or for a
+        check of an earlier stage (controller, barrier...) its first problem in words."""
+        mine = [f for f in self.findings if f.check == c.name and f.severity == "error"]
+        planned = sum(f.planning for f in mine)
+        if c.name in _CHECKS or c.name in _STAGE_CHECKS:
+            txt = _worst_text(c)
+            if planned and not c.passed:
+                txt += f" ({planned} found while planning)"
+            return txt
+        if not mine:
+            return _worst_text(c)
+        more = f" (+{len(mine) - 1} more)" if len(mine) > 1 else ""
+        return f"{len(mine)} problem{'s' if len(mine) != 1 else ''}: {mine[0].message}{more}"
 
     # ------------------------------------------------------------------ json
     def to_dict(self) -> dict[str, Any]:
@@ -265,13 +319,27 @@ class Report:
         ``drones`` (int), ``frames`` (int), ``start``/``end`` (s), ``limits`` (the Limits
         fields; geofence as a dict or null), ``checks`` (list of {name, passed, skipped,
         value, limit, unit, sense, drones, time, count, exact}), ``violations`` (list of
-        {check, message, drones, start, end, value, limit, where}: every violation interval),
+        {check, message, drones, start, end, value, limit, where, severity, planning, cause}:
+        every error, those found while planning first; ``cause`` is the index in
+        ``planning`` of the planning finding that explains it, or null), ``planning`` (list
+        of the errors found while planning that explain others, cause first, each a
+        violation record plus ``caused``: [{check, count, windows, worst}] with ``worst``
+        a violation record), ``warnings`` (list of violation records with severity
+        "warning": findings that pass, and checks within 1 % of their limit),
         ``windows`` (list of {label, kind, start, end}), ``closest_approach``
         ({distance, time, drones, exact}), ``peaks`` ({name: {value, time, drone}}).
         Times in s, lengths in m, speeds in m/s, accelerations in m/s^2; unknown values are
-        null. Fields are only ever added within a version.
+        null. Fields are only ever added within a version (``planning``, ``warnings`` and
+        the violations' ``severity``, ``planning`` and ``cause`` were).
         """
         t = self.series.times
+        causes = group_by_cause(self.findings)[0]
+        cause_of: dict[int, int] = {}
+        for i, c in enumerate(causes):
+            cause_of.update((id(f), i) for f in c.caused)
+        errors = [f for f in self.findings if f.severity == "error"]
+        # Causes first, then what else was found while planning, then the rest in order.
+        ordered = _unique([c.finding for c in causes] + [f for f in errors if f.planning] + errors)
         return {
             "schema": SCHEMA,
             "version": SCHEMA_VERSION,
@@ -298,7 +366,23 @@ class Report:
                 }
                 for c in self.checks
             ],
-            "violations": [_finding_dict(f) for f in self.findings],
+            "violations": [_finding_dict(f, cause_of.get(id(f))) for f in ordered],
+            "planning": [
+                {
+                    **_finding_dict(c.finding),
+                    "caused": [
+                        {
+                            "check": check,
+                            "count": len(fs),
+                            "windows": list(dict.fromkeys(f.where for f in fs if f.where)),
+                            "worst": _finding_dict(_worst_finding(fs, _sense(check)), i),
+                        }
+                        for check, fs in by_check(c.caused)
+                    ],
+                }
+                for i, c in enumerate(causes)
+            ],
+            "warnings": [_finding_dict(f) for f in self.warnings],
             "windows": [
                 {"label": w.label, "kind": w.kind, "start": _num(w.start), "end": _num(w.end)}
                 for w in self.windows
@@ -319,23 +403,53 @@ class Report:
 
     # ------------------------------------------------------------------ junit
     def to_junit(self) -> str:
-        """JUnit XML: one testcase per check per formation/transition window.
+        """JUnit XML: the causes found while planning first, then one testcase per check per
+        formation/transition window.
 
-        Testcases are named ``"<check> [<window>]"`` with the plan's labels (``"ring"``,
-        ``"ring -> star"``): the time-based checks get one per window, ``arrival``/``hold``
-        one per formation, the others (``land``, ``max_flight_time``, findings from earlier
-        stages) one ``[show]`` testcase, or one per window their findings name (``where``).
-        A testcase fails when a violation of its check overlaps its window; violations
-        outside every window land on a ``[show]`` testcase.
+        Each cause is a failing testcase ``"planning: <check> [<window>]"`` whose failure
+        message is the planning finding's full text (e.g. the size a crowded shape fits at)
+        and whose body lists what it caused. The check testcases are named
+        ``"<check> [<window>]"`` with the plan's labels (``"ring"``, ``"ring -> star"``):
+        the time-based checks get one per window, ``arrival``/``hold`` one per formation,
+        the others (``land``, ``max_flight_time``, findings from earlier stages) one
+        ``[show]`` testcase, or one per window their findings name (``where``). A testcase
+        fails when an error of its check overlaps its window (its message names the cause
+        when there is one); errors outside every window land on a ``[show]`` testcase.
+        Warnings (not failures) are suite properties named ``warning`` and the suite's
+        ``<system-out>``.
         """
         name = self.name or "show"
         suite = ET.Element("testsuite", name=f"showc check {name}")
         cases = 0
         failures = 0
         windows = self.windows or (Window("show", "show", *_span(self.series.times)),)
+        causes, _ = group_by_cause(self.findings)
+        cause_of: dict[int, Finding] = {}
+        for c in causes:
+            cause_of.update((id(f), c.finding) for f in c.caused)
+            cause_of[id(c.finding)] = c.finding
+        warn = self.warnings
+        if warn:
+            props = ET.SubElement(suite, "properties")
+            for f in warn:
+                ET.SubElement(props, "property", name="warning", value=_finding_text(f))
+        classname = f"showc.{_xml_name(name)}"
+        for c in causes:
+            f = c.finding
+            case = ET.SubElement(
+                suite,
+                "testcase",
+                classname=classname,
+                name=f"planning: {f.check} [{f.where or 'show'}]",
+            )
+            cases += 1
+            failures += 1
+            fail = ET.SubElement(case, "failure", message=_finding_text(f), type="planning")
+            fail.text = "\n".join([_finding_text(f), *_caused_lines(c.caused)])
         by_check: dict[str, list[Finding]] = {}
         for f in self.findings:
-            by_check.setdefault(f.check, []).append(f)
+            if f.severity == "error":
+                by_check.setdefault(f.check, []).append(f)
         for c in self.checks:
             fs = by_check.get(c.name, [])
             if c.skipped or c.name not in _WINDOWED:
@@ -361,27 +475,33 @@ class Report:
                 per_window.append(("show", rest))
             for label, hit in per_window:
                 case = ET.SubElement(
-                    suite,
-                    "testcase",
-                    classname=f"showc.{_xml_name(name)}",
-                    name=f"{c.name} [{label}]",
+                    suite, "testcase", classname=classname, name=f"{c.name} [{label}]"
                 )
                 cases += 1
                 if c.skipped:
                     ET.SubElement(case, "skipped", message="not configured")
                 elif hit:
                     failures += 1
-                    worst = _worst_finding(hit, c.sense)
+                    # The causes head the message; count and worst are what was flown
+                    # (a planning finding alone fails the testcase with its own text).
+                    why = _unique([cause_of[id(f)] for f in hit if id(f) in cause_of])
+                    head = "".join(f"caused by {_finding_text(x)} | " for x in why)
+                    flown = [f for f in hit if not f.planning] or hit
+                    worst = _worst_finding(flown, c.sense)
                     fail = ET.SubElement(
                         case,
                         "failure",
-                        message=f"{len(hit)} violation(s); worst: {_finding_text(worst)}",
+                        message=f"{head}{len(flown)} violation(s); worst: {_finding_text(worst)}",
                         type=c.name,
                     )
-                    body = [_finding_text(f) for f in hit[:50]]
-                    if len(hit) > 50:
-                        body.append(f"... and {len(hit) - 50} more")
+                    body = [f"caused by {_finding_text(x)}" for x in why]
+                    body += [_finding_text(f) for f in flown[:50]]
+                    if len(flown) > 50:
+                        body.append(f"... and {len(flown) - 50} more")
                     fail.text = "\n".join(body)
+        if warn:
+            out = ET.SubElement(suite, "system-out")
+            out.text = "\n".join(f"warning: {_finding_text(f)}" for f in warn)
         suite.set("tests", str(cases))
         suite.set("failures", str(failures))
         suite.set("errors", "0")
@@ -396,10 +516,13 @@ class Report:
 
     # ------------------------------------------------------------------ plot
     def plot(self, path: str | Path) -> Path:
-        """Write the time-series plot to ``path``: ``.png`` or self-contained ``.html``.
+        """Write the time-series plot to ``path``: ``.png``, ``.svg`` or self-contained
+        ``.html``.
 
         Three panels over show time: minimum separation, peak speeds, peak acceleration, with
-        the limits drawn as dashed lines and formation windows shaded.
+        the limits drawn as dashed lines and formation windows shaded. Drawn on a
+        ``matplotlib.figure.Figure`` of its own (no pyplot, no global backend switch), with
+        every text taken literally (a name like ``$\\frac{1}$`` is not mathtext).
         """
         path = Path(path)
         ext = path.suffix.lower()
@@ -407,8 +530,10 @@ class Report:
             raise InputError(str(path), "plot file must end in .png, .svg or .html")
         if path.exists() and not path.is_file():
             raise InputError(str(path), "cannot write here: not a regular file")
-        fig = self._figure()
-        try:
+        import matplotlib
+
+        with matplotlib.rc_context({"text.parse_math": False, "text.usetex": False}):
+            fig = self._figure()
             if ext in (".png", ".svg"):
                 out = io.BytesIO()
                 fig.savefig(out, format=ext[1:], dpi=110)
@@ -417,10 +542,6 @@ class Report:
                 buf = io.StringIO()
                 fig.savefig(buf, format="svg")
                 data = self._html(buf.getvalue()).encode("utf-8")
-        finally:
-            import matplotlib.pyplot as plt
-
-            plt.close(fig)
         # Atomic: an error or Ctrl-C never leaves half a plot or clobbers the old one.
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
         try:
@@ -431,19 +552,22 @@ class Report:
         return path
 
     def _figure(self):  # noqa: ANN202 - matplotlib figure
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        """The plot as a stand-alone ``Figure`` on an Agg canvas (``savefig`` picks the
+        SVG canvas itself). Texts are drawn with ``parse_math=False``."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         s = self.series
         lim = self.limits
-        fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+        fig = Figure(figsize=(11, 8))
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(3, 1, sharex=True)
+        lit = {"parse_math": False}
         t = s.times
         ax = axes[0]
         ax.plot(t, s.min_separation, color="tab:blue", lw=1, label="closest pair")
         ax.axhline(lim.min_separation, color="tab:red", ls="--", lw=1, label="min_separation")
-        ax.set_ylabel("min separation (m)")
+        ax.set_ylabel("min separation (m)", **lit)
         ax.set_ylim(0, max(s.horizon * 1.05, lim.min_separation * 1.2))
         ax = axes[1]
         ax.plot(t, s.speed_xy, lw=1, color="tab:blue", label="horizontal")
@@ -452,71 +576,96 @@ class Report:
         ax.axhline(lim.max_speed_xy, color="tab:blue", ls="--", lw=0.8)
         ax.axhline(lim.max_speed_up, color="tab:green", ls="--", lw=0.8)
         ax.axhline(lim.max_speed_down, color="tab:orange", ls="--", lw=0.8)
-        ax.set_ylabel("peak speed (m/s)")
+        ax.set_ylabel("peak speed (m/s)", **lit)
         ax = axes[2]
         ax.plot(t, s.acceleration, lw=1, color="tab:purple", label="acceleration")
         ax.axhline(lim.max_acceleration, color="tab:purple", ls="--", lw=0.8, label="limit")
-        ax.set_ylabel("peak accel (m/s²)")
-        ax.set_xlabel("show time (s)")
+        ax.set_ylabel("peak accel (m/s²)", **lit)
+        ax.set_xlabel("show time (s)", **lit)
         ax0 = axes[0]
         ax0.axhline(s.horizon, color="0.5", ls=":", lw=0.8, label="series clipped above")
         for w in self.windows:
-            if w.kind == "formation" and w.end <= w.start:
-                for a in axes:
-                    a.axvline(w.start, color="0.6", lw=0.8)
-                ax0.text(
-                    w.start,
-                    0.02,
-                    w.label,
-                    transform=ax0.get_xaxis_transform(),
-                    ha="center",
-                    va="bottom",
-                    fontsize=7,
-                    color="0.3",
-                )
-            if w.kind == "formation" and w.end > w.start:
+            if w.kind != "formation":
+                continue
+            if w.end > w.start:
                 for a in axes:
                     a.axvspan(w.start, w.end, color="0.85", alpha=0.6, lw=0)
-                axes[0].text(
-                    (w.start + w.end) / 2,
-                    0.02,
-                    w.label,
-                    transform=axes[0].get_xaxis_transform(),
-                    ha="center",
-                    va="bottom",
-                    fontsize=7,
-                    color="0.3",
-                )
+            else:
+                for a in axes:
+                    a.axvline(w.start, color="0.6", lw=0.8)
+            ax0.text(
+                (w.start + w.end) / 2,
+                0.02,
+                printable(w.label),
+                transform=ax0.get_xaxis_transform(),
+                ha="center",
+                va="bottom",
+                fontsize=7,
+                color="0.3",
+                **lit,
+            )
         for f in self.findings:
             if f.time is not None and f.check in ("min_separation",):
                 axes[0].axvline(f.time, color="tab:red", lw=0.5, alpha=0.5)
         for a in axes:
             a.legend(loc="best", fontsize=7)
             a.grid(alpha=0.3)
-        title = f"showc check {self.name}".rstrip()
-        fig.suptitle(f"{title}: {'PASS' if self.ok else 'FAIL'}")
+        title = printable(f"showc check {self.name}".rstrip())
+        fig.suptitle(f"{title}: {'PASS' if self.ok else 'FAIL'}", **lit)
         fig.tight_layout()
         return fig
 
     def _html(self, svg: str) -> str:
+        def esc(text: str) -> str:
+            return html.escape(printable(text))
+
+        causes, others = group_by_cause(self.findings)
         rows = "".join(
             f"<tr class='{'pass' if c.passed else 'fail'}'><td>{_status(c)}</td>"
-            f"<td>{html.escape(c.name)}</td><td>{html.escape(_worst_text(c))}</td></tr>"
+            f"<td>{esc(c.name)}</td><td>{esc(self._check_text(c))}</td></tr>"
             for c in self.checks
         )
-        viol = "".join(f"<li>{html.escape(_finding_text(f))}</li>" for f in self.findings[:200])
-        more = f"<p>... and {len(self.findings) - 200} more</p>" if len(self.findings) > 200 else ""
+        plan = ""
+        if causes:
+            items = "".join(
+                f"<li><b>{esc(_finding_text(c.finding))}</b>"
+                + (
+                    "<ul>"
+                    + "".join(f"<li>{esc(x)}</li>" for x in _caused_lines(c.caused))
+                    + "</ul>"
+                    if c.caused
+                    else ""
+                )
+                + "</li>"
+                for c in causes
+            )
+            plan = (
+                f"<h2 id='planning'>{len(causes)} found while planning (fix first)</h2>"
+                f"<ul class='planning'>{items}</ul>"
+            )
+        viol = "".join(f"<li>{esc(_finding_text(f))}</li>" for f in others[:200])
+        more = f"<p>... and {len(others) - 200} more</p>" if len(others) > 200 else ""
+        head = "other violations" if causes else "violations"
+        warn = self.warnings
+        warns = (
+            f"<h2 id='warnings'>{len(warn)} warnings (not failures)</h2><ul>"
+            + "".join(f"<li>{esc(_finding_text(f))}</li>" for f in warn)
+            + "</ul>"
+            if warn
+            else ""
+        )
         title = f"showc check {self.name}".rstrip()
         data = base64.b64encode(self.to_json(indent=None).encode()).decode()
         return (
             "<!DOCTYPE html><html><head><meta charset='utf-8'>"
-            f"<title>{html.escape(title)}</title><style>"
+            f"<title>{esc(title)}</title><style>"
             "body{font-family:sans-serif;margin:1em}td{padding:2px 8px}"
             ".pass td:first-child{color:green}.fail td:first-child{color:#c00;font-weight:bold}"
+            ".planning>li{margin-bottom:.5em}"
             "</style></head><body>"
-            f"<h1>{html.escape(title)}: {'PASS' if self.ok else 'FAIL'}</h1>"
+            f"<h1>{esc(title)}: {'PASS' if self.ok else 'FAIL'}</h1>{plan}"
             f"{svg[svg.find('<svg') :]}<table>{rows}</table>"
-            f"<h2>{len(self.findings)} violations</h2><ul>{viol}</ul>{more}"
+            f"<h2 id='violations'>{len(others)} {head}</h2><ul>{viol}</ul>{more}{warns}"
             f"<script type='application/json' id='report' data-encoding='base64'>{data}</script>"
             "</body></html>"
         )
@@ -1867,7 +2016,7 @@ def _num(v: Any) -> Any:
     return v if math.isfinite(v) else None
 
 
-def _finding_dict(f: Finding) -> dict[str, Any]:
+def _finding_dict(f: Finding, cause: int | None = None) -> dict[str, Any]:
     return {
         "check": f.check,
         "message": f.message,
@@ -1877,7 +2026,81 @@ def _finding_dict(f: Finding) -> dict[str, Any]:
         "value": _num(f.value),
         "limit": _num(f.limit),
         "where": f.where,
+        "severity": f.severity,
+        "planning": bool(f.planning),
+        "cause": cause,
     }
+
+
+# Unit and sense of checks that earlier stages report (for "worst" in grouped lines).
+_STAGE_CHECKS: dict[str, tuple[str, str]] = {"barrier": ("m", "min")}
+
+
+def _unit_sense(check: str) -> tuple[str, str]:
+    return _CHECKS.get(check) or _STAGE_CHECKS.get(check) or ("", "max")
+
+
+def _sense(check: str) -> str:
+    return _unit_sense(check)[1]
+
+
+def _unique(fs: list[Finding]) -> list[Finding]:
+    """``fs`` without repeats of the same object (equal findings stay: each is one event)."""
+    seen: set[int] = set()
+    out = []
+    for f in fs:
+        if id(f) not in seen:
+            seen.add(id(f))
+            out.append(f)
+    return out
+
+
+def _caused_lines(fs: Sequence[Finding]) -> list[str]:
+    """What a cause explains, one line per check: a single finding in full, several as
+    'caused: 37 min_separation violations during ring -> star; worst 0.620 m drones 3,9
+    at t=41.20 s'."""
+    out = []
+    for check, group in by_check(fs):
+        if len(group) == 1:
+            out.append(f"caused: {_finding_text(group[0])}")
+            continue
+        unit, sense = _unit_sense(check)
+        w = _worst_finding(group, sense)
+        txt = f"caused: {len(group)} {check} violations"
+        during = windows_of(group)
+        if during:
+            txt += f" during {during}"
+        if w.value is not None:
+            txt += f"; worst {_fmt(w.value)} {unit}".rstrip()
+        if w.drones:
+            txt += " drones " + ",".join(str(d) for d in w.drones[:6])
+        if w.time is not None:
+            txt += f" at t={w.time:.2f} s"
+        out.append(txt)
+    return out
+
+
+def _near_limit(c: Check) -> Finding | None:
+    """A warning when passing check ``c`` has its worst value within ``NEAR_LIMIT`` of its
+    limit (on the side the limit binds), else None."""
+    if c.name not in _CHECKS or c.name == "finite" or c.skipped or not c.passed or not c.exact:
+        return None
+    if c.value is None or c.limit is None or not (c.limit > 0 and math.isfinite(c.value)):
+        return None
+    spare = (c.value - c.limit if c.sense == "min" else c.limit - c.value) / c.limit
+    if not 0.0 <= spare < NEAR_LIMIT:
+        return None
+    op = ">=" if c.sense == "min" else "<="
+    txt = (
+        f"worst {_fmt(c.value)} {c.unit} is within {100 * NEAR_LIMIT:g} % of the limit "
+        f"({op} {c.limit:g} {c.unit}), {100 * spare:.2f} % to spare"
+    )
+    if c.drones:
+        txt += " (drones " + ",".join(str(d) for d in c.drones[:6])
+        txt += f" at t={c.time:.2f} s)" if c.time is not None else ")"
+    return Finding(
+        c.name, txt, c.time, tuple(c.drones), c.value, c.limit, end=c.time, severity="warning"
+    )
 
 
 def _limits_dict(lim: Limits) -> dict[str, Any]:

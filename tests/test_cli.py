@@ -196,7 +196,9 @@ def test_too_short_transition_exits_1_naming_the_limit(tmp_path):
     out = proc.stdout
     # The planner names the transition, the window it has and the one it needs...
     assert re.search(
-        r"max_speed_xy \[west -> east\]: .*has 8\.00 s but needs at least \d+\.\d+ s", out
+        r"max_speed_xy \[west -> east\]: transition west -> east is \d+\.\d+ s too short "
+        r"\(\d+\.\d %\): it has 8\.00 s and needs \d+\.\d+ s",
+        out,
     )
     # ...and the verifier the drones, the time and the amount.
     assert re.search(

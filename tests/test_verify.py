@@ -595,6 +595,7 @@ def test_json_schema_keys_are_stable(show):
     assert set(d) == {
         "schema", "version", "ok", "name", "drones", "frames", "start", "end", "limits",
         "checks", "violations", "windows", "closest_approach", "peaks",
+        "planning", "warnings",  # added within version 1
     }  # fmt: skip
     assert set(d["checks"][0]) == {
         "name", "passed", "skipped", "value", "limit", "unit", "sense", "drones", "time",
@@ -602,6 +603,7 @@ def test_json_schema_keys_are_stable(show):
     }  # fmt: skip
     assert set(d["violations"][0]) == {
         "check", "message", "drones", "start", "end", "value", "limit", "where",
+        "severity", "planning", "cause",  # added within version 1
     }  # fmt: skip
     assert set(d["windows"][0]) == {"label", "kind", "start", "end"}
     assert set(d["closest_approach"]) == {"distance", "time", "drones", "exact"}
