@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import re
 import socket
 import threading
 import time as _time
@@ -34,7 +35,9 @@ import numpy as np
 import viser
 from scipy.spatial import cKDTree
 
+from showc.findings import group_by_cause, printable
 from showc.show import Finding, FlightPlan, InputError, ShowcError
+from showc.verify import cause_groups
 
 __all__ = [
     "NearMisses",
@@ -187,14 +190,49 @@ def formation_label(plan: FlightPlan | None, t: float) -> str:
 
 
 def _findings(report: Any) -> tuple[Finding, ...]:
-    """The report's findings (``.findings`` or ``.violations``), those with a time first."""
+    """The report's findings in the order the list shows them, causes first.
+
+    What was found while planning (a crowded shape, a transition too short, a formation
+    underground), each followed by the violations it explains, then the other errors by
+    time, then the warnings (``report.warnings`` when the report has them: findings that
+    pass and checks within 1 % of a limit). ``.findings`` or ``.violations`` of any report.
+    """
     if report is None:
         return ()
     items = getattr(report, "findings", None)
     if items is None:
         items = getattr(report, "violations", ())
     items = tuple(items or ())
-    return tuple(sorted(items, key=lambda f: (f.time is None, f.time or 0.0)))
+    causes, others = group_by_cause(items)
+
+    def by_time(fs: Any) -> list[Finding]:
+        return sorted(fs, key=lambda f: (f.time is None, f.time or 0.0))
+
+    warnings = getattr(report, "warnings", None)
+    if warnings is None:
+        warnings = [f for f in items if f.severity == "warning"]
+    out: list[Finding] = []
+    for c in causes:
+        out.append(c.finding)
+        out += by_time(c.caused)
+    return (*out, *by_time(others), *warnings)
+
+
+def _overview(findings: tuple[Finding, ...]) -> list[tuple[int, str]]:
+    """The 'all' list: (index in ``findings`` to jump to, text) per entry. A cause found
+    while planning in full, then one entry per check of what it caused (jumping to the
+    worst of them) instead of each one; the other findings one by one."""
+    causes, _ = group_by_cause(findings)
+    index = {id(f): i for i, f in enumerate(findings)}
+    grouped: set[int] = set()
+    out: list[tuple[int, str]] = []
+    for c in causes:
+        out.append((index[id(c.finding)], _finding_text(c.finding)))
+        for text, worst in cause_groups(c.caused):
+            out.append((index[id(worst)], f"\u21b3 {text}"))
+        grouped.update(id(f) for f in (c.finding, *c.caused))
+    out += [(i, _finding_text(f)) for i, f in enumerate(findings) if id(f) not in grouped]
+    return out
 
 
 def finding_time(f: Finding) -> float | None:
@@ -207,10 +245,15 @@ def finding_time(f: Finding) -> float | None:
 
 
 def _finding_text(f: Finding) -> str:
+    """One list entry: time, check, drones and message (names made printable). A finding
+    from planning keeps its whole message: its end says what to change (the size a
+    crowded shape fits at, the time a transition needs); others are cut at 120 chars."""
     when = f"{f.time:.2f} s" if f.time is not None else "-"
     drones = ",".join(str(d) for d in f.drones[:4]) + ("..." if len(f.drones) > 4 else "")
-    head = f"{when} {f.check}" + (f" [{drones}]" if drones else "")
-    return f"{head}: {f.message}"[:120]
+    kind = "warning " if f.severity == "warning" else ("planning " if f.planning else "")
+    head = f"{when} {kind}{f.check}" + (f" [{drones}]" if drones else "")
+    text = printable(f"{head}: {f.message}")
+    return text if f.planning else text[:120]
 
 
 def _sky_image(height: int = 256) -> np.ndarray:
@@ -513,7 +556,8 @@ class Preview:
             self.near_md = gui.add_markdown("")
             counts: dict[str, int] = {}
             for f in self.findings:
-                counts[f.check] = counts.get(f.check, 0) + 1
+                if f.severity == "error":  # warnings are in the overview, after the errors
+                    counts[f.check] = counts.get(f.check, 0) + 1
             kinds = sorted(counts, key=lambda c: (c != "min_separation", -counts[c], c))
             self._filters = {f"all ({len(self.findings)})": None}
             self._filters.update({f"{c} ({counts[c]})": c for c in kinds})
@@ -745,12 +789,20 @@ class Preview:
             self.jump_to_finding(self._listed[self._finding_options.index(value)])
 
     def _list_findings(self, check: str | None) -> None:
-        """Fill the findings list with the first findings of ``check`` (None: all), by time."""
+        """Fill the findings list: ``None`` the overview (causes first, what they caused
+        grouped under them, then the rest by time), a check name its findings by time."""
         with self._lock:
-            self._listed = [
-                i for i, f in enumerate(self.findings) if check is None or f.check == check
-            ][:MAX_FINDINGS_LISTED]
-            options = [f"{i + 1}. {_finding_text(self.findings[i])}" for i in self._listed]
+            if check is None:
+                entries = _overview(self.findings)[:MAX_FINDINGS_LISTED]
+            else:
+                entries = [
+                    (i, _finding_text(f))
+                    for i, f in enumerate(self.findings)
+                    if f.check == check and f.severity == "error"
+                ][:MAX_FINDINGS_LISTED]
+            self._listed = [i for i, _ in entries]
+            # Numbered by finding (a grouped entry by the worst finding it stands for).
+            options = [f"{i + 1}. {text}" for i, text in entries]
             self._finding_options = options or ["(no findings)"]
             with self._writing_gui():  # refilling the list must not jump
                 self.findings_dropdown.options = self._finding_options
@@ -957,7 +1009,13 @@ class Preview:
             return "Verified: **all checks pass**."
         head = "Verified: **all checks pass**" if ok else "Verification **FAILED**"
         more = f" (first {MAX_FINDINGS_LISTED} of a kind listed)" if n > MAX_FINDINGS_LISTED else ""
-        return f"{head}: {n} finding(s){more}."
+        text = f"{head}: {n} finding(s){more}."
+        causes, _ = group_by_cause(self.findings)
+        if causes:  # the cause in full, first: its end says what to change
+            text += "\n\n**Found while planning (fix first):**\n\n" + "\n".join(
+                f"- {_md(_finding_text(c.finding))}" for c in causes[:5]
+            )
+        return text
 
     # ----------------------------------------------------------------- read-back
     def scene_points(self) -> np.ndarray:
@@ -967,6 +1025,11 @@ class Preview:
     def scene_colors(self) -> np.ndarray:
         """(N, 3) uint8 drone colours currently in the scene."""
         return np.asarray(self.cloud.colors)
+
+
+def _md(text: str) -> str:
+    """``text`` shown literally in the GUI's markdown (names come from files)."""
+    return re.sub(r"([\\`*_{}\[\]()#+\-.!|<>~$])", r"\\\1", text)
 
 
 def _speed_text(speed: float) -> str:

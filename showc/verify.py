@@ -2055,17 +2055,17 @@ def _unique(fs: list[Finding]) -> list[Finding]:
     return out
 
 
-def _caused_lines(fs: Sequence[Finding]) -> list[str]:
-    """What a cause explains, one line per check: a single finding in full, several as
-    'caused: 37 min_separation violations during ring -> star; worst 0.620 m drones 3,9
-    at t=41.20 s'."""
+def cause_groups(fs: Sequence[Finding]) -> list[tuple[str, Finding]]:
+    """What a cause explains, one (text, worst finding) per check in order of appearance:
+    a single finding in full, several as 'caused: 37 min_separation violations during
+    ring -> star; worst 0.620 m drones 3,9 at t=41.20 s'."""
     out = []
     for check, group in by_check(fs):
-        if len(group) == 1:
-            out.append(f"caused: {_finding_text(group[0])}")
-            continue
         unit, sense = _unit_sense(check)
         w = _worst_finding(group, sense)
+        if len(group) == 1:
+            out.append((f"caused: {_finding_text(w)}", w))
+            continue
         txt = f"caused: {len(group)} {check} violations"
         during = windows_of(group)
         if during:
@@ -2076,8 +2076,12 @@ def _caused_lines(fs: Sequence[Finding]) -> list[str]:
             txt += " drones " + ",".join(str(d) for d in w.drones[:6])
         if w.time is not None:
             txt += f" at t={w.time:.2f} s"
-        out.append(txt)
+        out.append((txt, w))
     return out
+
+
+def _caused_lines(fs: Sequence[Finding]) -> list[str]:
+    return [text for text, _ in cause_groups(fs)]
 
 
 def _near_limit(c: Check) -> Finding | None:
