@@ -20,7 +20,10 @@ continuous-time trajectory, not only at the samples.
 * ``max_flight_time`` (optional): take-off to touch-down per drone.
 
 Findings from earlier stages (simulator, shape spacing) passed as ``findings`` count as
-failures and appear under their own check names.
+failures and appear under their own check names (warnings are reported, never failures).
+The report lists what was found while planning first, with the violations it explains
+grouped under it (``showc.findings``), and warns about checks that pass within 1 % of a
+limit.
 
 The result is a ``Report`` that summarises (``summary``), serialises (``to_dict``,
 ``to_json``, ``to_junit``) and plots itself (``plot``). The JSON schema is documented in

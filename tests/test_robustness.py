@@ -837,7 +837,11 @@ def test_a_formation_underground_fails_the_gate(tmp_path, capsys):
     assert rc == 1
     ground = next(c for c in doc["checks"] if c["name"] == "ground")
     assert not ground["passed"] and ground["value"] == pytest.approx(3.0, abs=1e-3)
-    assert sorted(d for v in _violations(doc, "ground") for d in v["drones"]) == [0, 1, 2, 3]
+    flown = [v for v in _violations(doc, "ground") if not v["planning"]]
+    assert sorted(d for v in flown for d in v["drones"]) == [0, 1, 2, 3]
+    # ...and the planner said so first, before anything was flown.
+    (cause,) = doc["planning"]
+    assert cause["check"] == "ground" and "is underground" in cause["message"]
     assert doc["ok"] is False
 
 
