@@ -14,6 +14,8 @@ ratios are the same once placed).
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "shapes"
 SHOWS = ROOT / "shows"
 
-ROWS: list[tuple] = []
+Row = tuple[str, str, int, float, float, float]  # name, mode, N, evenness, fidelity, coverage
 
 
 def local(kind: str, params: dict, n: int, **kw):
@@ -95,13 +97,89 @@ def measure_mesh_volume(m, pts):
     return fid, dense
 
 
-def record(name: str, kind: str, pts: np.ndarray, fid: float, dense: np.ndarray):
+def metrics(name: str, mode: str, pts: np.ndarray, fid: float, dense: np.ndarray) -> Row:
     nn = nn_distances(pts)
     even = float(nn.min() / nn.mean())
     d, _ = cKDTree(pts).query(dense)
     cover = float(d.max() / nn.mean())
-    ROWS.append((name, kind, len(pts), even, fid, cover))
-    return even, fid, cover
+    return (name, mode, len(pts), even, float(fid), cover)
+
+
+# Every measured case: (name, mode) -> a function giving (targets, fidelity, dense samples).
+Case = Callable[[], tuple[np.ndarray, float, np.ndarray]]
+
+
+def outline_case(source: str | Path) -> Case:
+    def run():
+        items = drawing_items(source)
+        pts, _ = drawing.sample_outline(items, 300)
+        return (pts, *measure_outline(items, pts))
+
+    return run
+
+
+def fill_case(source: str | Path) -> Case:
+    def run():
+        items = drawing_items(source)
+        pts, _ = drawing.sample_fill(items, 300)
+        return (pts, *measure_fill(items, pts))
+
+    return run
+
+
+def surface_case(path: Path) -> Case:
+    def run():
+        m = mesh.load_mesh(path)
+        pts, _, _ = mesh.surface_sample(m, 400, np.random.default_rng(0))
+        return (pts, *measure_mesh_surface(m, pts))
+
+    return run
+
+
+def volume_case(path: Path) -> Case:
+    def run():
+        m = mesh.load_mesh(path)
+        pts = mesh.volume_points(m, 400)
+        return (pts, *measure_mesh_volume(m, pts))
+
+    return run
+
+
+def circle_case():
+    loc = local("circle", {"radius": 10.0}, 300)
+    t = np.linspace(0, 2 * np.pi, 20000)
+    ring = np.column_stack([10 * np.cos(t), 10 * np.sin(t), 0 * t])
+    fid = np.abs(np.linalg.norm(loc.points, axis=1) - 10).max() / 20
+    return loc.points, fid, ring
+
+
+def sphere_surface_case():
+    loc = local("sphere", {"radius": 10.0}, 400)
+    dense = trimesh.creation.icosphere(subdivisions=5, radius=10.0).vertices
+    fid = np.abs(np.linalg.norm(loc.points, axis=1) - 10).max() / 20
+    return loc.points, fid, dense
+
+
+def box_case():
+    loc = local("box", {"width": 12.0, "height": 8.0, "depth": 6.0}, 400)
+    b = trimesh.creation.box(extents=(12.0, 8.0, 6.0))
+    return (loc.points, *measure_mesh_surface(b, loc.points))
+
+
+def sphere_volume_case():
+    loc = local("sphere", {"radius": 10.0}, 400, fill="volume")
+    g = np.random.default_rng(1).uniform(-10, 10, (40000, 3))
+    g = g[np.linalg.norm(g, axis=1) <= 10]
+    fid = max(0.0, np.linalg.norm(loc.points, axis=1).max() - 10) / 20
+    return loc.points, fid, g
+
+
+def random_torus_case():
+    """The baseline: area-weighted random points on the torus."""
+    m = mesh.load_mesh(DATA / "torus.stl")
+    pts, _ = trimesh.sample.sample_surface(m, 400, seed=0)
+    pts = np.asarray(pts)
+    return (pts, *measure_mesh_surface(m, pts))
 
 
 OUTLINES = [
@@ -115,19 +193,6 @@ OUTLINES = [
     ("text 'HI'", "HI"),
     ("text 'showc'", "showc"),
 ]
-
-
-@pytest.mark.parametrize("name,source", OUTLINES, ids=[o[0] for o in OUTLINES])
-def test_outline_quality(name, source):
-    items = drawing_items(source)
-    pts, _ = drawing.sample_outline(items, 300)
-    fid, dense = measure_outline(items, pts)
-    even, fid, cover = record(name, "outline", pts, fid, dense)
-    assert even >= 0.8
-    assert fid <= 0.01
-    assert cover <= 1.5
-
-
 FILLS = [
     ("star.svg", DATA / "star.svg"),
     ("features.svg", DATA / "features.svg"),
@@ -136,19 +201,6 @@ FILLS = [
     ("shows/logo.svg", SHOWS / "logo.svg"),
     ("text 'HI'", "HI"),
 ]
-
-
-@pytest.mark.parametrize("name,source", FILLS, ids=[o[0] for o in FILLS])
-def test_fill_quality(name, source):
-    items = drawing_items(source)
-    pts, _ = drawing.sample_fill(items, 300)
-    fid, dense = measure_fill(items, pts)
-    even, fid, cover = record(name, "fill", pts, fid, dense)
-    assert even >= 0.8
-    assert fid <= 1e-9  # every target inside the filled region
-    assert cover <= 1.5
-
-
 MESHES = [
     ("ball_colors.ply", DATA / "ball_colors.ply"),
     ("torus.stl", DATA / "torus.stl"),
@@ -157,73 +209,93 @@ MESHES = [
     ("open_bowl.stl", DATA / "open_bowl.stl"),
     ("shows/rocket.glb", SHOWS / "rocket.glb"),
 ]
+VOLUMES = [MESHES[0], MESHES[1], MESHES[5]]
+PRIMITIVES = [
+    ("circle", "outline", circle_case),
+    ("sphere", "surface", sphere_surface_case),
+    ("box", "surface", box_case),
+    ("sphere", "volume", sphere_volume_case),
+]
+
+CASES: dict[tuple[str, str], Case] = {
+    **{(name, "outline"): outline_case(src) for name, src in OUTLINES},
+    **{(name, "fill"): fill_case(src) for name, src in FILLS},
+    **{(name, "surface"): surface_case(path) for name, path in MESHES},
+    **{(name, "volume"): volume_case(path) for name, path in VOLUMES},
+    **{(name, "primitive " + mode): fn for name, mode, fn in PRIMITIVES},
+    ("torus (random)", "baseline"): random_torus_case,
+}
 
 
-@pytest.mark.parametrize("name,path", MESHES, ids=[m[0] for m in MESHES])
-def test_mesh_surface_quality(name, path):
-    m = mesh.load_mesh(path)
-    pts, _, _ = mesh.surface_sample(m, 400, np.random.default_rng(0))
-    fid, dense = measure_mesh_surface(m, pts)
-    even, fid, cover = record(name, "surface", pts, fid, dense)
+@functools.cache
+def measured(name: str, mode: str) -> Row:
+    """The row of case (name, mode), computed once per session whichever test asks first.
+
+    A cache, not a list the tests append to: every test (and the table) gets its rows
+    whatever ran before it, so no test depends on the order or on the others running.
+    """
+    pts, fid, dense = CASES[name, mode]()
+    return metrics(name, mode.removeprefix("primitive "), pts, fid, dense)
+
+
+@pytest.mark.parametrize("name", [o[0] for o in OUTLINES])
+def test_outline_quality(name):
+    _, _, _, even, fid, cover = measured(name, "outline")
     assert even >= 0.8
     assert fid <= 0.01
     assert cover <= 1.5
 
 
-@pytest.mark.parametrize("name,path", [MESHES[0], MESHES[1], MESHES[5]], ids=lambda v: str(v))
-def test_mesh_volume_quality(name, path):
-    m = mesh.load_mesh(path)
-    pts = mesh.volume_points(m, 400)
-    fid, dense = measure_mesh_volume(m, pts)
-    even, fid, cover = record(name, "volume", pts, fid, dense)
+@pytest.mark.parametrize("name", [o[0] for o in FILLS])
+def test_fill_quality(name):
+    _, _, _, even, fid, cover = measured(name, "fill")
+    assert even >= 0.8
+    assert fid <= 1e-9  # every target inside the filled region
+    assert cover <= 1.5
+
+
+@pytest.mark.parametrize("name", [m[0] for m in MESHES])
+def test_mesh_surface_quality(name):
+    _, _, _, even, fid, cover = measured(name, "surface")
+    assert even >= 0.8
+    assert fid <= 0.01
+    assert cover <= 1.5
+
+
+@pytest.mark.parametrize("name", [m[0] for m in VOLUMES])
+def test_mesh_volume_quality(name):
+    _, _, _, even, fid, cover = measured(name, "volume")
     assert even >= 0.95  # an FCC lattice
     assert fid <= 1e-9
     assert cover <= 1.5
 
 
-def test_primitive_quality():
-    rows = []
-    loc = local("circle", {"radius": 10.0}, 300)
-    t = np.linspace(0, 2 * np.pi, 20000)
-    ring = np.column_stack([10 * np.cos(t), 10 * np.sin(t), 0 * t])
-    fid = np.abs(np.linalg.norm(loc.points, axis=1) - 10).max() / 20
-    rows.append(record("circle", "outline", loc.points, fid, ring))
-    loc = local("sphere", {"radius": 10.0}, 400)
-    dense = trimesh.creation.icosphere(subdivisions=5, radius=10.0).vertices
-    fid = np.abs(np.linalg.norm(loc.points, axis=1) - 10).max() / 20
-    rows.append(record("sphere", "surface", loc.points, fid, dense))
-    loc = local("box", {"width": 12.0, "height": 8.0, "depth": 6.0}, 400)
-    b = trimesh.creation.box(extents=(12.0, 8.0, 6.0))
-    fid, dense = measure_mesh_surface(b, loc.points)
-    rows.append(record("box", "surface", loc.points, fid, dense))
-    loc = local("sphere", {"radius": 10.0}, 400, fill="volume")
-    g = np.random.default_rng(1).uniform(-10, 10, (40000, 3))
-    g = g[np.linalg.norm(g, axis=1) <= 10]
-    fid = max(0.0, np.linalg.norm(loc.points, axis=1).max() - 10) / 20
-    rows.append(record("sphere", "volume", loc.points, fid, g))
-    for even, fid, cover in rows:
-        assert even >= 0.8 and fid <= 0.01 and cover <= 1.5
+@pytest.mark.parametrize("name,mode", [(p[0], p[1]) for p in PRIMITIVES])
+def test_primitive_quality(name, mode):
+    _, _, _, even, fid, cover = measured(name, "primitive " + mode)
+    assert even >= 0.8 and fid <= 0.01 and cover <= 1.5
 
 
 def test_random_sampling_baseline_is_uneven():
     """The metric discriminates: area-weighted random points score far below our sampler."""
-    m = mesh.load_mesh(DATA / "torus.stl")
-    pts, _ = trimesh.sample.sample_surface(m, 400, seed=0)
-    pts = np.asarray(pts)
-    fid, dense = measure_mesh_surface(m, pts)
-    even, _, cover = record("torus (random)", "baseline", pts, fid, dense)
+    _, _, _, even, _, cover = measured("torus (random)", "baseline")
     assert even < 0.5
     assert cover > 1.5
 
 
 def test_zz_print_quality_table():
-    """Prints the table (pytest -s); runs last in this file."""
-    if not ROWS:
-        pytest.skip("no rows measured")
+    """Prints the table of every case (pytest -s); self-contained: it measures what it prints
+    (cached, so after the tests above it costs nothing)."""
+    rows = [measured(name, mode) for name, mode in CASES]
     lines = [
         f"{'shape':<18} {'mode':<8} {'N':>5} {'evenness':>9} {'fidelity':>9} {'coverage':>9}",
     ]
-    for name, kind, n, even, fid, cover in ROWS:
+    for name, kind, n, even, fid, cover in rows:
         lines.append(f"{name:<18} {kind:<8} {n:>5} {even:>9.3f} {fid:>8.4%} {cover:>8.2f}x")
     print("\n" + "\n".join(lines))
-    assert all(r[3] > 0 for r in ROWS)
+    assert len(rows) == len(CASES) == 29
+    # Every sampler case beats the random baseline on both evenness and coverage.
+    base = measured("torus (random)", "baseline")
+    for row in rows:
+        if row != base:
+            assert row[3] > 2 * base[3] and row[5] < base[5], row
