@@ -184,7 +184,7 @@ def test_nlp_profile_flies_every_drone_within_its_limits(dx, dz, frac):
 )
 def test_nlp_profile_has_no_overshoot_between_knots():
     b = RateBounds({"max_speed_xy": 0.08}, 0.08**2 * 1e5)  # speed-dominated, near the minimum
-    p = design_profile(0.0, shortest_duration(b), b)
+    p = design_profile(0.0, 13.1087248359375, b)  # its shortest_duration, 1.049 x bang-bang
     assert p is not None and p.kind == "nlp"
     _, _, ds, _ = dense(p, 400_001)
     assert ds.max() <= b.max_rate * (1 + 1e-4)
