@@ -9,7 +9,6 @@ an :class:`~showc.show.InputError` that reads ``FILE:LINE:COL: key.path: message
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from dataclasses import replace
@@ -32,12 +31,28 @@ from showc.show import (
     Location,
     ShapeSpec,
     Show,
+    escaped,
 )
 
 MAX_SHOW_BYTES = 1 << 20  # a show file is text written by a person; 1 MiB is generous
 MAX_DRONES = 50_000
+MAX_SEED = 2**64 - 1
+MAX_NUMBER_CHARS = 100  # a number written with more characters is a typo (or an attack)
+MAX_FORMATIONS = 1_000
+MAX_FORMATION_DRONES = 2_000_000  # formations x drones: shapes, assignments and keyframes
 ASSET_KINDS = {"svg", "mesh"}  # shape kinds whose value is a file path
 SHAPE_SIDE_KEYS = {"plane", "mode", "fill"}
+SHAPE_KINDS = ("circle", "line", "grid", "sphere", "box", "text", "svg", "mesh")
+# Primitives whose own parameters set their size: `size` beside them would silently override.
+SIZED_KINDS = {
+    "circle": ("radius",),
+    "line": ("length",),
+    "grid": ("width", "height"),
+    "sphere": ("radius",),
+    "box": ("width", "height", "depth"),
+}
+# Spelling variants too far apart to be suggested as typos.
+_SYNONYMS = {"colour": "color", "centre": "center", "rotation": "rotate"}
 
 # Scalars are strict (no "3" -> 3, no true -> 1.0); containers are lax so YAML lists fill tuples.
 # Lengths, times and coordinates are bounded by MAX_EXTENT (100 km / 1e5 s): anything larger
@@ -91,9 +106,6 @@ class _Controller(_Model):
     delta: NonNeg = 1.0
 
 
-Color = Str | tuple[Int, Int, Int]
-
-
 class _Formation(_Model):
     name: Str = Field(min_length=1)
     at: Pos
@@ -102,29 +114,100 @@ class _Formation(_Model):
     center: Vec3 = (0.0, 0.0, 50.0)
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
-    color: Color | None = None
+    color: Any = None  # checked by parse_color: one message for every wrong form
 
 
 class _Show(_Model):
     show: Str = Field(min_length=1)
     drones: Int = Field(ge=1, le=MAX_DRONES)
-    seed: Int = Field(0, ge=0)
+    seed: Int = Field(0, ge=0, le=MAX_SEED)
     timestep: Annotated[float, Strict(), Field(gt=0, le=0.5, allow_inf_nan=False)] = 0.05
     export_rate: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 10.0
     home: _Home = _Home()
     limits: _Limits = _Limits()
     controller: _Controller = _Controller()
-    formations: list[_Formation] = Field(min_length=1)
+    formations: list[_Formation] = Field(min_length=1, max_length=MAX_FORMATIONS)
     land: Pos
 
 
-_KNOWN_KEYS = sorted(
-    {
-        name
-        for model in (_Home, _Geofence, _Limits, _Controller, _Formation, _Show)
-        for name in model.model_fields
-    }
-)
+# Where each model sits, for "'drones' belongs at the top level of the show".
+_PLACES: dict[type[_Model], str] = {
+    _Show: "at the top level of the show",
+    _Home: "in home",
+    _Limits: "in limits",
+    _Geofence: "in limits.geofence",
+    _Controller: "in controller",
+    _Formation: "in each formation",
+}
+
+
+def _model_at(path: tuple[Any, ...]) -> type[_Model] | None:
+    """The pydantic model that validates the mapping at data ``path`` (list indices skipped)."""
+    model: type[_Model] = _Show
+    for part in path:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(str(part))
+        if field is None:
+            return None
+        inner = _inner_model(field.annotation)
+        if inner is None:
+            return None
+        model = inner
+    return model
+
+
+def _inner_model(annotation: Any) -> type[_Model] | None:
+    if isinstance(annotation, type) and issubclass(annotation, _Model):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def unknown_key_message(key: str, valid: list[str], parent: str, model: Any = None) -> str:
+    """``unknown key 'KEY' in PARENT`` + a close, different suggestion + the valid keys."""
+    msg = f"unknown key {key!r} in {parent}"  # repr escapes control characters
+    elsewhere = [place for m, place in _PLACES.items() if m is not model and key in m.model_fields]
+    near = [_SYNONYMS[key]] if _SYNONYMS.get(key) in valid else _close(key, valid)
+    if near and near[0] != key:
+        msg += f" (did you mean {near[0]!r}?)"
+    elif elsewhere:
+        msg += f" ({key!r} belongs {elsewhere[0]})"
+    return msg + "; valid keys here: " + ", ".join(valid)
+
+
+def _close(word: str, candidates: list[str]) -> list[str]:
+    """The candidate a typo of ``word`` most likely meant: within one edit (a wrong, missing,
+    extra or swapped letter), two for words over six letters; [] when none is that close."""
+    budget = 1 if len(word) <= 6 else 2
+    best = sorted((_edits(word, c), c) for c in candidates if c != word)
+    return [best[0][1]] if best and best[0][0] <= budget else []
+
+
+def _edits(a: str, b: str) -> int:
+    """Optimal-string-alignment distance (Levenshtein plus adjacent swaps); 3 if longer."""
+    if abs(len(a) - len(b)) > 2 or len(a) > 64:
+        return 3
+    d = [[i + j if i * j == 0 else 0 for j in range(len(b) + 1)] for i in range(len(a) + 1)]
+    for i in range(1, len(a) + 1):
+        for j in range(1, len(b) + 1):
+            cost = int(a[i - 1] != b[j - 1])
+            d[i][j] = min(d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                d[i][j] = min(d[i][j], d[i - 2][j - 2] + 1)
+    return d[-1][-1]
+
+
+def _shown_value(value: Any) -> str:
+    """A value for an error message: bounded in length, never raw control characters."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 200:
+        return f"a number of about {int(value.bit_length() * 0.30103)} digits"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
 
 # --------------------------------------------------------------------------- positions
 
@@ -181,7 +264,7 @@ def _keypath(path: tuple[Any, ...]) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + escaped(str(part))
     return out
 
 
@@ -213,9 +296,9 @@ def _validation_error(err: ValidationError, pos: _Positions) -> InputError:
     if kind == "extra_forbidden":
         where = pos.loc(data_path, key=True)
         parent = _keypath(data_path[:-1]) or "the show"
-        msg = f"unknown key '{data_path[-1]}' in {parent}"
-        near = difflib.get_close_matches(str(data_path[-1]), _KNOWN_KEYS, n=1)
-        return InputError(where, msg + (f" (did you mean '{near[0]}'?)" if near else ""))
+        model = _model_at(data_path[:-1])
+        valid = list(model.model_fields) if model is not None else []
+        return InputError(where, unknown_key_message(str(data_path[-1]), valid, parent, model))
     if kind == "missing" and data_path and isinstance(data_path[-1], int):
         where = pos.loc(data_path[:-1])
         return InputError(where, "too few items: give a list like [x, y, z]")
@@ -235,7 +318,7 @@ def _validation_error(err: ValidationError, pos: _Positions) -> InputError:
         msg = msg.replace("input should", "should").replace("value should", "should")
     got = first.get("input")
     if not isinstance(got, dict | list):
-        msg += f", got {got!r}"
+        msg += f", got {_shown_value(got)}"
     return InputError(pos.loc(data_path), msg)
 
 
@@ -268,17 +351,46 @@ def _read_text(path: Path, file: str) -> str:
         raise InputError(where, f"not UTF-8 text (byte {e.start})") from None
 
 
-def _reject_aliases(yaml: YAML, text: str, file: str) -> None:
-    """A show needs no anchors or aliases; refusing them rules out alias bombs ("billion
-    laughs") and recursive documents before anything is expanded."""
-    from ruamel.yaml.events import AliasEvent
+_NUMBER_LIKE = re.compile(r"[-+]?\.?[0-9]")
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+def _scan_events(yaml: YAML, text: str, file: str) -> None:
+    """Refuse, before anything is constructed, what a show never needs and what would cost
+    or crash later: aliases (alias bombs, "billion laughs", recursive documents), numbers
+    written with more than MAX_NUMBER_CHARS characters (Python refuses to convert integers
+    over 4,300 digits, and big ints cost quadratic time downstream) and text that is not
+    valid Unicode (lone surrogates from ``"\\ud800"`` escapes cannot be printed or used as
+    file names)."""
+    from ruamel.yaml.events import AliasEvent, ScalarEvent
 
     for event in yaml.parse(text):
+        m = event.start_mark
         if isinstance(event, AliasEvent):
-            m = event.start_mark
             raise InputError(
                 Location(file, m.line + 1, m.column + 1),
-                f"YAML aliases (*{event.anchor}) are not allowed in a show file",
+                f"YAML aliases (*{escaped(str(event.anchor))}) are not allowed in a show file",
+            )
+        if not isinstance(event, ScalarEvent):
+            continue
+        value = event.value
+        if (
+            event.style is None
+            and len(value) > MAX_NUMBER_CHARS
+            and _NUMBER_LIKE.match(value)
+            and not re.search(r"\s", value)
+        ):
+            raise InputError(
+                Location(file, m.line + 1, m.column + 1),
+                f"a number written with {len(value):,} characters (at most {MAX_NUMBER_CHARS}); "
+                "quote it if it is text",
+            )
+        bad = _SURROGATE.search(value)
+        if bad is not None:
+            raise InputError(
+                Location(file, m.line + 1, m.column + 1),
+                f"text with a lone surrogate {escaped(bad.group())} is not valid Unicode "
+                "(write a character beyond U+FFFF as \\U0001F600, not as a surrogate pair)",
             )
 
 
@@ -286,7 +398,7 @@ def _load_yaml(text: str, file: str) -> Any:
     yaml = YAML(typ="rt")
     yaml.allow_duplicate_keys = False
     try:
-        _reject_aliases(yaml, text, file)
+        _scan_events(yaml, text, file)
         return yaml.load(text)
     except RecursionError:
         raise InputError(Location(file, 1, 1), "YAML nested too deeply") from None
@@ -300,22 +412,34 @@ def _load_yaml(text: str, file: str) -> Any:
         raise InputError(Location(file, line, col), problem) from None
     except YAMLError as e:
         raise InputError(Location(file, 1, 1), f"invalid YAML: {e}") from None
+    except ValueError as e:  # a scalar the constructor cannot convert; the scan names most
+        raise InputError(Location(file, 1, 1), f"invalid YAML value: {e}") from None
+
+
+COLOR_FORMS = "'#rgb', '#rrggbb' or [r, g, b] with whole numbers 0-255"
 
 
 def parse_color(value: Any) -> tuple[int, int, int]:
-    """``"#rrggbb"``/``"#rgb"`` or ``[r, g, b]`` (0..255) -> (r, g, b); ValueError if neither."""
+    """``"#rrggbb"``/``"#rgb"`` or ``[r, g, b]`` (whole numbers 0..255) -> (r, g, b).
+
+    Raises ValueError with one message that lists the accepted forms."""
+    rgb: tuple[int, int, int] | None = None
     if isinstance(value, str):
         m = re.fullmatch(r"#([0-9a-fA-F]{6}|[0-9a-fA-F]{3})", value.strip())
-        if not m:
-            raise ValueError(f"colour {value!r} is not '#rrggbb'")
-        h = m.group(1)
-        if len(h) == 3:
-            h = "".join(c * 2 for c in h)
-        return (int(h[0:2], 16), int(h[2:4], 16), int(h[4:6], 16))
-    r, g, b = value
-    if not all(0 <= c <= 255 for c in (r, g, b)):
-        raise ValueError(f"colour {list(value)} has a channel outside 0..255")
-    return (int(r), int(g), int(b))
+        if m:
+            h = m.group(1)
+            if len(h) == 3:
+                h = "".join(c * 2 for c in h)
+            rgb = (int(h[0:2], 16), int(h[2:4], 16), int(h[4:6], 16))
+    elif (
+        isinstance(value, list | tuple)
+        and len(value) == 3
+        and all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)
+    ):
+        rgb = (int(value[0]), int(value[1]), int(value[2]))
+    if rgb is None:
+        raise ValueError(f"colour should be {COLOR_FORMS}, got {_shown_value(value)}")
+    return rgb
 
 
 def _shape_spec(
@@ -326,8 +450,21 @@ def _shape_spec(
         if not isinstance(k, str):
             raise InputError(pos.loc(path), f"shape keys must be names, got {k!r}")
     kinds = [k for k in raw if k not in SHAPE_SIDE_KEYS]
+    strays = [k for k in kinds if k not in SHAPE_KINDS]
+    if strays and len(kinds) > 1:  # a kind and a mistyped side key: name the stray key
+        valid = [*sorted(SHAPE_SIDE_KEYS), "one shape kind (" + ", ".join(SHAPE_KINDS) + ")"]
+        near = _close(strays[0], sorted(SHAPE_SIDE_KEYS))
+        msg = f"unknown key {strays[0]!r} in {_keypath(path)}"
+        msg += f" (did you mean {near[0]!r}?)" if near else ""
+        raise InputError(
+            pos.loc((*path, strays[0]), key=True), msg + "; valid keys here: " + ", ".join(valid)
+        )
     if len(kinds) != 1:
-        what = "no shape kind" if not kinds else f"several shape kinds ({', '.join(kinds)})"
+        what = (
+            "no shape kind"
+            if not kinds
+            else f"several shape kinds ({', '.join(escaped(k) for k in kinds)})"
+        )
         raise InputError(
             pos.loc(path), f"{what}: give exactly one, e.g. {{circle: {{radius: 20}}}}"
         )
@@ -381,18 +518,29 @@ def _shape_spec(
 
 
 def _resolve_asset(rel: str, base_dir: Path, where: Location) -> Path:
+    quoted = repr(rel)  # repr escapes control characters and surrogates
+    if _SURROGATE.search(rel):
+        raise InputError(where, f"asset path {quoted} is not valid Unicode text")
+    if any(not c.isprintable() for c in rel):
+        raise InputError(where, f"asset path {quoted} contains control characters")
     p = Path(rel)
     if p.is_absolute():
-        raise InputError(where, f"asset path {rel!r} must be relative to the show file's folder")
-    full = (base_dir / p).resolve()
+        raise InputError(where, f"asset path {quoted} must be relative to the show file's folder")
     try:
+        full = (base_dir / p).resolve()
         full.relative_to(base_dir.resolve())
     except ValueError:
-        raise InputError(where, f"asset path {rel!r} leaves the show file's folder") from None
-    if not full.exists():
-        raise InputError(where, f"asset {rel!r} not found (looked for {full})")
-    if not full.is_file():
-        raise InputError(where, f"asset {rel!r} is not a file")
+        raise InputError(where, f"asset path {quoted} leaves the show file's folder") from None
+    except (OSError, RuntimeError) as e:  # a symlink loop, a name too long
+        raise InputError(where, f"asset path {quoted} cannot be resolved: {e}") from None
+    try:
+        exists, is_file = full.exists(), full.is_file()
+    except OSError as e:
+        raise InputError(where, f"asset {quoted} cannot be read: {e.strerror or e}") from None
+    if not exists:
+        raise InputError(where, f"asset {quoted} not found (looked for {escaped(str(full))})")
+    if not is_file:
+        raise InputError(where, f"asset {quoted} is not a file")
     return full
 
 
@@ -409,6 +557,13 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     except ValidationError as e:
         raise _validation_error(e, pos) from None
 
+    if len(m.formations) * m.drones > MAX_FORMATION_DRONES:
+        raise InputError(
+            pos.loc(("formations",)),
+            f"{len(m.formations)} formations x {m.drones:,} drones is over the "
+            f"{MAX_FORMATION_DRONES:,} drone-targets this compiler plans; use fewer formations "
+            "or drones",
+        )
     formations: list[Formation] = []
     assets: list[Path] = []
     names: set[str] = set()
@@ -431,6 +586,15 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
                 raise InputError(
                     pos.loc(fpath), f"'size' is required for {spec.kind} shapes (m, largest extent)"
                 )
+        given = [k for k in SIZED_KINDS.get(spec.kind, ()) if k in spec.params]
+        if f.size is not None and given:
+            dims = spec.loc(given[0])
+            raise InputError(
+                pos.loc((*fpath, "size")),
+                f"size and {spec.kind} {given[0]} (line {dims.line if dims else '?'}) both set "
+                f"the {spec.kind}'s size; give only one: remove 'size' (it is for text, svg "
+                "and mesh shapes) or the dimension",
+            )
         color = None
         if f.color is not None:
             try:
@@ -499,6 +663,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
             polygon=tuple(tuple(p) for p in g.polygon) if g.polygon else None,
         )
     limits = Limits(**{**lim.model_dump(exclude={"geofence"}), "geofence": geofence})
+    _check_cost(m, pos)
     return Show(
         name=m.show,
         drones=m.drones,
@@ -512,6 +677,18 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
         controller=controller,
         assets=tuple(dict.fromkeys(assets)),
     )
+
+
+def _check_cost(m: _Show, pos: _Positions) -> None:
+    """Refuse a show whose simulation would cost more than the compiler allows (steps x
+    drones, frames x drones) now, before any shape is sampled or drone assigned."""
+    from showc.simulate import SimSettings, _check_size
+
+    frames = math.floor(m.land * m.export_rate) + 2
+    try:
+        _check_size(m.land, frames, m.drones, m.timestep, SimSettings())
+    except InputError as e:
+        raise InputError(pos.loc(("land",)), e.message) from None
 
 
 def load_show(path: str | Path) -> Show:

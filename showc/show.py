@@ -47,13 +47,25 @@ class Location:
         return f"{head}: {self.key}" if self.key else head
 
 
+def escaped(text: str) -> str:
+    """``text`` with every non-printable character (control characters, lone surrogates,
+    bidi overrides) written as its Python escape, so file content never reaches a terminal
+    raw. Idempotent on printable text."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class InputError(ShowcError):
-    """Invalid input, reported as ``FILE:LINE:COL: key.path: what is wrong``."""
+    """Invalid input, reported as ``FILE:LINE:COL: key.path: what is wrong``.
+
+    The message and place are stored with non-printable characters escaped (one line,
+    nothing raw from the file)."""
 
     def __init__(self, where: Location | str | None, message: str) -> None:
         self.where = where
-        self.message = message
-        super().__init__(f"{where}: {message}" if where else message)
+        self.message = escaped(message)
+        super().__init__(escaped(f"{where}: {message}") if where else self.message)
 
 
 @dataclass(frozen=True)

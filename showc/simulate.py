@@ -88,9 +88,12 @@ class SimSettings:
     gap_fraction: float = 0.5
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
     # Guards against shows that cannot fit a machine (a typo like land: 1e7 or timestep:
-    # 1e-9): refused with a clear message before anything large is allocated.
+    # 1e-9): refused with a clear message before anything large is allocated. ``max_work``
+    # bounds control steps x (drones + STEP_COST_DRONES): 1e9 is a few minutes (a 50,000-drone,
+    # 15-minute show at 0.05 s fits). Positions: 4 GiB is ~9 GB peak for the whole compile.
     max_steps: int = 100_000_000
-    max_position_bytes: int = 16 << 30  # exported (T, N, 3) float32 positions
+    max_work: float = 1e9
+    max_position_bytes: int = 4 << 30  # exported (T, N, 3) float32 positions
 
 
 # --------------------------------------------------------------------------- time grid
@@ -503,21 +506,38 @@ def _label(plan: FlightPlan, t: float) -> str:
 
 
 # --------------------------------------------------------------------------- simulate
+STEP_COST_DRONES = 500
+"""A control step's fixed cost (Python, neighbour bookkeeping) in drones' worth of work:
+0.07 ms per step at 10 drones, +0.14 us per drone (README, simulator table)."""
+
+
 def _check_size(land: float, frames: int, n: int, timestep: float, settings: SimSettings) -> None:
-    """InputError when the show cannot fit this machine: too many control steps (land / timestep)
-    or exported positions (frames x n x 3 float32) above ``settings.max_position_bytes``."""
-    steps = land / timestep
-    if steps > settings.max_steps:
-        raise InputError(
-            None,
-            f"land = {land:g} s at timestep {timestep:g} s is {steps:.3g} control steps "
-            f"(at most {settings.max_steps:,}): use a longer timestep or a shorter show",
+    """InputError, before anything is allocated, when the show costs more than ``settings``
+    allow: work = (land / timestep + frames) control steps x (n + STEP_COST_DRONES) above
+    ``max_work``, or exported positions (frames x n x 3 float32) above ``max_position_bytes``.
+    The message says what to change (timestep, land, export_rate or the fleet)."""
+    steps = land / timestep + frames  # every frame is also a step boundary
+    work = steps * (n + STEP_COST_DRONES)
+    if steps > settings.max_steps or work > settings.max_work:
+        room = min(settings.max_work / (n + STEP_COST_DRONES), settings.max_steps) - frames
+        need = land / room if room > 0 else math.inf
+        fix = (
+            f"raise timestep to at least {need:.2g} s, or shorten the show (land)"
+            if need <= 0.5  # the show file's largest timestep
+            else "shorten the show (land) or fly fewer drones"
+            + (", and lower export_rate" if room <= 0 else "")
         )
-    need = frames * n * 3 * 4
-    if need > settings.max_position_bytes:
         raise InputError(
             None,
-            f"{frames:,} frames x {n:,} drones needs {need / 2**30:.1f} GiB of positions "
+            f"land = {land:g} s at timestep {timestep:g} s is {steps:,.0f} control steps for "
+            f"{n:,} drone{'s' if n != 1 else ''}, over the budget of {settings.max_work:.2g} "
+            f"(steps x (drones + {STEP_COST_DRONES}), a few minutes of computing): {fix}",
+        )
+    need_bytes = frames * n * 3 * 4
+    if need_bytes > settings.max_position_bytes:
+        raise InputError(
+            None,
+            f"{frames:,} frames x {n:,} drones needs {need_bytes / 2**30:.1f} GiB of positions "
             f"(at most {settings.max_position_bytes / 2**30:.0f} GiB): shorten the show "
             "(land) or lower export_rate",
         )

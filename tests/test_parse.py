@@ -90,7 +90,8 @@ def test_good_show_resolves_assets(tmp_path):
         (
             'color: "#ff8000"',
             "color: orange",
-            r"show\.yaml:9:12: formations\[0\]\.color: colour 'orange'",
+            r"show\.yaml:9:12: formations\[0\]\.color: colour should be '#rgb', '#rrggbb' "
+            r"or \[r, g, b\] with whole numbers 0-255, got 'orange'",
         ),
         (
             "center: [0, 0, 20]",
