@@ -234,7 +234,7 @@ BAD = [
         "bomb.svg: SVG declares XML entities (possible XML bomb); refused for safety",
     ),
     (svg("xxe.svg"), "xxe.svg: SVG declares an external entity (XXE); refused for safety"),
-    (svg("use_bomb.svg"), "use_bomb.svg: over 200000 elements once <use> is expanded; refused"),
+    (svg("use_bomb.svg"), "use_bomb.svg: the drawing is too detailed to read in seconds"),
     (svg("nan.svg"), "nan.svg: NaN or infinite coordinates in <path> d"),
     (svg("binary.svg"), "binary.svg: not an SVG file (binary data)"),
     (mesh("points_only.ply"), "points_only.ply: the mesh has no faces"),
@@ -297,7 +297,7 @@ def test_svg_with_too_many_segments_is_refused(monkeypatch):
     from showc.shapes import svg as svg_mod
 
     monkeypatch.setattr(svg_mod, "MAX_SEGMENTS", 50)
-    with pytest.raises(InputError, match="text_paths.svg: over 50 path segments; simplify"):
+    with pytest.raises(InputError, match="text_paths.svg: over 50 path segments"):
         sample(svg("text_paths.svg"), 50)
 
 

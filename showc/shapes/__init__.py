@@ -122,7 +122,9 @@ def sample_formation(
         raise InputError(spec.loc(), f"{spec.kind}: the shape has zero size")
     points = place.apply(local.points, m, scale, offset)
     colors = _colors(formation, local, n)
-    return Targets(points=points, colors=colors, spacing=min_spacing(points))
+    return Targets(
+        points=points, colors=colors, spacing=min_spacing(points), warnings=local.warnings
+    )
 
 
 def _colors(formation: Formation, local: Local, n: int) -> np.ndarray:

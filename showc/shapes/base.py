@@ -34,12 +34,14 @@ class Local:
     """What a kind's sampler returns, in the shape's local frame (u right, v up, w out).
 
     ``points`` (n, 3); ``colors`` (n, 4) uint8 or None (then the formation colour or
-    white); ``extent`` (M, 3) points whose bounding box stands for the geometry.
+    white); ``extent`` (M, 3) points whose bounding box stands for the geometry;
+    ``warnings`` notes for the designer (passed on to ``Targets.warnings``).
     """
 
     points: np.ndarray
     colors: np.ndarray | None
     extent: np.ndarray
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

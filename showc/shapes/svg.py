@@ -4,7 +4,11 @@ The file is size-capped, checked to be text, and parsed first with ``defusedxml`
 (no entity declarations, no external references, so no XML bomb or XXE); ``<use>``
 expansion is bounded before ``svgelements`` reads it (nested transforms, ``<use>``,
 CSS classes and ``style`` fills, ``<defs>`` skipped, arcs, Béziers, units,
-``viewBox``). Gradient fills fall back to the mean of their stop colours.
+``viewBox``). Gradient fills fall back to the mean of their stop colours. A drawing's cost
+are counted in the raw path data (``<use>`` copies included) before ``svgelements`` parses
+anything, and coordinates and stroke widths must stay finite and under MAX_COORD after
+every transform. Elements that are not drawn (text, images, clip paths, masks...) are
+named in warnings.
 """
 
 from __future__ import annotations
@@ -19,13 +23,28 @@ import numpy as np
 
 from showc.shapes import drawing
 from showc.shapes.base import Local, Param, ShapeKind
-from showc.show import InputError, ShapeSpec
+from showc.show import InputError, ShapeSpec, escaped
 
 MAX_BYTES = 16 * 1024 * 1024
 MAX_ELEMENTS = 200_000  # after <use> expansion
 MAX_VERTICES = 2_000_000  # after flattening curves
 MAX_SEGMENTS = 100_000  # path segments in the whole drawing (parse time ~0.2 ms each)
 FLATTEN_STEPS = 2000  # a curve is flattened to ~1/FLATTEN_STEPS of the drawing's diagonal
+MAX_COORD = 1e9  # drawing units after transforms; larger is a typo (scale(1e200), width="1e300in")
+MIN_DIAG = 1e-6  # drawing units; a smaller drawing cannot be measured reliably
+
+# Elements showc does not draw, and what that means for the designer.
+NOT_DRAWN = {
+    "text": "text is not drawn (convert it to paths)",
+    "image": "images are not drawn",
+    "foreignObject": "foreign objects are not drawn",
+    "video": "video is not drawn",
+    "clipPath": "clip paths are not applied (clipped shapes are drawn whole)",
+    "mask": "masks are not applied (masked shapes are drawn whole)",
+    "filter": "filters are not applied",
+    "marker": "markers are not drawn",
+    "pattern": "pattern fills are drawn grey",
+}
 
 _XLINK = "{http://www.w3.org/1999/xlink}href"
 
@@ -109,17 +128,73 @@ def _check_numbers(root: ElementTree.Element, where: Any, name: str) -> None:
                 raise InputError(where, f"{name}: NaN or infinite coordinates in {label} {attr}")
 
 
+_COMMAND = re.compile(r"[MmZzLlHhVvCcSsQqTtAa][^MmZzLlHhVvCcSsQqTtAa]*")
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+# numbers per segment of each path command (Z closes with one segment)
+_ARITY = {
+    c: n
+    for cs, n in (("MLT", 2), ("HV", 1), ("SQ", 4), ("C", 6), ("A", 7), ("Z", 1))
+    for c in cs + cs.lower()
+}
+# What a drawing costs to read and sample, in units of a straight segment (~35 us): curves
+# are probed and flattened one by one, arcs through svgelements' slow ellipse code, and each
+# subpath or shape is resampled on its own (measured: 3,000 subpaths 3 s, 3,000 rects 5 s, 1,000 circles 4 s).
+COST_CURVE, COST_ARC, COST_PIECE = 5, 20, 60
+MAX_COST = 300_000  # ~10 s to read and sample
+_COST = {c: COST_ARC if c in "Aa" else COST_CURVE if c in "CcSsQqTt" else 1 for c in _ARITY}
+_SHAPE_COST = {  # <rect> (rounded: 4 arcs more), <circle>, <ellipse>, <line>
+    "rect": 4 + COST_PIECE,
+    "circle": 4 * COST_ARC + COST_PIECE,
+    "ellipse": 4 * COST_ARC + COST_PIECE,
+    "line": 1 + COST_PIECE,
+}
+
+
+def path_cost(d: str, stop: int = MAX_COST) -> tuple[int, int]:
+    """(segments, cost) of SVG path data ``d``, implicit repeats included (``L1,1 2,2`` is
+    two segments); counting stops once the cost is over ``stop``, so a 16 MiB path that
+    svgelements would take a minute to parse is refused in a fraction of a second."""
+    segments = cost = 0
+    for m in _COMMAND.finditer(d):
+        chunk = m.group()
+        c = chunk[0]
+        k = max(1, len(_NUMBER.findall(chunk, 1)) // _ARITY[c])
+        segments += k
+        cost += k * _COST[c] + (COST_PIECE if c in "Mm" else 0)
+        if cost > stop:
+            break
+    return segments, cost
+
+
+def _own_cost(el: ElementTree.Element) -> tuple[int, int]:
+    """(segments, cost) of one element, without its children or <use> target."""
+    tag = _local(el.tag)
+    if tag == "path":
+        return path_cost(el.get("d") or "")
+    if tag in ("polyline", "polygon"):
+        k = len(_NUMBER.findall(el.get("points") or "")) // 2 + 1
+        return k, k + COST_PIECE
+    if tag in _SHAPE_COST:
+        rounded = tag == "rect" and (el.get("rx") or el.get("ry"))
+        return 8 if rounded else 4, _SHAPE_COST[tag] + (4 * COST_ARC if rounded else 0)
+    return 0, 0
+
+
 def _local(tag: Any) -> str:
     return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
 
 
 def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
-    """Refuse files whose ``<use>`` references expand beyond MAX_ELEMENTS or loop."""
+    """Refuse files whose ``<use>`` references loop, or expand beyond MAX_ELEMENTS elements,
+    MAX_SEGMENTS path segments or a cost of MAX_COST, counted in the raw XML before any
+    parsing (``<use>`` copies included)."""
     ids = {el.get("id"): el for el in root.iter() if el.get("id")}
-    memo: dict[int, int] = {}
+    memo: dict[int, np.ndarray] = {}
     active: set[int] = set()
+    limit = np.array([MAX_ELEMENTS, MAX_SEGMENTS, MAX_COST])
 
-    def size(el: ElementTree.Element, depth: int) -> int:
+    def size(el: ElementTree.Element, depth: int) -> np.ndarray:
+        """[elements, segments, cost] of ``el`` with its children and <use> targets."""
         key = id(el)
         if key in memo:
             return memo[key]
@@ -128,10 +203,10 @@ def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
         if depth > 200:
             raise InputError(where, f"{name}: elements nested more than 200 deep")
         active.add(key)
-        total = 1
+        total = np.array([1, *_own_cost(el)], dtype=np.int64)
         for child in el:
             total += size(child, depth + 1)
-            if total > MAX_ELEMENTS:
+            if (total > limit).any():
                 break
         if _local(el.tag) == "use":
             ref = (el.get(_XLINK) or el.get("href") or "").lstrip("#")
@@ -139,13 +214,39 @@ def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
                 total += size(ids[ref], depth + 1)
         active.discard(key)
         memo[key] = total
-        if total > MAX_ELEMENTS:
+        if total[0] > MAX_ELEMENTS:
             raise InputError(
                 where, f"{name}: over {MAX_ELEMENTS} elements once <use> is expanded; refused"
+            )
+        if total[1] > MAX_SEGMENTS:
+            raise InputError(
+                where,
+                f"{name}: over {MAX_SEGMENTS:,} path segments (<use> copies included); "
+                "simplify the drawing",
+            )
+        if total[2] > MAX_COST:
+            raise InputError(
+                where,
+                f"{name}: the drawing is too detailed to read in seconds (over {MAX_COST:,} "
+                f"units: a straight segment counts 1, a curve {COST_CURVE}, an arc {COST_ARC}, "
+                f"a subpath or shape {COST_PIECE}, <use> copies included); simplify it",
             )
         return total
 
     size(root, 0)
+
+
+def not_drawn(root: ElementTree.Element, name: str) -> tuple[str, ...]:
+    """One warning per kind of element in the file that showc does not draw or apply."""
+    counts: dict[str, int] = {}
+    for el in root.iter():
+        tag = _local(el.tag)
+        if tag in NOT_DRAWN:
+            counts[tag] = counts.get(tag, 0) + 1
+    return tuple(
+        f"{name}: {n} <{tag}> element{'s' if n > 1 else ''}: {NOT_DRAWN[tag]}"
+        for tag, n in counts.items()
+    )
 
 
 _UNRENDERED = {"mask", "marker", "clipPath", "pattern", "filter"}
@@ -284,11 +385,17 @@ def _flatten(
 
 def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
     """The drawing's visible items in draw order, coordinates flipped to y-up (InputError)."""
+    return load_drawing(path, where)[0]
+
+
+def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tuple[str, ...]]:
+    """(visible items in draw order, y flipped up; warnings naming what is not drawn)."""
     import svgelements as se
 
-    name = Path(path).name
+    name = escaped(Path(path).name)
     data = read_svg(path, where)
     root = ElementTree.fromstring(data)  # already proven safe by defusedxml
+    warnings = not_drawn(root, name)
     gradients = _gradients(root)
     _drop_unrendered(root)
     try:
@@ -344,9 +451,22 @@ def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
     if not raw:
         hint = " (text must be converted to paths)" if texts else ""
         raise InputError(where, f"{name}: no drawable geometry in the SVG{hint}")
+    reach = float(np.max(np.abs(np.concatenate([lo, hi]))))
+    if not reach <= MAX_COORD:
+        raise InputError(
+            where,
+            f"{name}: coordinates reach {reach:.3g} drawing units after transforms, width/height "
+            f"and viewBox (at most {MAX_COORD:g}); check scale() and the units",
+        )
     diag = float(np.linalg.norm(hi - lo))
     if diag <= 0:
         raise InputError(where, f"{name}: the drawing has zero size")
+    if diag < MIN_DIAG:
+        raise InputError(
+            where,
+            f"{name}: the drawing is {diag:.3g} drawing units across (at least {MIN_DIAG:g}); "
+            "check scale() and the units",
+        )
     # flatten curves to 1/FLATTEN_STEPS of the diagonal, coarser if that would exceed
     # the vertex budget (a drawing made of a huge number of long curves)
     tol = max(diag / FLATTEN_STEPS, total_curve / (MAX_VERTICES / 2))
@@ -365,13 +485,19 @@ def load_items(path: Path, where: Any = None) -> list[drawing.Item]:
                 where, f"{name}: over {MAX_VERTICES} vertices once curves are flattened"
             )
         sw = float(getattr(el, "implicit_stroke_width", None) or el.stroke_width or 1.0)
+        if not (np.isfinite(sw) and abs(sw) <= MAX_COORD):
+            raise InputError(
+                where,
+                f"{name}: stroke width {sw:g} in <{_tag(el)}> is not a finite width up to "
+                f"{MAX_COORD:g} drawing units",
+            )
         rule = str(el.values.get("fill-rule", "nonzero")).strip()
         items.append(
             drawing.Item(
                 tuple(flipped), fill, stroke, sw, "evenodd" if rule == "evenodd" else "nonzero"
             )
         )
-    return items
+    return items, warnings
 
 
 def _tag(el: Any) -> str:
@@ -383,17 +509,21 @@ def _tag(el: Any) -> str:
 def sample_svg(spec: ShapeSpec, params: dict[str, Any], n: int, rng: np.random.Generator) -> Local:
     path = params["path"]
     where = spec.loc("path")
-    items = load_items(path, where)
+    items, warnings = load_drawing(path, where)
     try:
         if spec.mode == "fill":
             pts, colors = drawing.sample_fill(items, n)
         else:
             pts, colors = drawing.sample_outline(items, n)
     except drawing.DrawingError as exc:
-        raise InputError(where, f"{Path(path).name}: {exc}") from None
+        raise InputError(where, f"{escaped(Path(path).name)}: {exc}") from None
     extent = np.vstack([np.asarray(p) for it in items for p, _ in it.subpaths])
+    lo, hi = extent.min(axis=0), extent.max(axis=0)
+    slack = 1e-9 * float(np.ptp(extent, axis=0).max())
+    if ((pts < lo - slack) | (pts > hi + slack)).any():  # filled wide strokes reach beyond
+        extent = np.vstack([extent, pts])
     pad = np.zeros((len(extent), 1))
-    return Local(np.column_stack([pts, np.zeros(n)]), colors, np.hstack([extent, pad]))
+    return Local(np.column_stack([pts, np.zeros(n)]), colors, np.hstack([extent, pad]), warnings)
 
 
 KIND = ShapeKind(
