@@ -1,9 +1,14 @@
-"""Mesh shapes (trimesh: STL, OBJ, PLY, GLB/GLTF, OFF...): surface or volume targets.
+"""Mesh shapes (trimesh: STL, OBJ, PLY, GLB/GLTF, OFF, 3MF, DAE): surface or volume targets.
 
 ``fill: surface`` spreads drones evenly over the surface (area-weighted dense
 candidates, a stratified start, then repulsion projected onto the surface);
 ``fill: volume`` puts them on a face-centred cubic lattice inside a watertight mesh.
 Colours come from the mesh's vertex or face colours or its texture, when present.
+
+Costs are bounded before the expensive step (:mod:`showc.shapes.mesh_guard`): the file
+size, faces over every instance of the scene graph (from the file's own structure, then
+again before the instances are concatenated), a 3MF's unzipped size, XML entities, texture
+pixels (before decoding) and the files a glTF/OBJ/DAE refers to.
 """
 
 from __future__ import annotations
@@ -14,70 +19,77 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from showc.shapes import mesh_guard
 from showc.shapes.base import Local, Param, ShapeKind
 from showc.shapes.sampling import fcc_lattice, lattice_fit, relax
-from showc.show import InputError, ShapeSpec
+from showc.show import InputError, ShapeSpec, escaped
 
-MAX_BYTES = 256 * 1024 * 1024  # refuse larger mesh files
-MAX_FACES = 5_000_000
+MAX_BYTES = mesh_guard.MAX_BYTES  # refuse larger mesh files (and more unzipped 3MF content)
+MAX_FACES = mesh_guard.MAX_FACES
 FORMATS = ("stl", "obj", "ply", "glb", "gltf", "off", "3mf", "dae")
 
 
 def load_mesh(path: Path, where: Any = None):
     """Read ``path`` into one ``trimesh.Trimesh`` (scenes are flattened), checked.
 
-    Raises InputError for a file that is too large, unreadable, empty, without faces
-    or with non-finite coordinates.
+    Raises InputError for a file that is too large (in bytes, unzipped, faces over all
+    instances, texture pixels), unreadable, empty, without faces or with non-finite
+    coordinates.
     """
     import trimesh
 
     path = Path(path)
+    name = escaped(path.name)
     ext = path.suffix.lower().lstrip(".")
     if ext not in FORMATS:
         raise InputError(
-            where, f"{path.name}: unsupported mesh format '.{ext}' (use: {', '.join(FORMATS)})"
+            where, f"{name}: unsupported mesh format '.{ext}' (use: {', '.join(FORMATS)})"
         )
     size = path.stat().st_size
     if size > MAX_BYTES:
         raise InputError(
             where,
-            f"{path.name}: mesh file is {size / 2**20:.0f} MiB, over the {MAX_BYTES // 2**20} MiB limit",
+            f"{name}: mesh file is {size / 2**20:.0f} MiB, over the {MAX_BYTES // 2**20} MiB limit",
         )
     if size == 0:
-        raise InputError(where, f"{path.name}: mesh file is empty")
+        raise InputError(where, f"{name}: mesh file is empty")
+    mesh_guard.check_file(path, ext, where, name)
     try:
-        loaded = trimesh.load(str(path), force="mesh", process=False)
+        scene = trimesh.load_scene(str(path), process=False, resolver=mesh_guard.resolver(path))
+    except Exception as exc:  # trimesh raises many kinds; report them as one line
+        raise InputError(where, f"{name}: cannot read mesh: {_first_line(exc)}") from None
+    mesh_guard.check_scene(scene, where, name)
+    try:
+        loaded = scene.to_mesh()  # what trimesh.load(force="mesh") returns
         if isinstance(loaded, trimesh.Trimesh):
             if not np.isfinite(np.asarray(loaded.vertices, dtype=float)).all():
-                raise InputError(
-                    where, f"{path.name}: the mesh has NaN or infinite vertex coordinates"
-                )
+                raise InputError(where, f"{name}: the mesh has NaN or infinite vertex coordinates")
             # no vertex merging here: it would average per-corner colours across faces
             loaded.remove_unreferenced_vertices()
     except InputError:
         raise
-    except Exception as exc:  # trimesh raises many kinds; report them as one line
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(where, f"{path.name}: cannot read mesh: {msg}") from None
+    except Exception as exc:
+        raise InputError(where, f"{name}: cannot read mesh: {_first_line(exc)}") from None
     if not isinstance(loaded, trimesh.Trimesh):
-        raise InputError(where, f"{path.name}: no triangle mesh in the file")
+        raise InputError(where, f"{name}: no triangle mesh in the file")
     if len(loaded.faces) == 0:
-        raise InputError(
-            where, f"{path.name}: the mesh has no faces (a point cloud or empty file?)"
-        )
+        raise InputError(where, f"{name}: the mesh has no faces (a point cloud or empty file?)")
     if len(loaded.faces) > MAX_FACES:
-        raise InputError(
-            where, f"{path.name}: {len(loaded.faces)} faces, over the {MAX_FACES} limit"
-        )
+        raise InputError(where, f"{name}: {len(loaded.faces)} faces, over the {MAX_FACES} limit")
     if not np.isfinite(loaded.vertices).all():
-        raise InputError(where, f"{path.name}: the mesh has NaN or infinite vertex coordinates")
+        raise InputError(where, f"{name}: the mesh has NaN or infinite vertex coordinates")
     with np.errstate(over="ignore", invalid="ignore"):
         extent_ok = np.isfinite(np.ptp(loaded.vertices, axis=0)).all() and np.isfinite(loaded.area)
     if not extent_ok or np.abs(loaded.vertices).max() > 1e150:
-        raise InputError(where, f"{path.name}: the mesh coordinates are too large to measure")
+        raise InputError(where, f"{name}: the mesh coordinates are too large to measure")
     if loaded.area <= 0:
-        raise InputError(where, f"{path.name}: the mesh has zero surface area")
+        raise InputError(where, f"{name}: the mesh has zero surface area")
     return loaded
+
+
+def _first_line(exc: Exception) -> str:
+    text = str(exc).strip()
+    return escaped(text.splitlines()[0][:200]) if text else type(exc).__name__
 
 
 def mesh_colors(m) -> tuple[str, np.ndarray | None]:
@@ -309,5 +321,5 @@ KIND = ShapeKind(
     {"path": Param("path")},
     fills=("surface", "volume"),
     needs_size=True,
-    doc="mesh file: STL, OBJ, PLY, GLB/GLTF, OFF",
+    doc="mesh file: STL, OBJ, PLY, GLB/GLTF, OFF, 3MF, DAE",
 )
