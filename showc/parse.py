@@ -247,11 +247,15 @@ class _Positions:
             last = i == len(path) - 1
             if isinstance(node, CommentedMap) and part in node:
                 pos = node.lc.key(part) if (key and last) else node.lc.value(part)
-                line, col = pos[0] + 1, pos[1] + 1
+                if pos is None or node[part] is None:  # an empty value: point at its key
+                    pos = node.lc.key(part)
+                if pos:
+                    line, col = pos[0] + 1, pos[1] + 1
                 node = node[part]
             elif isinstance(node, CommentedSeq) and isinstance(part, int) and part < len(node):
                 pos = node.lc.item(part)
-                line, col = pos[0] + 1, pos[1] + 1
+                if pos:
+                    line, col = pos[0] + 1, pos[1] + 1
                 node = node[part]
             else:
                 break
@@ -357,7 +361,7 @@ _SURROGATE = re.compile("[\ud800-\udfff]")
 
 def _scan_events(yaml: YAML, text: str, file: str) -> None:
     """Refuse, before anything is constructed, what a show never needs and what would cost
-    or crash later: aliases (alias bombs, "billion laughs", recursive documents), numbers
+    or crash later: anchors and aliases (alias bombs, "billion laughs", recursive documents), numbers
     written with more than MAX_NUMBER_CHARS characters (Python refuses to convert integers
     over 4,300 digits, and big ints cost quadratic time downstream) and text that is not
     valid Unicode (lone surrogates from ``"\\ud800"`` escapes cannot be printed or used as
@@ -370,6 +374,11 @@ def _scan_events(yaml: YAML, text: str, file: str) -> None:
             raise InputError(
                 Location(file, m.line + 1, m.column + 1),
                 f"YAML aliases (*{escaped(str(event.anchor))}) are not allowed in a show file",
+            )
+        if getattr(event, "anchor", None) is not None:  # useless without aliases; ruamel
+            raise InputError(  # would print a warning for a reused one
+                Location(file, m.line + 1, m.column + 1),
+                f"YAML anchors (&{escaped(str(event.anchor))}) are not allowed in a show file",
             )
         if not isinstance(event, ScalarEvent):
             continue

@@ -137,7 +137,9 @@ def _gltf(path: Path, ext: str, where: Any, name: str) -> None:
     except InputError:
         raise
     except (ValueError, KeyError, IndexError, TypeError, AttributeError, OverflowError) as exc:
-        raise InputError(where, f"{name}: not a valid glTF file ({exc})") from None
+        raise InputError(
+            where, f"{name}: cannot read mesh: not a valid glTF file ({exc})"
+        ) from None
     _limit(1, sum(mesh_faces), where, name)  # every mesh is built once, used or not
     expand(own, children, roots, where, name)
 
@@ -242,7 +244,7 @@ def _xml(data: bytes | Path, where: Any, name: str) -> _Structure:
             where, f"{name}: the file declares XML entities; refused for safety"
         ) from None
     except (SAXException, ValueError) as exc:
-        raise InputError(where, f"{name}: not valid XML ({exc})") from None
+        raise InputError(where, f"{name}: cannot read mesh: not valid XML ({exc})") from None
     return handler
 
 
@@ -265,7 +267,9 @@ def _threemf(path: Path, where: Any, name: str) -> None:
                     if info.filename.lower().endswith(".model"):
                         expand(*handler.graph(), where, name)
     except zipfile.BadZipFile:
-        raise InputError(where, f"{name}: not a 3MF file (not a zip archive)") from None
+        raise InputError(
+            where, f"{name}: cannot read mesh: not a 3MF file (not a zip archive)"
+        ) from None
 
 
 def check_file(path: Path, ext: str, where: Any, name: str) -> None:

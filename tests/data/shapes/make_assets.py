@@ -33,6 +33,76 @@ def text_d(text: str, scale: float, x0: float, y0: float) -> str:
     return " ".join(parts)
 
 
+# A regular octahedron (closed, 8 faces, outward winding): vertices +-x, +-y, +-z.
+OCTA_V = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+OCTA_F = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
+
+
+def make_3mf_dae() -> None:
+    """octa.3mf and octa.dae, written by hand (not by trimesh's exporters) so that loading
+    them tests trimesh's readers and their dependencies (lxml, networkx, pycollada)."""
+    import zipfile
+
+    verts = "".join(f'<vertex x="{x}" y="{y}" z="{z}"/>' for x, y, z in OCTA_V)
+    tris = "".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>' for a, b, c in OCTA_F)
+    model = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<model unit="millimeter" xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02">'
+        f'<resources><object id="1" type="model"><mesh><vertices>{verts}</vertices>'
+        f"<triangles>{tris}</triangles></mesh></object></resources>"
+        '<build><item objectid="1"/></build></model>\n'
+    )
+    rels = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
+        '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
+        'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>\n'
+    )
+    types = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
+        '<Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
+        '<Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
+        "</Types>\n"
+    )
+    with zipfile.ZipFile(HERE / "octa.3mf", "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, text in (
+            ("[Content_Types].xml", types),
+            ("_rels/.rels", rels),
+            ("3D/3dmodel.model", model),
+        ):
+            zf.writestr(zipfile.ZipInfo(name, date_time=(2024, 1, 1, 0, 0, 0)), text)
+
+    floats = " ".join(f"{c}" for v in OCTA_V for c in v)
+    idx = " ".join(str(i) for f in OCTA_F for i in f)
+    (HERE / "octa.dae").write_text(
+        '<?xml version="1.0" encoding="utf-8"?>\n'
+        '<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">\n'
+        "<asset><up_axis>Z_UP</up_axis></asset>\n"
+        '<library_effects><effect id="red-fx"><profile_COMMON><technique sid="common"><lambert>'
+        "<diffuse><color>1 0 0 1</color></diffuse></lambert></technique></profile_COMMON>"
+        "</effect></library_effects>\n"
+        '<library_materials><material id="red"><instance_effect url="#red-fx"/></material>'
+        "</library_materials>\n"
+        '<library_geometries><geometry id="octa"><mesh>\n'
+        f'<source id="octa-pos"><float_array id="octa-pos-array" count="{3 * len(OCTA_V)}">'
+        f"{floats}</float_array><technique_common>"
+        f'<accessor source="#octa-pos-array" count="{len(OCTA_V)}" stride="3">'
+        '<param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>'
+        "</accessor></technique_common></source>\n"
+        '<vertices id="octa-vtx"><input semantic="POSITION" source="#octa-pos"/></vertices>\n'
+        f'<triangles material="mat" count="{len(OCTA_F)}">'
+        f'<input semantic="VERTEX" source="#octa-vtx" offset="0"/><p>{idx}</p></triangles>\n'
+        "</mesh></geometry></library_geometries>\n"
+        '<library_visual_scenes><visual_scene id="scene"><node id="octa-node">'
+        '<instance_geometry url="#octa"><bind_material><technique_common>'
+        '<instance_material symbol="mat" target="#red"/></technique_common></bind_material>'
+        "</instance_geometry></node></visual_scene></library_visual_scenes>\n"
+        '<scene><instance_visual_scene url="#scene"/></scene>\n'
+        "</COLLADA>\n"
+    )
+
+
 def main() -> None:
     (HERE / "star.svg").write_text(
         '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100" width="100mm" height="100mm">\n'
@@ -207,6 +277,7 @@ def main() -> None:
     (HERE / "nan.obj").write_text(
         "v 0 0 0\nv 1 0 0\nv nan 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 2 3 4\nf 1 3 4\n"
     )
+    make_3mf_dae()
 
 
 if __name__ == "__main__":
