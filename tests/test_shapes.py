@@ -388,3 +388,25 @@ def test_fill_with_fewer_drones_than_outline_rings():
         assert pts.shape == (n, 2)
         assert shapely.contains_xy(region.buffer(1e-6), pts[:, 0], pts[:, 1]).all()
     assert min_spacing(planar.fill_region(region, 2)) > 3.0  # one drone per letter
+
+
+# ----------------------------------------------------------------------------- 3MF and DAE
+
+
+@pytest.mark.parametrize("name", ["octa.3mf", "octa.dae"])
+def test_3mf_and_dae_meshes_load(name):
+    """octa.3mf / octa.dae (hand-written by make_assets.py, not by trimesh): the regular
+    octahedron |x| + |y| + |z| = 1. Loading needs trimesh's extras (lxml + networkx for
+    3MF, pycollada for DAE), which a fresh install now has."""
+    from showc.shapes.mesh import load_mesh
+
+    m = load_mesh(DATA / name)
+    assert len(m.faces) == 8 and m.is_watertight
+    assert abs(m.volume) == pytest.approx(4.0 / 3.0)  # analytic: 8 corner simplices of 1/6
+    surface = sample(mesh(name, size=30.0, center=(0.0, 0.0, 0.0), plane="xy"), 120)
+    check_targets(surface, 120)
+    scale = 30.0 / 2.0  # largest extent 2 (from -1 to 1) placed at 30 m
+    assert np.abs(np.abs(surface.points).sum(axis=1) / scale - 1.0).max() < 1e-6  # on the surface
+    volume = sample(mesh(name, size=30.0, center=(0.0, 0.0, 0.0), plane="xy", fill="volume"), 120)
+    check_targets(volume, 120)
+    assert (np.abs(volume.points).sum(axis=1) / scale <= 1.0 + 1e-9).all()  # inside
