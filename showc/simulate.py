@@ -89,8 +89,8 @@ class SimSettings:
     reference: ReferenceSettings = field(default_factory=ReferenceSettings)
     # Guards against shows that cannot fit a machine (a typo like land: 1e7 or timestep:
     # 1e-9): refused with a clear message before anything large is allocated. ``max_work``
-    # bounds control steps x (drones + STEP_COST_DRONES): 1e9 is a few minutes (a 50,000-drone,
-    # 15-minute show at 0.05 s fits). Positions: 4 GiB is ~9 GB peak for the whole compile.
+    # bounds control steps x (drones + STEP_COST_DRONES): 1e9 is a few minutes (50,000 drones
+    # fly 10 minutes at 0.05 s, 20,000 drones 27). Positions: 4 GiB is ~9 GB compile peak.
     max_steps: int = 100_000_000
     max_work: float = 1e9
     max_position_bytes: int = 4 << 30  # exported (T, N, 3) float32 positions
