@@ -220,7 +220,7 @@ def test_sparse_path_is_optimal_and_certified(inst):
 def test_power_knn_is_exact(m, k, seed, spread, flat):
     # The kd tree prunes with plane bounds on the potentials: it must still return exactly the
     # k smallest |q - p|^2 - w of brute force, however rough w is.
-    from showc.assign import _power_knn
+    from showc.assign.kdtree import power_knn
 
     rng = np.random.default_rng(seed)
     p = np.round(rng.uniform(-20, 20, (m, 3)))  # rounded: many ties
@@ -228,7 +228,7 @@ def test_power_knn_is_exact(m, k, seed, spread, flat):
         p[:, 2] = 0.0
     q = rng.uniform(-30, 30, (50, 3))
     w = rng.normal(scale=spread, size=m) + 0.3 * np.einsum("ij,ij->i", p, p)
-    idx = _power_knn(q, p, w, k)
+    idx = power_knn(q, p, w, k)
     brute = ((q[:, None, :] - p[None, :, :]) ** 2).sum(-1) - w[None, :]
     kk = min(k, m)
     got = np.take_along_axis(brute, idx, axis=1)
