@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial.distance import cdist
 
+from benchmarks.assign import instance  # the benchmark's grid -> sphere take-off
 from showc.assign import assign, certify
 from showc.show import InputError
 
@@ -156,19 +157,6 @@ def test_bad_input(starts, goals, message):
         assign(starts, goals)
 
 
-def _grid_to_sphere(n: int) -> tuple[np.ndarray, np.ndarray]:
-    k = int(np.ceil(np.sqrt(n)))
-    ij = np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), -1).reshape(-1, 2)[:n]
-    a = np.column_stack([2.0 * ij, np.zeros(n)])
-    r = np.sqrt(n / np.pi)
-    t = np.arange(n) + 0.5
-    phi, th = np.arccos(1 - 2 * t / n), np.pi * (1 + 5**0.5) * t
-    g = np.column_stack(
-        [r * np.cos(th) * np.sin(phi), r * np.sin(th) * np.sin(phi), 60 + r + r * np.cos(phi)]
-    )
-    return a, g
-
-
 @pytest.mark.parametrize("family", ["clouds", "grid_sphere", "copy", "more_goals"])
 def test_coarse_to_fine_path_matches_dense(family):
     # A small dense_limit forces the multiscale sparse path on a size dense can check.
@@ -178,7 +166,7 @@ def test_coarse_to_fine_path_matches_dense(family):
         a = rng.uniform(0, 17, (n, 3))
         g = rng.uniform(0, 17, (n, 3)) * [1.5, 1, 0.7] + [100, 0, 50]
     elif family == "grid_sphere":
-        a, g = _grid_to_sphere(n)
+        a, g = instance("grid_sphere", n)
     elif family == "copy":
         a = rng.uniform(0, 17, (n, 3))
         g = 1.25 * a + [40, 10, 20]
@@ -241,9 +229,191 @@ def test_power_knn_is_exact(m, k, seed, spread, flat):
 def test_default_path_above_dense_limit_is_certified():
     # The solver a 3,000-drone take-off really uses (no dense cross-check at this size: the
     # all-pairs certificate is the proof).
-    a, g = _grid_to_sphere(3000)
+    a, g = instance("grid_sphere", 3000)
     res = assign(a, g)
     assert "sparse 3000x3000" in res.method
     assert res.certified and certify(a, g, res.perm, res.v).ok
     assert len(np.unique(res.perm)) == 3000
     assert np.array_equal(res.perm, assign(a, g).perm)
+
+
+# --- the compiled kernels, each against an independent computation -----------------------------
+
+
+@SETTINGS
+@given(st.integers(1, 300), st.sampled_from([1, 2, 8]), st.integers(0, 2**32 - 1), st.booleans())
+def test_tree_build_is_a_balanced_median_split(m, leaf, seed, flat):
+    from showc.assign.kdtree import tree_build
+
+    rng = np.random.default_rng(seed)
+    p = np.round(rng.uniform(-20, 20, (m, 3)))  # rounded: ties on the split axis
+    if flat:
+        p[:, 2] = 0.0
+    order, lo, hi, child = tree_build(p, leaf)
+    assert sorted(order.tolist()) == list(range(m))
+    assert (lo[0], hi[0]) == (0, m)
+    leaves = child[:, 0] < 0
+    assert np.all((child[:, 0] < 0) == (child[:, 1] < 0))
+    assert np.all(hi[leaves] - lo[leaves] <= leaf)
+    tiles = [np.arange(a, b) for a, b in zip(lo[leaves], hi[leaves], strict=True)]
+    assert np.array_equal(np.sort(np.concatenate(tiles)), np.arange(m))  # each point once
+    for nd in np.flatnonzero(~leaves):
+        a, b = lo[nd], hi[nd]
+        left, right = child[nd]
+        assert b - a > leaf
+        assert (lo[left], hi[left], lo[right], hi[right]) == (a, (a + b) // 2, (a + b) // 2, b)
+        pts = p[order[a:b]]
+        ax = int(np.argmax(pts.max(axis=0) - pts.min(axis=0)))  # first widest axis
+        assert p[order[a : (a + b) // 2], ax].max() <= p[order[(a + b) // 2 : b], ax].min()
+
+
+@SETTINGS
+@given(
+    st.integers(1, 200),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.0, 1.0, 1e4]),
+    st.sampled_from([1e-3, 5.0, 1e3]),
+)
+def test_tree_bounds_hold_for_every_node_and_query(m, seed, spread, bmax):
+    # The node bound is what makes pruning exact: it must never exceed the true minimum of
+    # |q - p_j|^2 - v_j over the node's points, whatever the potentials and the slope cap.
+    from showc.assign.kdtree import LEAF, node_bound, tree_bounds, tree_build
+
+    rng = np.random.default_rng(seed)
+    p0 = rng.uniform(-20, 20, (m, 3))
+    order, lo, hi, child = tree_build(p0, LEAF)
+    p = np.ascontiguousarray(p0[order])
+    v = rng.normal(scale=spread, size=m) + 0.5 * p[:, 0] - 0.2 * np.einsum("ij,ij->i", p, p)
+    cen, rad, beta, top = tree_bounds(p, v, lo, hi, bmax)
+    q = rng.uniform(-40, 40, (20, 3))
+    scale = 1e-9 * (1.0 + np.abs(v).max() + 4e3)
+    for nd in range(len(lo)):
+        pts, w = p[lo[nd] : hi[nd]], v[lo[nd] : hi[nd]]
+        assert np.all(np.linalg.norm(pts - cen[nd], axis=1) <= rad[nd] * (1 + 1e-12) + 1e-12)
+        assert np.linalg.norm(beta[nd]) <= bmax * (1 + 1e-12)
+        assert np.all(w <= top[nd] + 2.0 * (pts - cen[nd]) @ beta[nd] + scale)
+        true_min = (((q[:, None, :] - pts[None]) ** 2).sum(-1) - w).min(axis=1)
+        for i in range(len(q)):
+            bound = node_bound(q[i, 0], q[i, 1], q[i, 2], nd, cen, rad, beta, top)
+            assert bound <= true_min[i] + scale
+
+
+@SETTINGS
+@given(st.integers(1, 40), st.lists(st.tuples(st.integers(0, 39), st.integers(0, 6)), max_size=120))
+def test_heap_pops_in_distance_then_column_order(m, ops):
+    # Against a dict as the priority queue: a push inserts or lowers a column's distance
+    # (never raises it, as in Dijkstra), a pop (every fourth op) removes the smallest (d, j).
+    from showc.assign.augment import heap_pop, heap_push
+
+    hd, hj, hpos = np.empty(m), np.empty(m, np.int64), np.full(m, -1, np.int64)
+    size, ref = 0, {}
+    for t, (j, d) in enumerate(ops):
+        j = j % m
+        if t % 4 == 3 and ref:
+            want = min((dd, jj) for jj, dd in ref.items())
+            got_j, got_d, size = heap_pop(hd, hj, hpos, size)
+            assert (got_d, got_j) == want
+            del ref[want[1]]
+        elif d < ref.get(j, np.inf):
+            size = heap_push(hd, hj, hpos, size, float(d), j)
+            ref[j] = float(d)
+        assert size == len(ref)
+        assert all(hj[hpos[jj]] == jj and hd[hpos[jj]] == dd for jj, dd in ref.items())
+    while ref:  # drain: the rest come out sorted too
+        want = min((dd, jj) for jj, dd in ref.items())
+        got_j, got_d, size = heap_pop(hd, hj, hpos, size)
+        assert (got_d, got_j) == want
+        del ref[want[1]]
+
+
+def _augment_from_scratch(cost: np.ndarray, mask: np.ndarray, v: np.ndarray):
+    """Run the compiled kernel on the edges ``mask`` (N, M) of ``cost`` with every row free."""
+    from showc.assign.augment import augment
+
+    n, m = cost.shape
+    rows, cols = np.nonzero(mask)
+    indptr = np.searchsorted(rows, np.arange(n + 1))
+    col_of_row, row_of_col = np.full(n, -1, np.int64), np.full(m, -1, np.int64)
+    mcost, v = np.zeros(n), v.astype(np.float64, copy=True)
+    stuck = augment(
+        indptr,
+        cols.astype(np.int64),
+        cost[rows, cols],
+        v,
+        col_of_row,
+        row_of_col,
+        mcost,
+        np.arange(n),
+    )
+    return stuck, col_of_row, row_of_col, mcost, v
+
+
+@SETTINGS
+@given(
+    st.integers(1, 30),
+    st.integers(0, 6),
+    st.integers(1, 8),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.0, 10.0, 1e4]),
+)
+def test_augment_is_optimal_on_a_sparse_graph(n, extra, k, seed, warm):
+    # Each row has k random edges plus i -> i, so a perfect matching exists; the optimum on those
+    # edges comes from dense scipy with the missing edges priced out. Any warm-start v works
+    # when every row starts free; for M > N the potentials must start at 0 (as sparse_solve does).
+    rng = np.random.default_rng(seed)
+    m = n + extra
+    cost = np.round(rng.uniform(0, 50, (n, m)))  # integer costs: many ties
+    mask = np.zeros((n, m), dtype=bool)
+    mask[np.repeat(np.arange(n), k), rng.integers(0, m, n * k)] = True
+    mask[np.arange(n), np.arange(n)] = True
+    v0 = rng.normal(scale=warm, size=m) if m == n else np.zeros(m)
+    stuck, col_of_row, row_of_col, mcost, v = _augment_from_scratch(cost, mask, v0)
+    assert stuck.size == 0
+    assert sorted(col_of_row.tolist()) == sorted(set(col_of_row.tolist()))
+    assert np.all(mask[np.arange(n), col_of_row])
+    assert np.array_equal(row_of_col[col_of_row], np.arange(n))
+    assert np.sum(row_of_col >= 0) == n
+    assert np.array_equal(mcost, cost[np.arange(n), col_of_row])
+    r, c = linear_sum_assignment(np.where(mask, cost, 1e9))
+    assert mcost.sum() == pytest.approx(cost[r, c].sum(), abs=1e-6)
+    # The duals it leaves: reduced costs >= 0 on every edge and 0 on the matching; v <= 0 and
+    # v = 0 on unused goals when M > N (complementary slackness).
+    u = mcost - v[col_of_row]
+    rows, cols = np.nonzero(mask)
+    assert np.all(cost[rows, cols] - v[cols] - u[rows] >= -1e-9 * (1 + np.abs(v).max()))
+    if m > n:
+        assert np.all(v <= 0) and np.all(v[row_of_col < 0] == 0)
+
+
+def test_augment_reports_rows_without_a_free_column():
+    # Hall's condition fails: three rows share the one column 0 (plus row 2 -> column 1).
+    cost = np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 5.0, 0.0]])
+    mask = np.array([[True, False, False], [True, False, False], [True, True, False]])
+    stuck, col_of_row, row_of_col, mcost, _ = _augment_from_scratch(cost, mask, np.zeros(3))
+    assert stuck.tolist() == [1]  # row 0 takes 0, row 1 finds nothing, row 2 shifts to 1
+    assert col_of_row.tolist() == [0, -1, 1] and row_of_col.tolist() == [0, 2, -1]
+    assert mcost[[0, 2]].tolist() == [1.0, 5.0]
+
+
+def test_compiled_kernels_load_from_the_numba_cache(tmp_path):
+    # cache=True must keep working from the package's module files: a second fresh interpreter
+    # loads every kernel from __pycache__ instead of compiling it.
+    import json
+    import subprocess
+    import sys
+
+    script = (
+        "import json, numpy as np\n"
+        "from showc.assign import assign, augment, kdtree\n"
+        "rng = np.random.default_rng(0)\n"
+        "assign(rng.uniform(0, 9, (40, 3)), rng.uniform(0, 9, (45, 3)), dense_limit=8)\n"
+        "ks = [kdtree.tree_build, kdtree.tree_bounds, kdtree.tree_query, augment.augment]\n"
+        "print(json.dumps([[sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values())]"
+        " for f in ks]))\n"
+    )
+    for _ in range(2):  # the first run fills the cache if it is cold
+        out = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, check=True
+        )
+    stats = json.loads(out.stdout.strip().splitlines()[-1])
+    assert all(hits >= 1 and misses == 0 for hits, misses in stats), stats
