@@ -338,7 +338,8 @@ def test_play_advance_speed_and_loop(preview, show):
 
 @settings(max_examples=30, deadline=None)
 @given(
-    start=st.floats(0.0, 40.0),
+    # Before the end: play() at the end restarts from 0 by design (tested on its own).
+    start=st.floats(0.0, 40.0, exclude_max=True),
     speed=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
     steps=st.lists(st.floats(0.0, 3.0), min_size=1, max_size=8),
     loop=st.booleans(),
