@@ -6,16 +6,63 @@ Exit codes: 0 every limit holds, 1 a safety limit is violated, 2 invalid input o
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
+import re
 import sys
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from showc import __version__
 from showc.show import InputError, ShowcError
 
 EXIT_OK, EXIT_UNSAFE, EXIT_INPUT = 0, 1, 2
+EXIT_INTERRUPTED, EXIT_PIPE = 130, 141  # 128 + SIGINT, 128 + SIGPIPE: neither reads as a verdict
+
+
+def _escape(text: str, keep: str = "") -> str:
+    """``text`` safe for a terminal: every character that is not printable (control
+    characters such as ESC or NUL, lone surrogates, bidirectional overrides...) except
+    those in ``keep`` is written as its Python escape (``\\x1b``, ``\\u202e``)."""
+    if text.isprintable():
+        return text
+    out = []
+    for c in text:
+        if c.isprintable() or c in keep:
+            out.append(c)
+        else:
+            o = ord(c)
+            out.append(
+                f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}"
+            )
+    return "".join(out)
+
+
+class _SafeStream:
+    """A text stream that escapes what it is given (``_escape``, newlines kept): names,
+    keys and messages come from files, and must never send escape sequences to the
+    terminal, whichever code prints them."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        self._stream.write(_escape(text, keep="\n"))
+        return len(text)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse quotes the user's arguments in its errors: escape them too."""
+
+    def _print_message(self, message: str, file=None) -> None:
+        super()._print_message(_escape(message, keep="\n") if message else message, file)
 
 
 class _Progress:
@@ -45,10 +92,12 @@ def _progress(args: argparse.Namespace) -> _Progress:
     return _Progress(sys.stderr.isatty() and not getattr(args, "quiet", False))
 
 
-def _compile(path: str, args: argparse.Namespace):
+def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
     from showc.parse import load_show
 
     show = load_show(path)  # validate before importing the heavier stages
+    inputs = [(show.path or Path(path), "the show file")]
+    _refuse_overwriting_inputs(outputs, inputs + [(a, "an asset of the show") for a in show.assets])
     from showc.pipeline import compile_show
 
     prog = _progress(args)
@@ -62,11 +111,13 @@ def _is_mcap(path: str) -> bool:
     return Path(path).suffix.lower() == ".mcap"
 
 
-def _load(path: str, args: argparse.Namespace):
+def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
     """A compiled show (YAML) or a recording (MCAP) with a fresh verification report.
 
     Both have ``name, limits, plan, times, positions, colors, report``. An MCAP is checked
-    against the limits in its own metadata, from the frames it actually holds.
+    against the limits in its own metadata, from the frames it actually holds. ``outputs``
+    (the files the command will write) are refused before any work when one of them is
+    this input: the show file, one of its assets, or the MCAP.
     """
     if _is_mcap(path):
         from dataclasses import replace
@@ -74,6 +125,7 @@ def _load(path: str, args: argparse.Namespace):
         from showc.export import read_mcap
         from showc.verify import verify
 
+        _refuse_overwriting_inputs(outputs, [(Path(path), "the MCAP being read")])
         rec = read_mcap(path)
         return replace(
             rec,
@@ -86,25 +138,60 @@ def _load(path: str, args: argparse.Namespace):
                 name=rec.name,
             ),
         )
-    return _compile(path, args)
+    return _compile(path, args, outputs)
 
 
-def _printable(text: str) -> str:
-    """Names come from files: never let them send escape sequences to the terminal."""
-    return "".join(c if c.isprintable() else "?" for c in text)
+@dataclass(frozen=True)
+class Output:
+    """A path a command writes: a ``file``, or a folder of ``drone_NNNN.csv`` files."""
+
+    path: str
+    csv_folder: bool = False
+
+
+_CSV_NAME = re.compile(r"drone_\d{4,}\.csv")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)  # hard links, bind mounts
+    except (OSError, ValueError):
+        return False
+
+
+def _refuse_overwriting_inputs(
+    outputs: Sequence[Output], inputs: Sequence[tuple[Path, str]]
+) -> None:
+    """ShowcError when a file the command writes is one of its ``(input, description)``
+    (the show file, an asset, an MCAP): the report, plot or export would destroy it."""
+    for out in outputs:
+        target = Path(out.path)
+        for src, what in inputs:
+            src = Path(src)
+            if out.csv_folder:
+                hit = bool(_CSV_NAME.fullmatch(src.name)) and _same_file(src.parent, target)
+            else:
+                hit = _same_file(target, src)
+            if hit:
+                raise ShowcError(
+                    f"{out.path}: refusing to overwrite {src.name}, {what}, with this "
+                    "output; give another path"
+                )
 
 
 def _header(data) -> str:
     n = data.positions.shape[1]
     dur = float(data.times[-1]) if len(data.times) else 0.0
-    return f"{_printable(data.name)}: {n} drones, {dur:.1f} s, {len(data.times)} frames"
+    return f"{_escape(data.name)}: {n} drones, {dur:.1f} s, {len(data.times)} frames"
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
     from showc.export import write_mcap
 
-    compiled = _compile(args.show, args)
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
+    compiled = _compile(args.show, args, [Output(str(out))])
     prog = _progress(args)
     try:
         write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
@@ -151,19 +238,11 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
-def _refuse_overwriting_inputs(outputs: list[str | None], inputs: list[str]) -> None:
-    """A report path that names an input (show file, MCAP) would destroy it: refuse."""
-    given = {Path(f).resolve() for f in inputs}
-    for out in outputs:
-        if out and Path(out).resolve() in given:
-            raise ShowcError(f"{out}: refusing to overwrite an input file with a report")
-
-
 def cmd_check(args: argparse.Namespace) -> int:
-    _refuse_overwriting_inputs([args.junit, args.plot], args.files)
+    outputs = [Output(p) for p in (args.junit, args.plot) if p]
     results = []
     for path in args.files:
-        data = _load(path, args)
+        data = _load(path, args, outputs)
         results.append((path, data, data.report))
     if args.json:
         docs = []
@@ -216,16 +295,20 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     if not (args.csv or args.npz or args.extract):
         raise ShowcError("nothing to export: give --csv DIR, --npz FILE and/or --extract DIR")
+    if args.extract and not _is_mcap(args.file):
+        raise ShowcError("--extract takes a compiled SHOW.mcap")
+    outputs = [Output(args.npz)] if args.npz else []
+    outputs += [Output(args.csv, csv_folder=True)] if args.csv else []
+    if _is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
+        _refuse_overwriting_inputs(outputs, [(Path(args.file), "the MCAP being read")])
+        data = read_mcap(args.file)
+    else:
+        data = _compile(args.file, args, outputs)
     if args.extract:
-        if not _is_mcap(args.file):
-            raise ShowcError("--extract takes a compiled SHOW.mcap")
-        shown = extract_attachments(read_mcap(args.file), Path(args.extract))
+        shown = extract_attachments(data, Path(args.extract))
         print(
             f"extracted the show and its assets to {args.extract}" + (f": {shown}" if shown else "")
         )
-        if not (args.csv or args.npz):
-            return EXIT_OK
-    data = _load(args.file, args)
     if args.csv:
         write_csv(data, Path(args.csv))
         print(f"wrote {data.positions.shape[1]} CSV files to {args.csv}")
@@ -236,10 +319,11 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="showc",
         description="Compile, check, preview and export drone light shows.",
-        epilog="Exit codes: 0 ok, 1 safety limit violated, 2 invalid input or usage.",
+        epilog="Exit codes: 0 ok, 1 safety limit violated, 2 invalid input or usage "
+        "(130 interrupted, 141 output pipe closed).",
     )
     p.add_argument("--version", action="version", version=f"showc {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -273,25 +357,53 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _error(message: str) -> None:
+    """One line on stderr, escaped: file names and messages may hold anything."""
+    print(_escape(message.rstrip("\n")), file=sys.stderr)
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush
+    does not print a second BrokenPipeError."""
+    with contextlib.suppress(AttributeError, OSError, ValueError, io.UnsupportedOperation):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.__stdout__.fileno())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    stdout = sys.stdout
+    sys.stdout = _SafeStream(stdout)
     try:
         return args.func(args)
     except InputError as e:
-        print(str(e), file=sys.stderr)  # FILE:LINE:COL: key: message, as compilers do
+        _error(str(e))  # FILE:LINE:COL: key: message, as compilers do
         return EXIT_INPUT
     except ShowcError as e:
-        print(f"showc: {e}", file=sys.stderr)
+        _error(f"showc: {e}")
         return EXIT_INPUT
+    except BrokenPipeError:  # before OSError, of which it is a subclass
+        _silence_stdout()
+        return EXIT_PIPE
     except OSError as e:  # unreadable input, unwritable output
-        print(f"showc: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        _error(f"showc: {e.filename or ''}: {e.strerror or e}")
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print("showc: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
-        return EXIT_OK
+        _error("showc: interrupted")
+        return EXIT_INTERRUPTED
+    except MemoryError:
+        _error("showc: out of memory (the show or file is too large for this machine)")
+        return EXIT_INPUT
+    except Exception as e:  # noqa: BLE001 - a bug: one line and exit 2, never 1 ("unsafe")
+        first = str(e).splitlines()[0] if str(e) else ""
+        _error(
+            f"showc: internal error: {type(e).__name__}{': ' + first if first else ''} "
+            f"(a bug in showc {__version__}: please report it with the command and its input)"
+        )
+        return EXIT_INPUT
+    finally:
+        sys.stdout = stdout
 
 
 if __name__ == "__main__":
