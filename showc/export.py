@@ -35,12 +35,12 @@ import math
 import os
 import re
 import secrets
-import struct
+import stat
 import zipfile
 import zlib
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -58,8 +58,6 @@ FLIGHTPLAN_MEDIA_TYPE = "application/vnd.showc.flightplan+npz"
 POINT_STRIDE = 16  # bytes per drone: 3 x float32 + 4 x uint8
 CHUNK_SIZE = 8 * 1024 * 1024  # uncompressed bytes per chunk: room for long zstd matches
 MCAP_MAGIC = b"\x89MCAP0\r\n"
-_OP_FOOTER, _FOOTER_LEN = 0x02, 29  # opcode, u64 length, u64 x 2, u32 crc
-_OP_DATA_END, _DATA_END_LEN = 0x0F, 13  # opcode, u64 length, u32 crc
 _NPZ_DATE = (1980, 1, 1, 0, 0, 0)  # fixed zip member date: deterministic NPZ files
 _MEDIA_TYPES = {
     ".yaml": "application/yaml",
@@ -109,6 +107,44 @@ class Recording:
         """Attachment name of the show file, if the file carries it."""
         name = self.metadata.get("source_file", "")
         return name or None
+
+    @property
+    def frame_rate(self) -> float | None:
+        """Frames per second the file states (frame k is at k / rate), None if unstated."""
+        try:
+            rate = json.loads(self.metadata.get("frame_rate", "null"))
+        except ValueError:
+            return None
+        return float(rate) if isinstance(rate, int | float) and not isinstance(rate, bool) else None
+
+
+@dataclass(frozen=True)
+class ReadLimits:
+    """What reading one MCAP may cost, checked before the work starts (an MCAP may come
+    from anyone, and a few kB of zstd or deflate can claim gigabytes).
+
+    ``max_drones`` as in a show file (``parse.MAX_DRONES``); ``max_frames`` the longest
+    show (``land`` <= 1e5 s) at the highest export rate (100 Hz); ``max_frame_bytes`` the
+    frames' positions, T x N x 12 bytes, the simulator's own cap
+    (``SimSettings.max_position_bytes``), so whatever showc writes it reads back.
+    ``max_expansion``: everything decompressed (chunks, flight plan) at most this many
+    times the file's size plus ``expansion_allowance`` bytes (showc's own files expand
+    2-4x). ``max_formations``: what a 1 MiB show file can hold (>= 35 bytes each); the
+    flight plan may have at most ``max(frames, 2 x formations) + 2`` keyframes (showc
+    writes ``2 + 2 x formations`` at most). ``time_tolerance_ns``: how far a frame may lie
+    from its time ``k / frame_rate``.
+    """
+
+    max_drones: int = 50_000
+    max_frames: int = 10_000_001
+    max_frame_bytes: int = 16 << 30
+    max_expansion: float = 64.0
+    expansion_allowance: int = 1 << 20
+    max_formations: int = 30_000
+    time_tolerance_ns: int = 1_000
+
+
+_FRAME_OVERHEAD = 1024  # bytes per /drones message besides its points (record, protobuf)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -377,6 +413,16 @@ def _attachments(compiled: Any) -> tuple[str | None, list[tuple[str, bytes]]]:
     return source_name, out
 
 
+def _export_rate(compiled: Any, times: np.ndarray) -> float | None:
+    """Frames per second: the show's export rate, a recording's own, else 1 / first interval."""
+    rate = getattr(getattr(compiled, "show", None), "export_rate", None)
+    if rate is None:
+        rate = getattr(compiled, "frame_rate", None)
+    if rate is None and times.shape[0] > 1:
+        rate = 1.0 / float(times[1] - times[0])
+    return None if rate is None else float(rate)
+
+
 def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) -> dict[str, str]:
     show = getattr(compiled, "show", None)
     limits: Limits = compiled.limits
@@ -391,9 +437,7 @@ def _metadata(compiled: Any, times: np.ndarray, n: int, source: bytes | None) ->
         "duration": _json(float(times[-1])),
         "topic": TOPIC,
     }
-    rate = getattr(show, "export_rate", None)
-    if rate is None and times.shape[0] > 1:
-        rate = 1.0 / float(np.median(np.diff(times)))
+    rate = _export_rate(compiled, times)
     meta["frame_rate"] = _json(float(rate) if rate is not None else None)
     for f in fields(Limits):
         meta[f"limits.{f.name}"] = _json(_limit_value(getattr(limits, f.name)))
@@ -580,6 +624,10 @@ def write_mcap(
     _refuse_inputs(path, compiled)
     times, positions, colors = _check_frames(compiled)
     ns = _time_ns(times)
+    grid_ns = np.rint(times * 1e9).astype(np.int64)
+    problem = _grid_problem(grid_ns, _export_rate(compiled, times), ReadLimits().time_tolerance_ns)
+    if problem:  # never write a file that read_mcap refuses
+        raise ValueError(problem)
     n = positions.shape[1]
     source_name, attachments = _attachments(compiled)
     source = dict(attachments).get(source_name) if source_name else None
@@ -659,17 +707,20 @@ def write_mcap(
 # --------------------------------------------------------------------------- MCAP reader
 
 
-def read_mcap(path: str | os.PathLike[str]) -> Recording:
+def read_mcap(path: str | os.PathLike[str], limits: ReadLimits = ReadLimits()) -> Recording:
     """Read a showc MCAP file back into a :class:`Recording`.
 
     Raises ``InputError(path, message)`` with a one-line reason for a missing, empty,
-    truncated, corrupted or non-showc file.
+    truncated, corrupted or non-showc file, one that is not a regular file (a FIFO would
+    block, a device never end), one whose frames are not at the frame rate its metadata
+    states, and one that would cost more than ``limits`` allow.
     """
     p = Path(path)
     where = str(p)
     try:
-        with open(p, "rb") as f:
-            return _read(f, where)
+        f = _open_regular(p, where)
+        with f:
+            return _read(f, where, limits)
     except InputError:
         raise
     except FileNotFoundError:
@@ -678,12 +729,44 @@ def read_mcap(path: str | os.PathLike[str]) -> Recording:
         raise InputError(where, "is a directory, not an MCAP file") from None
     except OSError as exc:
         raise InputError(where, f"cannot read: {exc.strerror or exc}") from None
+    except MemoryError:
+        raise InputError(where, "too large to read into this machine's memory") from None
     except Exception as exc:  # noqa: BLE001 - damaged files make the readers raise anything
         reason = str(exc).splitlines()[0] if str(exc) else ""
         raise InputError(
             where,
             f"corrupted MCAP file ({type(exc).__name__}{': ' + reason if reason else ''})",
         ) from None
+
+
+def _not_regular(mode: int) -> str | None:
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a directory, not an MCAP file"
+    if stat.S_ISFIFO(mode):
+        return "is a FIFO (named pipe), not an MCAP file: give a regular file"
+    if stat.S_ISSOCK(mode):
+        return "is a socket, not an MCAP file: give a regular file"
+    return "is a device, not an MCAP file: give a regular file"
+
+
+def _open_regular(p: Path, where: str) -> BinaryIO:
+    """``p`` opened for reading, refused unless a regular file: checked before opening
+    (opening a FIFO blocks) and again on the open file, opened without blocking."""
+    problem = _not_regular(os.stat(p).st_mode)
+    if problem:
+        raise InputError(where, problem)
+    fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    try:
+        problem = _not_regular(os.fstat(fd).st_mode)
+        if problem:
+            raise InputError(where, problem)
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def _crc32(f: BinaryIO, start: int, stop: int) -> int:
@@ -699,34 +782,179 @@ def _crc32(f: BinaryIO, start: int, stop: int) -> int:
     return crc
 
 
-def _check_crcs(f: BinaryIO, size: int, where: str) -> None:
-    """Check the footer's summary CRC and the DataEnd data-section CRC (when written).
+def _check_crcs(f: BinaryIO, size: int, where: str) -> int:
+    """Check the footer, the summary CRC and the data section (its records and its CRC);
+    return the number of chunk records in the data section.
 
-    Together with the chunk CRCs the reader checks, they cover every byte of the file,
-    so any damage (a flipped bit in a header, attachment or index) is reported.
+    The mcap package parses the records (``Footer``, ``DataEnd``, ``StreamReader``) and
+    checks the data-section CRC in its linear pass, but it never checks the footer's
+    summary CRC (its seeking reader reads the summary unchecked), so that one is computed
+    here. With the chunk CRCs the reader checks, every byte of the file is covered.
     """
-    footer_at = size - len(MCAP_MAGIC) - _FOOTER_LEN
+    from mcap.data_stream import ReadDataStream
+    from mcap.opcode import Opcode
+    from mcap.reader import FOOTER_SIZE
+    from mcap.records import Chunk, DataEnd, Footer
+    from mcap.stream_reader import CRCValidationError, StreamReader
+
+    footer_at = size - len(MCAP_MAGIC) - FOOTER_SIZE
     if footer_at < len(MCAP_MAGIC):
         raise InputError(where, "truncated MCAP file (too short for a footer)")
     f.seek(footer_at)
-    footer = f.read(_FOOTER_LEN)
-    opcode, length, summary_start, _offsets_start, summary_crc = struct.unpack("<BQQQI", footer)
-    if opcode != _OP_FOOTER or length != _FOOTER_LEN - 9 or summary_start > footer_at:
+    stream = ReadDataStream(f)
+    if stream.read1() != Opcode.FOOTER or stream.read8() != FOOTER_SIZE - 9:
         raise InputError(where, "corrupted MCAP file (bad footer record)")
-    if summary_start and summary_crc and _crc32(f, summary_start, size - 12) != summary_crc:
+    footer = Footer.read(stream)
+    if footer.summary_start > footer_at:
+        raise InputError(where, "corrupted MCAP file (bad footer record)")
+    crc = footer.summary_crc
+    if footer.summary_start and crc and _crc32(f, footer.summary_start, size - 12) != crc:
         raise InputError(where, "corrupted MCAP file (summary section CRC mismatch)")
-    data_end_at = (summary_start or footer_at) - _DATA_END_LEN
-    if data_end_at < len(MCAP_MAGIC):
-        raise InputError(where, "corrupted MCAP file (no data section end)")
-    f.seek(data_end_at)
-    opcode, length, data_crc = struct.unpack("<BQI", f.read(_DATA_END_LEN))
-    if opcode != _OP_DATA_END or length != 4:
-        raise InputError(where, "corrupted MCAP file (no data section end record)")
-    if data_crc and _crc32(f, 0, data_end_at) != data_crc:
-        raise InputError(where, "corrupted MCAP file (data section CRC mismatch)")
+    f.seek(0)
+    chunks = 0
+    records = StreamReader(f, emit_chunks=True, validate_crcs=True, record_size_limit=size)
+    try:
+        for record in records.records:
+            if isinstance(record, DataEnd):
+                return chunks
+            chunks += isinstance(record, Chunk)
+    except CRCValidationError:
+        raise InputError(where, "corrupted MCAP file (data section CRC mismatch)") from None
+    raise InputError(where, "corrupted MCAP file (no data section end record)")
 
 
-def _read(f: BinaryIO, where: str) -> Recording:
+def _count(meta: Mapping[str, str], key: str, where: str) -> int:
+    text = meta.get(key, "")
+    if not (isinstance(text, str) and 0 < len(text) <= 20 and text.isdigit()):
+        raise InputError(where, f"metadata {key!r} should be a whole number, got {text[:40]!r}")
+    return int(text)
+
+
+def _frame_rate(meta: Mapping[str, str], frames: int, where: str) -> float | None:
+    """The metadata's frame rate (Hz); required (finite, > 0) when there are 2+ frames."""
+    try:
+        rate = json.loads(meta.get("frame_rate", "null"))
+    except ValueError:
+        rate = "?"
+    if rate is None and frames == 1:
+        return None
+    if isinstance(rate, bool) or not isinstance(rate, int | float) or not 0 < rate < math.inf:
+        raise InputError(where, f"metadata frame_rate should be a number > 0, got {rate!r}")
+    return float(rate)
+
+
+def _grid_problem(times_ns: np.ndarray, rate: float | None, tol: int) -> str | None:
+    """Why ``times_ns`` (T,) int64 ns is not the simulator's time grid, or None: frame k at
+    k / rate (within ``tol`` ns), the last one optionally earlier (at ``land``). The
+    acceleration check reads the frames, so it would depend on how they are spaced."""
+    if times_ns.size < 2:
+        return None
+    if rate is None or not 0 < rate < math.inf:
+        return f"{times_ns.size} frames need a frame rate, got {rate!r}"
+    grid = np.rint(np.arange(times_ns.size, dtype=np.float64) / rate * 1e9)
+    off = np.abs(times_ns[:-1] - grid[:-1]) > tol
+    if not off.any() and times_ns[-1] <= grid[-1] + tol:
+        return None
+    k = int(np.argmax(off)) if off.any() else times_ns.size - 1
+    return (
+        f"frame {k} is at {times_ns[k] / 1e9:.9g} s, off the {rate:g} Hz grid "
+        f"({grid[k] / 1e9:.9g} s): frames must be k / frame_rate (plus a final frame at "
+        "land), or acceleration would depend on how they are spaced"
+    )
+
+
+def _check_chunks(f: BinaryIO, summary: Any, chunks: int, budget: int, where: str) -> int:
+    """Bytes all chunks decompress to, checked before any is: at most ``budget``, each
+    chunk's zstd frame no larger than its index states (zstd trusts the frame, not the
+    index), compression zstd or none; every chunk in the file indexed. Returns the total."""
+    import zstandard
+    from mcap.data_stream import ReadDataStream
+    from mcap.opcode import Opcode
+
+    indexes = summary.chunk_indexes
+    if chunks != len(indexes):
+        raise InputError(where, f"summary indexes {len(indexes)} chunks, the file holds {chunks}")
+    total = 0
+    for ci in indexes:
+        if ci.compression not in ("zstd", ""):
+            raise InputError(where, f"chunks compressed with {ci.compression!r}; showc reads zstd")
+        total += ci.uncompressed_size
+    if total > budget:
+        raise InputError(
+            where,
+            f"chunks decompress to {total} bytes, more than the {budget} this file can need "
+            "(its frames, or 64x its size): refusing a compression bomb",
+        )
+    for ci in indexes:
+        f.seek(ci.chunk_start_offset)
+        rec = ReadDataStream(f)
+        if rec.read1() != Opcode.CHUNK:
+            raise InputError(where, "corrupted MCAP file (a chunk index points at no chunk)")
+        rec.read8()  # record length
+        rec.read8(), rec.read8()  # message start and end times
+        size, _crc = rec.read8(), rec.read4()
+        compression = rec.read_prefixed_string()
+        length = rec.read8()
+        if size != ci.uncompressed_size or compression != ci.compression:
+            raise InputError(where, "corrupted MCAP file (a chunk disagrees with its index)")
+        if compression == "zstd":
+            content = zstandard.frame_content_size(rec.read(min(length, 18)))
+            if content > size:  # -1 when unknown: zstd then stops at the stated size
+                raise InputError(
+                    where, f"a chunk decompresses to {content} bytes, its index states {size}"
+                )
+    return total
+
+
+def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str) -> FlightPlan:
+    """The flight-plan NPZ, decompressed within ``budget`` bytes and ``max_keyframes``."""
+    from showc.untrusted import read_npz
+
+    head = 1024  # .npy header
+    k = max_keyframes
+    limits = {
+        "times": k * 8 + head,
+        "positions": k * n * 24 + head,
+        "colors": k * n * 4 + head,
+        "labels": budget,
+    }
+    try:
+        z = read_npz(data, limits, budget=budget)
+    except ValueError as exc:
+        raise InputError(where, f"flight plan attachment: {exc}") from None
+    kinds = {"times": "fiu", "positions": "fiu", "colors": "u", "labels": "US"}
+    for key, allowed in kinds.items():
+        if z[key].dtype.kind not in allowed:
+            raise InputError(where, f"flight plan attachment: {key!r} has type {z[key].dtype}")
+    if z["times"].ndim != 1 or z["times"].size > max_keyframes:
+        raise InputError(
+            where,
+            f"flight plan has {z['times'].size} keyframes; a file of its frames and "
+            f"formations has at most {max_keyframes}",
+        )
+    return FlightPlan(
+        times=z["times"].astype(np.float64),
+        positions=z["positions"].astype(np.float64),
+        colors=z["colors"],
+        labels=tuple(str(s) for s in z["labels"].reshape(-1)),
+    )
+
+
+def _n_formations(meta: Mapping[str, str], limits: ReadLimits, where: str) -> int:
+    try:
+        formations = json.loads(meta.get("formations", "[]"))
+    except ValueError:
+        formations = None
+    if not isinstance(formations, list):
+        raise InputError(where, "metadata 'formations' should be a list")
+    if len(formations) > limits.max_formations:
+        raise InputError(
+            where, f"metadata lists {len(formations)} formations (at most {limits.max_formations})"
+        )
+    return len(formations)
+
+
+def _read(f: BinaryIO, where: str, limits: ReadLimits) -> Recording:
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
 
@@ -739,7 +967,7 @@ def _read(f: BinaryIO, where: str) -> Recording:
     f.seek(size - len(MCAP_MAGIC))
     if size < 2 * len(MCAP_MAGIC) or f.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
         raise InputError(where, "truncated MCAP file (no footer: the write did not finish)")
-    _check_crcs(f, size, where)
+    n_chunks = _check_crcs(f, size, where)
     f.seek(0)
 
     reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
@@ -749,22 +977,39 @@ def _read(f: BinaryIO, where: str) -> Recording:
     meta = next((m.metadata for m in reader.iter_metadata() if m.name == METADATA_NAME), None)
     if meta is None or meta.get("format") != "showc-mcap":
         raise InputError(where, f"not a showc MCAP file (no '{METADATA_NAME}' metadata record)")
-    version = int(meta.get("format_version", "0"))
+    version = _count(meta, "format_version", where)
     if version > FORMAT_VERSION:
         raise InputError(
             where,
             f"written by a newer showc (format {version}; this showc reads up to {FORMAT_VERSION})",
         )
-    n = int(meta["drones"])
-    frames = int(meta["frames"])
+    n = _count(meta, "drones", where)
+    frames = _count(meta, "frames", where)
     if n < 1 or frames < 1:
         raise InputError(where, f"metadata announces {n} drones and {frames} frames")
+    if (
+        n > limits.max_drones
+        or frames > limits.max_frames
+        or frames * n * 12 > limits.max_frame_bytes
+    ):
+        raise InputError(
+            where,
+            f"the metadata announces {frames} frames of {n} drones; showc reads at most "
+            f"{limits.max_drones} drones, {limits.max_frames} frames and "
+            f"{limits.max_frame_bytes >> 30} GiB of positions",
+        )
+    rate = _frame_rate(meta, frames, where)
+    n_formations = _n_formations(meta, limits, where)
     stats = summary.statistics
     if stats is not None and stats.channel_message_counts:  # before allocating (T, N, 3)
         ids = [i for i, ch in summary.channels.items() if ch.topic == TOPIC]
         count = sum(stats.channel_message_counts.get(i, 0) for i in ids)
         if count != frames:
             raise InputError(where, f"{count} frames on {TOPIC}, the metadata announces {frames}")
+    budget = int(limits.max_expansion * size) + limits.expansion_allowance
+    scene = limits.expansion_allowance + 512 * n_formations + len(meta.get("formations", ""))
+    needed = frames * (n * POINT_STRIDE + _FRAME_OVERHEAD) + scene
+    unpacked = _check_chunks(f, summary, n_chunks, min(budget, needed), where)
 
     attachments: dict[str, bytes] = {}
     plan_npz = None
@@ -775,13 +1020,8 @@ def _read(f: BinaryIO, where: str) -> Recording:
             attachments[a.name] = bytes(a.data)
     if plan_npz is None:
         raise InputError(where, f"showc MCAP file lacks its flight plan ({PLAN_ATTACHMENT})")
-    with np.load(io.BytesIO(plan_npz), allow_pickle=False) as z:
-        plan = FlightPlan(
-            times=z["times"],
-            positions=z["positions"],
-            colors=z["colors"],
-            labels=tuple(str(s) for s in z["labels"]),
-        )
+    max_keyframes = max(frames, 2 * n_formations) + 2
+    plan = _read_plan(plan_npz, n, max_keyframes, max(0, budget - unpacked), where)
 
     times_ns = np.empty(frames, dtype=np.int64)
     positions = np.empty((frames, n, 3), dtype=np.float32)
@@ -813,9 +1053,12 @@ def _read(f: BinaryIO, where: str) -> Recording:
         raise InputError(
             where, f"frame {bad} at {times_ns[bad] / 1e9:g} s: frame times must strictly increase"
         )
+    problem = _grid_problem(times_ns, rate, limits.time_tolerance_ns)
+    if problem:
+        raise InputError(where, problem)
 
     try:
-        limits = _limits_from_metadata(meta)
+        recorded = _limits_from_metadata(meta)
     except (ValueError, TypeError) as exc:
         raise InputError(where, f"invalid limits in the showc metadata: {exc}") from None
     try:
@@ -832,7 +1075,7 @@ def _read(f: BinaryIO, where: str) -> Recording:
         raise InputError(where, f"{exc.message} (flight plan attachment)") from None
     return Recording(
         name=meta.get("name", ""),
-        limits=limits,
+        limits=recorded,
         plan=plan,
         times=times_ns / 1e9,
         positions=positions,
@@ -848,22 +1091,16 @@ def extract_attachments(recording: Recording, directory: str | os.PathLike[str])
 
     Each attachment goes to its relative name under ``directory`` (folders created), so
     the extracted show compiles again with nothing else. Returns the path of the show file,
-    or None when the recording carries none. A name that would leave ``directory``
-    (absolute, ``..``) raises ``InputError`` before anything is written.
+    or None when the recording carries none. Only plain files named like a show and its
+    assets are written, never over an existing file or through a symbolic link
+    (:func:`showc.untrusted.extract_files`); any other name raises ``InputError`` before
+    anything is written.
     """
-    root = Path(directory)
-    targets = []
-    for name, data in sorted(recording.attachments.items()):
-        rel = PurePosixPath(name)
-        if not name or rel.is_absolute() or ".." in rel.parts or "\\" in name or ":" in name:
-            raise InputError(name, "attachment name leaves the extraction folder; refusing it")
-        targets.append((root.joinpath(*rel.parts), data))
-    for target, data in targets:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        with _atomic_path(target) as tmp:
-            tmp.write_bytes(data)
+    from showc.untrusted import extract_files
+
     source = recording.source_name
-    return root / source if source and source in recording.attachments else None
+    extract_files(recording.attachments, directory, show_file=source, extra=(PLAN_ATTACHMENT,))
+    return Path(directory) / source if source and source in recording.attachments else None
 
 
 # --------------------------------------------------------------------------- CSV and NPZ
@@ -997,6 +1234,7 @@ def write_npz(data: Any, path: str | os.PathLike[str]) -> None:
 
 __all__ = [
     "FORMAT_VERSION",
+    "ReadLimits",
     "Recording",
     "extract_attachments",
     "read_mcap",

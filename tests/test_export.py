@@ -238,7 +238,7 @@ def test_extraction_refuses_names_that_leave_the_folder(tmp_path, compiled, name
     write_mcap(tmp_path / "x.mcap", compiled)
     rec = read_mcap(tmp_path / "x.mcap")
     evil = dataclasses.replace(rec, attachments={**rec.attachments, name: b"boom"})
-    with pytest.raises(InputError, match="leaves the extraction folder"):
+    with pytest.raises(InputError, match="refusing to extract this attachment"):
         extract_attachments(evil, tmp_path / "out" / "inner")
     assert not (tmp_path / "out").exists()
 
@@ -322,8 +322,10 @@ def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t,
     finite = st.floats(width=32, allow_nan=False, allow_infinity=False)
     positions = data.draw(hnp.arrays(np.float32, (t, n, 3), elements=finite))
     colors = data.draw(hnp.arrays(np.uint8, (t, n, 4)))
-    times = np.cumsum(data.draw(hnp.arrays(np.float64, t, elements=st.floats(0.001, 10.0))))
-    times -= times[0]
+    rate = data.draw(st.floats(0.01, 100.0))  # frames k / rate, the last one maybe earlier
+    times = np.arange(t) / rate
+    if t > 2:
+        times[-1] = times[-2] + data.draw(st.floats(0.01, 1.0)) / rate
     plan = FlightPlan(
         times=np.array([0.0, times[-1]]),
         positions=positions[[0, -1]].astype(np.float64),
