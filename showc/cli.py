@@ -279,8 +279,19 @@ def _write_text(path: Path, text: str) -> None:
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
-    from showc.preview import serve
+    from showc.preview import check_address, serve
 
+    address = check_address(args.host, args.port)  # before loading: a bad address fails fast
+    if address.exposed:
+        where = (
+            f"every network interface ({address.bind})"
+            if address.all_interfaces
+            else f"{address.bind}, an address other machines can reach"
+        )
+        _error(
+            f"showc: warning: --host {args.host} listens on {where}: anyone who can reach "
+            "this machine can watch the preview"
+        )
     data = _load(args.show, args)
 
     def ready(url: str) -> None:
@@ -344,7 +355,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("preview", help="watch the show in a browser")
     v.add_argument("show", metavar="SHOW.yaml|SHOW.mcap")
-    v.add_argument("--host", default="127.0.0.1", help="default 127.0.0.1 (0.0.0.0 to share)")
+    v.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to listen on; default 127.0.0.1 (this machine only); 0.0.0.0 shares "
+        "it with the network",
+    )
     v.add_argument("--port", type=int, default=8080)
     v.set_defaults(func=cmd_preview)
 
@@ -376,7 +392,9 @@ def main(argv: list[str] | None = None) -> int:
     stdout = sys.stdout
     sys.stdout = _SafeStream(stdout)
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit after main returned
+        return code
     except InputError as e:
         _error(str(e))  # FILE:LINE:COL: key: message, as compilers do
         return EXIT_INPUT

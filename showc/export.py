@@ -908,7 +908,7 @@ def _check_chunks(f: BinaryIO, summary: Any, chunks: int, budget: int, where: st
 
 def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str) -> FlightPlan:
     """The flight-plan NPZ, decompressed within ``budget`` bytes and ``max_keyframes``."""
-    from showc.untrusted import read_npz
+    from showc.untrusted import NpzTooLarge, read_npz
 
     head = 1024  # .npy header
     k = max_keyframes
@@ -920,6 +920,14 @@ def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str)
     }
     try:
         z = read_npz(data, limits, budget=budget)
+    except NpzTooLarge as exc:
+        if exc.key == "times" and exc.size > limits["times"]:  # (K,) float64
+            raise InputError(
+                where,
+                f"flight plan has about {(exc.size - 128) // 8} keyframes; a file of its frames and "
+                f"formations has at most {max_keyframes}",
+            ) from None
+        raise InputError(where, f"flight plan attachment: {exc}") from None
     except ValueError as exc:
         raise InputError(where, f"flight plan attachment: {exc}") from None
     kinds = {"times": "fiu", "positions": "fiu", "colors": "u", "labels": "US"}

@@ -165,6 +165,17 @@ def extract_files(
 # --------------------------------------------------------------------------- bounded NPZ
 
 
+class NpzTooLarge(ValueError):
+    """A member of an NPZ would decompress to more than it may: ``key``, ``size`` bytes."""
+
+    def __init__(self, key: str, size: int, limit: int) -> None:
+        self.key, self.size, self.limit = key, size, limit
+        super().__init__(
+            f"{key!r} decompresses to {size} bytes, more than the {limit} this file can "
+            "need: refusing a compression bomb"
+        )
+
+
 def read_npz(data: bytes, limits: Mapping[str, int], *, budget: int) -> dict[str, np.ndarray]:
     """The arrays ``limits`` names (``{key: max bytes of key.npy}``) from the NPZ ``data``.
 
@@ -189,10 +200,7 @@ def read_npz(data: bytes, limits: Mapping[str, int], *, budget: int) -> dict[str
                 raise ValueError(f"{key!r} is compressed with an unsupported method")
             total += info.file_size
             if info.file_size > limit or total > budget:
-                raise ValueError(
-                    f"{key!r} decompresses to {info.file_size} bytes, more than the "
-                    f"{min(limit, budget)} this file can need (a compression bomb?)"
-                )
+                raise NpzTooLarge(key, info.file_size, min(limit, budget - total + info.file_size))
         out = {}
         for key, limit in limits.items():
             try:

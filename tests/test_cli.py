@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -243,3 +244,132 @@ def test_check_every_bundled_show_with_junit(tmp_path):
     assert len(cases) >= 10 * len(shows)
     assert not root.findall(".//failure")
     assert any("min_separation" in c.get("name", "") for c in cases)
+
+
+# --------------------------------------------------------------------------- hostile CLI use
+
+
+def run_main(capsys, *args) -> tuple[int, str, str]:
+    """``showc ARGS`` in-process: an exception escaping ``main`` fails the test."""
+    from showc.cli import main
+
+    rc = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def _show_with_asset(tmp_path: Path) -> tuple[Path, Path]:
+    svg = tmp_path / "logo.svg"
+    svg.write_bytes((SHOWS / "logo.svg").read_bytes())
+    text = BASE.replace("{circle: {radius: 12}}", "{svg: logo.svg}\n    size: 20")
+    return _write(tmp_path, text), svg
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["check", "{show}", "--junit", "{svg}"],
+        ["check", "{show}", "--plot", "{svg}"],
+        ["check", "{show}", "--junit", "{link}"],  # a hard link to the asset
+        ["check", "{show}", "--plot", "{dir}/./logo.svg"],
+        ["compile", "{show}", "-o", "{svg}"],
+        ["export", "{show}", "--npz", "{svg}"],
+        ["check", "{show}", "--junit", "{show}"],
+    ],
+)
+def test_outputs_onto_the_show_or_its_assets_are_refused(tmp_path, capsys, args):
+    show, svg = _show_with_asset(tmp_path)
+    link = tmp_path / "link.svg"
+    os.link(svg, link)
+    before = {p: p.read_bytes() for p in (show, svg)}
+    argv = [a.format(show=show, svg=svg, link=link, dir=tmp_path) for a in args]
+    rc, _, err = run_main(capsys, *argv)
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "refusing to overwrite" in lines[0], err
+    assert {p: p.read_bytes() for p in before} == before
+
+
+def test_export_onto_the_input_mcap_is_refused(tmp_path, capsys, hello_mcap):
+    mcap = tmp_path / "h.mcap"
+    mcap.write_bytes(hello_mcap[0].read_bytes())
+    rc, _, err = run_main(capsys, "export", mcap, "--npz", mcap)
+    assert rc == 2 and "refusing to overwrite h.mcap, the MCAP being read" in err
+    rc, _, err = run_main(capsys, "check", mcap, "--plot", tmp_path / "." / "h.mcap")
+    assert rc == 2 and "refusing to overwrite" in err
+    assert mcap.read_bytes() == hello_mcap[0].read_bytes()
+
+
+def test_an_unexpected_exception_is_one_line_and_exit_2(capsys, monkeypatch, hello_mcap):
+    """An uncaught exception used to exit 1, which reads as 'unsafe show'."""
+    import showc.export
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("float division by zero\nsecond line")
+
+    monkeypatch.setattr(showc.export, "read_mcap", broken)
+    rc, out, err = run_main(capsys, "check", hello_mcap[0])
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("showc: internal error: ZeroDivisionError: float division by zero")
+    assert "report" in lines[0] and "second line" not in err
+
+
+def test_a_broken_pipe_is_not_a_verdict(capsys, monkeypatch, hello_mcap):
+    """BrokenPipeError is an OSError: its handler after `except OSError` never ran."""
+    import showc.cli
+
+    def closed(args):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(showc.cli, "cmd_check", closed)
+    rc, _, err = run_main(capsys, "check", hello_mcap[0])
+    assert rc == 141 and err == ""
+
+
+def test_stdout_closed_early_exits_141_without_a_traceback(hello_mcap):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "showc.cli", "check", "--json", str(hello_mcap[0])],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    proc.stdout.close()  # like `showc check --json x.mcap | head -c 0`
+    err = proc.stderr.read()
+    assert proc.wait(timeout=300) == 141
+    assert err == "", err
+
+
+ESC = "\x1b"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "command"),
+    [
+        ("show: t\n", 'show: "\\e]0;owned\\a\\e[2J"\n', "check"),  # the show's name
+        ("  - name: ring", '  - name: "\\e[31mring\\u202e"', "compile"),  # a formation name
+        ("drones: 16", 'drones: 16\n"\\e[2Jx": 1', "check"),  # an unknown key
+        ("{circle: {radius: 12}}", '{svg: "\\e[2J.svg"}\n    size: 10', "check"),  # an asset
+    ],
+)
+def test_control_characters_never_reach_the_terminal(tmp_path, capsys, old, new, command):
+    text = BASE.replace(old, new)
+    assert text != BASE
+    show = _write(tmp_path, text)
+    extra = ["-o", tmp_path / "o.mcap"] if command == "compile" else []
+    rc, out, err = run_main(capsys, command, show, *extra)
+    assert rc in (0, 1, 2)
+    assert ESC not in out + err and "\u202e" not in out + err and "\a" not in out + err
+    assert "\\x1b" in out + err  # shown, escaped
+    assert "Traceback" not in err
+
+
+def test_control_characters_in_arguments_are_escaped(capsys, tmp_path):
+    rc, _, err = run_main(capsys, "check", tmp_path / f"{ESC}[2Jx.mcap")
+    assert rc == 2 and ESC not in err and "\\x1b[2Jx.mcap" in err
+    with pytest.raises(SystemExit) as exit_info:
+        run_main(capsys, f"{ESC}[2J")
+    assert exit_info.value.code == 2
+    _, err = capsys.readouterr()
+    assert ESC not in err and "\\x1b[2J" in err

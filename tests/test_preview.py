@@ -627,3 +627,118 @@ def test_formation_label_in_holds_and_transitions():
     assert formation_label(plan, 20.0) == "ring -> square"
     assert formation_label(plan, 40.0) == "land"
     assert formation_label(None, 3.0) == ""
+
+
+# --------------------------------------------------------------------------- foreign pages
+@pytest.fixture(scope="module")
+def served():
+    """One real preview on a free loopback port: (port, stop)."""
+    urls: list[str] = []
+    stop = threading.Event()
+    thread = threading.Thread(
+        target=serve,
+        args=(make_show(20),),
+        kwargs={"port": 0, "on_ready": urls.append, "stop": stop},
+    )
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not urls and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert urls, "the preview did not start"
+    yield int(urls[0].rsplit(":", 1)[1])
+    stop.set()
+    thread.join(timeout=20)
+
+
+def raw_request(port: int, headers: list[tuple[str, str]], websocket: bool = True) -> int:
+    """The HTTP status the preview answers a hand-written request with (a browser's
+    headers are exactly what a foreign page can make it send)."""
+    import socket
+
+    import viser
+
+    lines = ["GET / HTTP/1.1", *(f"{k}: {v}" for k, v in headers)]
+    if websocket:
+        lines += [
+            "Upgrade: websocket",
+            "Connection: Upgrade",
+            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+            "Sec-WebSocket-Version: 13",
+            f"Sec-WebSocket-Protocol: viser-v{viser.__version__}",
+        ]
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        head = b""
+        while b"\r\n" not in head:
+            chunk = s.recv(4096)
+            if not chunk:
+                break
+            head += chunk
+    return int(head.split(b" ", 2)[1])
+
+
+@pytest.mark.parametrize(
+    ("headers", "websocket", "status"),
+    [
+        ([("Host", "127.0.0.1:{p}")], True, 101),  # a script without Origin
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "http://127.0.0.1:{p}")], True, 101),
+        ([("Host", "localhost:{p}"), ("Origin", "http://localhost:{p}")], True, 101),
+        ([("Host", "127.0.0.1:{p}")], False, 200),
+        # cross-site websocket hijacking: any page the user visits
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "http://evil.example")], True, 403),
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "http://evil.example:{p}")], True, 403),
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "http://127.0.0.1:1")], True, 403),
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "https://127.0.0.1:{p}")], True, 403),
+        ([("Host", "127.0.0.1:{p}"), ("Origin", "null")], True, 403),
+        # DNS rebinding: evil.example now resolves to 127.0.0.1
+        ([("Host", "evil.example:{p}"), ("Origin", "http://evil.example:{p}")], True, 403),
+        ([("Host", "evil.example:{p}")], False, 403),
+        ([("Host", "127.0.0.1:{p}"), ("Host", "evil.example:{p}")], True, 403),
+        ([("Host", "127.0.0.1:1")], True, 403),
+        ([], True, 403),
+    ],
+)
+def test_preview_refuses_foreign_origins_and_hosts(served, headers, websocket, status):
+    given = [(k, v.format(p=served)) for k, v in headers]
+    assert raw_request(served, given, websocket=websocket) == status
+
+
+def test_the_websockets_hook_is_removed_after_start(served):
+    import websockets.asyncio.server as ws_server
+
+    assert ws_server.serve.__name__ == "serve" and isinstance(ws_server.serve, type)
+
+
+@pytest.mark.parametrize(
+    ("host", "bind", "url_host", "every", "exposed"),
+    [
+        ("127.0.0.1", "127.0.0.1", "127.0.0.1", False, False),
+        ("127.1", "127.0.0.1", "127.0.0.1", False, False),  # inet_aton shorthand
+        ("0x7f000001", "127.0.0.1", "127.0.0.1", False, False),
+        ("0", "0.0.0.0", "127.0.0.1", True, True),  # `--host 0` is every interface
+        ("0.0.0.0", "0.0.0.0", "127.0.0.1", True, True),
+        ("localhost", "localhost", "localhost", False, False),
+    ],
+)
+def test_host_is_normalised_to_the_address_it_means(host, bind, url_host, every, exposed):
+    from showc.preview import check_address
+
+    a = check_address(host, 8080)
+    assert (a.bind, a.url_host, a.all_interfaces, a.exposed) == (bind, url_host, every, exposed)
+    assert a.url(8080) == f"http://{url_host}:8080"
+
+
+def test_cli_warns_when_the_preview_is_reachable_from_the_network(capsys, monkeypatch, tmp_path):
+    import showc.preview
+    from showc.cli import main
+
+    seen = {}
+    monkeypatch.setattr(showc.preview, "serve", lambda data, **kw: seen.update(kw))
+    show = tmp_path / "s.yaml"
+    show.write_text("x: 1\n")  # never loaded: fails after the address is checked
+    rc = main(["preview", str(show), "--host", "0", "--port", "0"])
+    out, err = capsys.readouterr()
+    assert rc == 2
+    assert "warning: --host 0 listens on every network interface (0.0.0.0)" in err
+    rc = main(["preview", str(show), "--port", "0"])
+    assert "warning" not in capsys.readouterr().err
