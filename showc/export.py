@@ -128,19 +128,23 @@ class ReadLimits:
     frames' positions, T x N x 12 bytes, the simulator's own cap
     (``SimSettings.max_position_bytes``), so whatever showc writes it reads back.
     ``max_expansion``: everything decompressed (chunks, flight plan) at most this many
-    times the file's size plus ``expansion_allowance`` bytes (showc's own files expand
-    2-4x). ``max_formations``: what a 1 MiB show file can hold (>= 35 bytes each); the
-    flight plan may have at most ``max(frames, 2 x formations) + 2`` keyframes (showc
-    writes ``2 + 2 x formations`` at most). ``time_tolerance_ns``: how far a frame may lie
+    times the file's size plus ``expansion_allowance`` bytes (simulated shows expand
+    2-4x; synthetic frames held bit-identical about 100x). ``max_formations``: what a
+    1 MiB show file can hold (>= 35 bytes each).
+    ``keyframe_slack``: the flight plan may have at most frames + this many keyframes
+    (the verifier works per keyframe: more keyframes than frames would cost more than
+    the frames; the slack leaves room for a few formations closer together than a frame
+    interval at a very low export rate). ``time_tolerance_ns``: how far a frame may lie
     from its time ``k / frame_rate``.
     """
 
     max_drones: int = 50_000
     max_frames: int = 10_000_001
     max_frame_bytes: int = 16 << 30
-    max_expansion: float = 64.0
+    max_expansion: float = 256.0
     expansion_allowance: int = 1 << 20
     max_formations: int = 30_000
+    keyframe_slack: int = 64
     time_tolerance_ns: int = 1_000
 
 
@@ -863,8 +867,11 @@ def _grid_problem(times_ns: np.ndarray, rate: float | None, tol: int) -> str | N
     )
 
 
-def _check_chunks(f: BinaryIO, summary: Any, chunks: int, budget: int, where: str) -> int:
-    """Bytes all chunks decompress to, checked before any is: at most ``budget``, each
+def _check_chunks(
+    f: BinaryIO, summary: Any, chunks: int, budget: tuple[int, str], where: str
+) -> int:
+    """Bytes all chunks decompress to, checked before any is: at most ``budget`` (bytes,
+    what bounds them), each
     chunk's zstd frame no larger than its index states (zstd trusts the frame, not the
     index), compression zstd or none; every chunk in the file indexed. Returns the total."""
     import zstandard
@@ -879,11 +886,11 @@ def _check_chunks(f: BinaryIO, summary: Any, chunks: int, budget: int, where: st
         if ci.compression not in ("zstd", ""):
             raise InputError(where, f"chunks compressed with {ci.compression!r}; showc reads zstd")
         total += ci.uncompressed_size
-    if total > budget:
+    if total > budget[0]:
         raise InputError(
             where,
-            f"chunks decompress to {total} bytes, more than the {budget} this file can need "
-            "(its frames, or 64x its size): refusing a compression bomb",
+            f"chunks decompress to {total} bytes, more than the {budget[0]} this file can "
+            f"need ({budget[1]}): refusing a compression bomb",
         )
     for ci in indexes:
         f.seek(ci.chunk_start_offset)
@@ -906,8 +913,10 @@ def _check_chunks(f: BinaryIO, summary: Any, chunks: int, budget: int, where: st
     return total
 
 
-def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str) -> FlightPlan:
-    """The flight-plan NPZ, decompressed within ``budget`` bytes and ``max_keyframes``."""
+def _read_plan(data: bytes, n: int, frames: int, slack: int, budget: int, where: str) -> FlightPlan:
+    """The flight-plan NPZ, decompressed within ``budget`` bytes and ``frames + slack``
+    keyframes."""
+    max_keyframes = frames + slack
     from showc.untrusted import NpzTooLarge, read_npz
 
     head = 1024  # .npy header
@@ -924,8 +933,8 @@ def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str)
         if exc.key == "times" and exc.size > limits["times"]:  # (K,) float64
             raise InputError(
                 where,
-                f"flight plan has about {(exc.size - 128) // 8} keyframes; a file of its frames and "
-                f"formations has at most {max_keyframes}",
+                f"flight plan has about {(exc.size - 128) // 8} keyframes; a file of "
+                f"{max_keyframes - slack} frames has at most {max_keyframes} (frames + {slack})",
             ) from None
         raise InputError(where, f"flight plan attachment: {exc}") from None
     except ValueError as exc:
@@ -937,8 +946,8 @@ def _read_plan(data: bytes, n: int, max_keyframes: int, budget: int, where: str)
     if z["times"].ndim != 1 or z["times"].size > max_keyframes:
         raise InputError(
             where,
-            f"flight plan has {z['times'].size} keyframes; a file of its frames and "
-            f"formations has at most {max_keyframes}",
+            f"flight plan has {z['times'].size} keyframes; a file of "
+            f"{max_keyframes - slack} frames has at most {max_keyframes} (frames + {slack})",
         )
     return FlightPlan(
         times=z["times"].astype(np.float64),
@@ -1017,7 +1026,12 @@ def _read(f: BinaryIO, where: str, limits: ReadLimits) -> Recording:
     budget = int(limits.max_expansion * size) + limits.expansion_allowance
     scene = limits.expansion_allowance + 512 * n_formations + len(meta.get("formations", ""))
     needed = frames * (n * POINT_STRIDE + _FRAME_OVERHEAD) + scene
-    unpacked = _check_chunks(f, summary, n_chunks, min(budget, needed), where)
+    bound = (
+        (needed, f"its {frames} frames of {n} drones")
+        if needed <= budget
+        else (budget, f"{limits.max_expansion:g}x its size")
+    )
+    unpacked = _check_chunks(f, summary, n_chunks, bound, where)
 
     attachments: dict[str, bytes] = {}
     plan_npz = None
@@ -1028,8 +1042,7 @@ def _read(f: BinaryIO, where: str, limits: ReadLimits) -> Recording:
             attachments[a.name] = bytes(a.data)
     if plan_npz is None:
         raise InputError(where, f"showc MCAP file lacks its flight plan ({PLAN_ATTACHMENT})")
-    max_keyframes = max(frames, 2 * n_formations) + 2
-    plan = _read_plan(plan_npz, n, max_keyframes, max(0, budget - unpacked), where)
+    plan = _read_plan(plan_npz, n, frames, limits.keyframe_slack, max(0, budget - unpacked), where)
 
     times_ns = np.empty(frames, dtype=np.int64)
     positions = np.empty((frames, n, 3), dtype=np.float32)

@@ -325,10 +325,10 @@ def test_a_hundred_thousand_keyframes_are_refused_up_front(tmp_path, base):
     evil = rewrite(base, tmp_path / "keys.mcap", plan=bomb)
     with open(evil, "rb") as f:
         frames = make_reader(f).get_summary().statistics.channel_message_counts
-    assert k > max(frames.values()) + 2  # the truth: far more keyframes than frames
+    assert max(frames.values()) == 41 and k > 41 + 64  # the truth: far more keyframes than frames
     rc, err, seconds, peak = measured("check", evil)
     assert rc == 2
-    one_line(err, "keys.mcap", f"about {k} keyframes", "at most 43")
+    one_line(err, "keys.mcap", f"about {k} keyframes", "41 frames has at most 105")
     assert bounded(seconds, peak), (seconds, peak)
 
 
