@@ -877,6 +877,7 @@ def _check_chunks(
     import zstandard
     from mcap.data_stream import ReadDataStream
     from mcap.opcode import Opcode
+    from mcap.records import Chunk
 
     indexes = summary.chunk_indexes
     if chunks != len(indexes):
@@ -898,14 +899,12 @@ def _check_chunks(
         if rec.read1() != Opcode.CHUNK:
             raise InputError(where, "corrupted MCAP file (a chunk index points at no chunk)")
         rec.read8()  # record length
-        rec.read8(), rec.read8()  # message start and end times
-        size, _crc = rec.read8(), rec.read4()
-        compression = rec.read_prefixed_string()
-        length = rec.read8()
-        if size != ci.uncompressed_size or compression != ci.compression:
+        chunk = Chunk.read(rec)  # the compressed bytes: at most the file's size
+        size = chunk.uncompressed_size
+        if size != ci.uncompressed_size or chunk.compression != ci.compression:
             raise InputError(where, "corrupted MCAP file (a chunk disagrees with its index)")
-        if compression == "zstd":
-            content = zstandard.frame_content_size(rec.read(min(length, 18)))
+        if chunk.compression == "zstd":
+            content = zstandard.frame_content_size(chunk.data[:18])
             if content > size:  # -1 when unknown: zstd then stops at the stated size
                 raise InputError(
                     where, f"a chunk decompresses to {content} bytes, its index states {size}"
