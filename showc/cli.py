@@ -386,6 +386,17 @@ def _silence_stdout() -> None:
         os.dup2(devnull, sys.__stdout__.fileno())
 
 
+def _exit_now(code: int) -> None:
+    """Flush and end the process with ``code``. After a Ctrl-C, CPython (3.11) kills itself
+    with SIGINT at exit instead of using the exit code when the interrupt landed in code
+    run by exec() (dataclasses and pydantic build functions that way while importing),
+    even though the KeyboardInterrupt was caught; the temporary files are already gone."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -409,6 +420,8 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INPUT
     except KeyboardInterrupt:
         _error("showc: interrupted")
+        if argv is None:  # showc itself, not a caller in Python: exit 130 now
+            _exit_now(EXIT_INTERRUPTED)
         return EXIT_INTERRUPTED
     except MemoryError:
         _error("showc: out of memory (the show or file is too large for this machine)")

@@ -373,3 +373,25 @@ def test_control_characters_in_arguments_are_escaped(capsys, tmp_path):
     assert exit_info.value.code == 2
     _, err = capsys.readouterr()
     assert ESC not in err and "\\x1b[2J" in err
+
+
+def test_ctrl_c_inside_exec_generated_code_still_exits_130(tmp_path):
+    """A Ctrl-C that lands in code run by exec() (dataclasses, pydantic build functions
+    that way while importing) makes CPython 3.11 kill itself with SIGINT when `python -m`
+    exits, even though the KeyboardInterrupt was caught: the exit code was -2, not 130."""
+    (tmp_path / "entry.py").write_text(
+        "import sys, showc.cli as cli\n"
+        "cli.cmd_check = lambda args: exec('raise KeyboardInterrupt')\n"
+        "sys.argv = ['showc', 'check', 'x.mcap']\n"
+        "sys.exit(cli.main())\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "entry"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        timeout=120,
+    )
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "showc: interrupted\n"
