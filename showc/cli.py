@@ -75,7 +75,7 @@ class _Progress:
     def __call__(self, stage: str, frac: float) -> None:
         if not self.enabled:
             return
-        line = f"\r{stage:<24} {100 * frac:5.1f}%"
+        line = f"\r{_escape(stage):<24} {100 * frac:5.1f}%"  # stage names hold formation names
         if line != self.last:
             sys.stderr.write(line)
             sys.stderr.flush()

@@ -395,3 +395,13 @@ def test_ctrl_c_inside_exec_generated_code_still_exits_130(tmp_path):
     )
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr == "showc: interrupted\n"
+
+
+def test_progress_lines_escape_formation_names(capsys):
+    from showc import cli
+
+    progress = cli._Progress(True)
+    progress(f"shape {ESC}[2Jring", 0.5)
+    progress.done()
+    err = capsys.readouterr().err
+    assert ESC not in err and "shape \\x1b[2Jring" in err
