@@ -399,6 +399,20 @@ def _exit_now(code: int) -> None:
     os._exit(code)
 
 
+def _interrupted(exc: BaseException) -> bool:
+    """True when a KeyboardInterrupt is in ``exc``'s chain: Python 3.11 re-raises a Ctrl-C
+    that lands in class creation during an import as ``RuntimeError: Error calling
+    __set_name__``, which must still end as an interruption (130), not as a bug."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -429,6 +443,11 @@ def main(argv: list[str] | None = None) -> int:
         _error("showc: out of memory (the show or file is too large for this machine)")
         return EXIT_INPUT
     except Exception as e:  # noqa: BLE001 - a bug: one line and exit 2, never 1 ("unsafe")
+        if _interrupted(e):  # a Ctrl-C that Python re-raised as another error (in an import)
+            _error("showc: interrupted")
+            if argv is None:
+                _exit_now(EXIT_INTERRUPTED)
+            return EXIT_INTERRUPTED
         first = str(e).splitlines()[0] if str(e) else ""
         _error(
             f"showc: internal error: {type(e).__name__}{': ' + first if first else ''} "

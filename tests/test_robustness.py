@@ -379,11 +379,20 @@ def test_corrupted_mcaps_exit_2_in_one_line(tmp_path, capsys, hello_mcap, comman
 # =========================================================================== 2. no half output
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process ``pid`` so far, s (Linux /proc; 0 if unreadable)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def test_ctrl_c_during_compile_leaves_no_file_and_keeps_the_old_one(tmp_path):
     out = tmp_path / "hello.mcap"
     out.write_bytes(b"previous output")
-    slow = tmp_path / "slow.yaml"  # hello with 5x the control steps: ~3 s of pipeline
-    slow.write_text((SHOWS / "hello.yaml").read_text().replace("timestep: 0.05", "timestep: 0.01"))
+    slow = tmp_path / "slow.yaml"  # hello with 10x the control steps: ~4 s of CPU in the pipeline
+    slow.write_text((SHOWS / "hello.yaml").read_text().replace("timestep: 0.05", "timestep: 0.005"))
     p = subprocess.Popen(
         [sys.executable, "-m", "showc.cli", "compile", str(slow), "-o", str(out)],
         cwd=ROOT,
@@ -393,7 +402,11 @@ def test_ctrl_c_during_compile_leaves_no_file_and_keeps_the_old_one(tmp_path):
         # a background CI job may ignore SIGINT; a user's terminal does not
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(1.5)  # imports done, inside the pipeline
+    # Inside the pipeline: the imports take about 1.5 s of CPU. Wait on the child's CPU time,
+    # not the wall clock, so that a loaded machine does not interrupt it during the imports.
+    deadline = time.monotonic() + 120
+    while _cpu_seconds(p.pid) < 2.5 and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
@@ -892,3 +905,20 @@ def test_geofence_with_the_default_floor_does_not_fail_every_landing(tmp_path, c
     assert gf["passed"] is ok and rc == (0 if ok else 1), gf
     if not ok:
         assert gf["value"] > 0.04
+
+
+def test_ctrl_c_re_raised_as_another_error_still_exits_130(monkeypatch, capsys):
+    """Python 3.11 turns a Ctrl-C during class creation (in an import) into a RuntimeError
+    whose context is the KeyboardInterrupt: that is an interruption (130), not a bug (2)."""
+    import showc.cli as cli
+
+    def interrupted_import(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as e:
+            raise RuntimeError("Error calling __set_name__ on '_ProxyMethod' instance") from e
+
+    monkeypatch.setattr(cli, "cmd_check", interrupted_import)
+    assert cli.main(["check", "shows/hello.yaml"]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted" in err and "internal error" not in err
