@@ -222,7 +222,7 @@ def _print_planning(compiled) -> None:
         print(f"{len(missing)} problem(s) found while planning:")
         for f in missing[:10]:
             where = f" [{f.where}]" if f.where else ""
-            print(_printable(f"  - {f.check}{where}: {f.message}"))
+            print(f"  - {f.check}{where}: {f.message}")  # stdout escapes control characters
         if len(missing) > 10:
             print(f"  ... and {len(missing) - 10} more")
 
