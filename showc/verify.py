@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from showc import fence
 from showc.show import Finding, FlightPlan, Geofence, InputError, Limits
 
 SCHEMA = "showc.verify.report"
@@ -102,7 +103,14 @@ class VerifyOptions:
     fails ``min_separation`` for that stretch instead of exhausting memory. ``max_epoch``:
     most frames one candidate list covers. ``float32_screen``: for float32 input run the
     pair narrow phase in float32 and re-evaluate in float64 every pair that comes within
-    ``screen_margin`` (m) of ``min_separation``.
+    ``screen_margin`` (m) of ``min_separation`` (plus the float32 rounding bound of the
+    pair's relative positions, which grows with their magnitude: long segments).
+    ``max_findings``: most violations listed per check (the first to start); the rest are
+    counted exactly (``Check.count``) and stand as one "... and K more" finding, so a show
+    that violates everywhere costs memory for the answer, not for every violation.
+    ``max_fence_work``: most element operations spent on the exact excursions of segments
+    near a polygon geofence (a few per vertex pair of nearby edges); beyond it the rest
+    fails ``geofence`` as not verified.
     """
 
     skin: float = 2.0
@@ -113,6 +121,8 @@ class VerifyOptions:
     max_epoch: int = 600
     float32_screen: bool = True
     screen_margin: float = 1e-3
+    max_findings: int = 1000
+    max_fence_work: int = 2_000_000_000
 
 
 @dataclass(frozen=True)
@@ -552,6 +562,7 @@ def verify(
         raise InputError(None, "nothing to check: no frames or no drones")
     if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
         raise InputError(None, "times must be finite and strictly increasing")
+    _check_grid(times)
     if plan is not None and plan.positions.shape[1] != positions.shape[1]:
         raise InputError(
             None, f"plan has {plan.positions.shape[1]} drones, trajectory has {positions.shape[1]}"
@@ -661,7 +672,9 @@ def verify(
                 False,
             )
     order = list(_CHECKS) + [k for k in checks if k not in _CHECKS]
-    all_findings = tuple(sorted(out, key=_finding_key)) + tuple(extra)
+    # "... and K more" (no time) goes after the violations of its check that are listed
+    ordered = sorted(out, key=lambda f: (_finding_key(f)[0], f.time is None, _finding_key(f)))
+    all_findings = tuple(ordered) + tuple(extra)
 
     series = Series(
         times=times,
@@ -715,6 +728,38 @@ def check_plan(plan: FlightPlan, times: np.ndarray) -> None:
         )
 
 
+def _check_grid(times: np.ndarray) -> None:
+    """InputError unless ``times`` (T,) s is a uniform grid ``t_0 + k h`` with at most a
+    shorter last frame (``land`` off the grid): the time grid of docs/ARCHITECTURE.md.
+
+    Acceleration is a second difference of the frames; on a straight-line path it is
+    concentrated at the corners, and its value depends on the spacing of the frames there
+    (the same path reads 79 m/s^2 at 10 Hz and 1.3 m/s^2 with the hover frames dropped), so
+    it is only meaningful at the rate the show was exported at. Tolerance: 1e-6 of a step
+    or 2 ns, whichever is larger (MCAP stores nanoseconds)."""
+    T = len(times)
+    if T < 3:
+        return
+    h = (times[T - 2] - times[0]) / (T - 2)
+    tol = max(1e-6 * h, 2e-9)
+    k = np.arange(T - 1)
+    off = np.abs(times[:-1] - (times[0] + k * h))
+    bad = int(np.argmax(off))
+    if off[bad] > tol:
+        raise InputError(
+            None,
+            f"frame times must be on a uniform grid (every {h:.6g} s from {times[0]:.6g} s, "
+            f"only the last frame may be closer): frame {bad} is at {times[bad]:.9g} s, "
+            f"expected {times[0] + bad * h:.9g} s",
+        )
+    if times[-1] - times[-2] > h + tol:
+        raise InputError(
+            None,
+            f"frame times must be on a uniform grid (every {h:.6g} s): the last frame is "
+            f"{times[-1] - times[-2]:.6g} s after the one before, more than a step",
+        )
+
+
 def _check_limits(limits: Limits) -> None:
     """InputError for a NaN, zero or negative limit: a comparison with NaN is never a violation,
     so such a limit would silently switch its check off."""
@@ -752,13 +797,18 @@ def _closest(r0: np.ndarray, r1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.einsum("...i,...i->...", c, c)), s
 
 
-def _closest2(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _closest2(r: np.ndarray, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared closest approach per interval of component-major relative positions.
 
     ``r`` (3, M, F+1): relative position of M pairs at F+1 frames. Returns
-    ``(d2 (M, F), s (M, F))``: squared minimum distance on each interval's segment and the
-    fraction of the interval where it is reached. Written as a few in-place passes over
-    contiguous arrays (q_k = |r_k|^2, c_k = r_k . r_k+1) because this is the hot loop.
+    ``(d2 (M, F), s (M, F), lo (M, F))``: squared minimum distance on each interval's
+    segment, the fraction of the interval where it is reached, and a lower bound of the
+    exact d2 of these ``r``: ``d2 - slack (|r_k|^2 + |r_k+1|^2)`` (``d2`` itself when
+    ``slack`` is 0). Rounding makes the computed d2 differ from the exact one by a multiple
+    of the unit roundoff times the squared magnitudes involved (which long segments make
+    large), never of the result; ``_SCREEN_SLACK`` eps is a bound with a wide margin.
+    Written as a few in-place passes over contiguous arrays (q_k = |r_k|^2,
+    c_k = r_k . r_k+1) because this is the hot loop.
     """
     q = r[0] * r[0]
     q += r[1] * r[1]
@@ -772,7 +822,8 @@ def _closest2(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     aa -= 2 * c  # |r1 - r0|^2
     np.maximum(aa, np.finfo(r.dtype).tiny, out=aa)
     s = np.negative(b)
-    s /= aa
+    with np.errstate(over="ignore", invalid="ignore"):
+        s /= aa
     np.clip(s, 0, 1, out=s)
     aa *= s  # d2 = q0 + s (2 b + s aa)
     aa += b
@@ -780,7 +831,12 @@ def _closest2(r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     aa *= s
     aa += q0
     np.maximum(aa, 0, out=aa)
-    return aa, s
+    if not slack:
+        return aa, s, aa
+    lo = q0 + q[:, 1:]
+    lo *= -slack
+    lo += aa
+    return aa, s, lo
 
 
 def _below_interval(r0: np.ndarray, r1: np.ndarray, m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -941,6 +997,12 @@ def _candidates(
     return pi_[keep], pj_[keep], lb[keep]
 
 
+# float32 eps units of (|r_k|^2 + |r_k+1|^2) by which a float32 closest approach may exceed
+# the exact one of the same numbers: about 35 from a worst-case error analysis, 2.1 seen
+# over 10^7 random long, passing and near-parallel segments.
+_SCREEN_SLACK = 64.0
+
+
 def _separation(
     times: np.ndarray, P: np.ndarray, min_sep: float, horizon: float, opt: VerifyOptions
 ) -> _Sep:
@@ -949,23 +1011,29 @@ def _separation(
     Epochs (see ``_epoch``) bound how far every pair can come closer than it was at the
     epoch's first frame; ``_candidates`` keeps the pairs that could come within ``horizon``
     and each is evaluated exactly on every interval of the epoch: in float32 for float32
-    input, with anything within ``screen_margin`` of ``min_separation`` re-evaluated in
-    float64 (which also gives the exact entry and exit times).
+    input, with anything whose float32 value is within ``screen_margin`` of
+    ``min_separation``, widened by the rounding bound of the pair's magnitudes (which is
+    what long segments make large), re-evaluated in float64. Float64 decides every
+    verdict, gives the reported distance of those pairs and their entry and exit times.
+    Violations are merged per pair into runs of consecutive intervals and streamed
+    (``_Runs``): counted exactly, at most ``max_findings`` listed.
     """
     T, N = P.shape[:2]
     n_int = max(T - 1, 0)
     imin2 = np.full(n_int, np.inf)  # squared per-interval minimum
     ipair = np.full((n_int, 2), -1, dtype=np.int64)
     itime = np.full(n_int, np.nan)
-    hits: list[tuple[np.ndarray, ...]] = []
+    runs = _Runs(False, opt.max_findings)
     overflow: list[Finding] = []
     builds = 0
     pair_frames = 0
     dt = np.diff(times)
     work = np.float32 if (opt.float32_screen and P.dtype == np.float32) else np.float64
     margin = opt.screen_margin if work == np.float32 else 0.0
+    slack = _SCREEN_SLACK * float(np.finfo(work).eps)
     lim2 = (min_sep + margin) * (min_sep + margin)  # inf, not OverflowError
     clock = time.perf_counter()
+    block_frags: list[tuple[np.ndarray, ...]] = []
 
     def narrow(Ct: np.ndarray, f0: int, f1: int, pi_: np.ndarray, pj_: np.ndarray) -> int:
         """Exact closest approach of pairs (pi_, pj_) on intervals f0..f1-1 (Ct (N, F+1, 3)
@@ -978,38 +1046,55 @@ def _separation(
             ci, cj = pi_[m0 : m0 + mper], pj_[m0 : m0 + mper]
             g = np.take(Ct, ci, axis=0)
             g -= np.take(Ct, cj, axis=0)
-            d2, s = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)))  # (Mc, F)
+            d2, s, lo = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)), slack)  # (Mc, F)
+            mk = fk = None
+            if lo.min() < lim2:
+                mk, fk = np.nonzero(lo < lim2)
+                d2[mk, fk] = np.inf  # decided below in float64, not by the float32 value
             k = np.argmin(d2, axis=0)
             best = d2[k, cols].astype(np.float64)
+            bs = s[k, cols].astype(np.float64)
+            bi, bj = ci[k], cj[k]
+            if mk is not None:
+                kk = fk + f0
+                ii, jj = ci[mk], cj[mk]
+                r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
+                r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
+                d64, s64 = _closest(r0, r1)
+                o = np.lexsort((d64, fk))
+                first = o[np.concatenate([[True], fk[o][1:] != fk[o][:-1]])]
+                fc = fk[first]
+                b64 = d64[first] ** 2
+                take = b64 < best[fc]
+                fc, first = fc[take], first[take]
+                best[fc], bs[fc] = b64[take], s64[first]
+                bi[fc], bj[fc] = ii[first], jj[first]
+                v = d64 < min_sep
+                if v.any():
+                    lo_, hi_ = _below_interval(r0[v], r1[v], min_sep)
+                    kv = kk[v]
+                    block_frags.append(
+                        _fragments(
+                            ii[v] * N + jj[v],
+                            kv,
+                            d64[v],
+                            times[kv] + s64[v] * dt[kv],
+                            times[kv] + lo_ * dt[kv],
+                            times[kv] + hi_ * dt[kv],
+                            False,
+                        )
+                    )
             better = best < imin2[sl]
             if better.any():
                 imin2[sl] = np.where(better, best, imin2[sl])
-                ipair[sl] = np.where(better[:, None], np.stack([ci[k], cj[k]], axis=1), ipair[sl])
-                itime[sl] = np.where(better, times[sl] + s[k, cols] * dt[sl], itime[sl])
-            if best.min() >= lim2:
-                continue
-            mk, fk = np.nonzero(d2 < lim2)
-            kk = fk + f0
-            ii, jj = ci[mk], cj[mk]
-            r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
-            r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
-            d64, s64 = _closest(r0, r1)
-            v = d64 < min_sep
-            if v.any():
-                lo, hi = _below_interval(r0[v], r1[v], min_sep)
-                kv = kk[v]
-                hits.append(
-                    (
-                        ii[v],
-                        jj[v],
-                        kv,
-                        d64[v],
-                        times[kv] + s64[v] * dt[kv],
-                        times[kv] + lo * dt[kv],
-                        times[kv] + hi * dt[kv],
-                    )
-                )
+                ipair[sl] = np.where(better[:, None], np.stack([bi, bj], axis=1), ipair[sl])
+                itime[sl] = np.where(better, times[sl] + bs * dt[sl], itime[sl])
         return len(pi_) * F
+
+    def flush(f0: int, f1: int) -> None:
+        frag = tuple(np.concatenate(x) for x in zip(*block_frags, strict=True))
+        runs.add(frag if block_frags else _fragments(*(np.zeros(0),) * 6, False), f0, f1)
+        block_frags.clear()
 
     skipped = 0
     a = 0
@@ -1055,6 +1140,7 @@ def _separation(
                 skipped += (rest.size - sel.size) * (f1 - f0)
                 if sel.size:
                     pair_frames += narrow(Ct, f0, f1, pi_[sel], pj_[sel])
+            flush(f0, f1)
         a = b
     imin = np.sqrt(imin2)
     stats = {
@@ -1075,49 +1161,34 @@ def _separation(
         use = left < ser
         ser = np.where(use, left, ser)
         pr = np.where(use[:, None], lpair, pr)
-    else:  # single frame: plain pair distances
-        d0, pairs0 = _frame_pairs(P[0], horizon)
-        if d0.size:
-            k = int(np.argmin(d0))
-            ser[0], pr[0] = d0[k], pairs0[k]
-            if d0[k] < min_sep:
-                sel = d0 < min_sep
-                z = np.zeros(int(sel.sum()), dtype=np.int64)
-                hits.append(
-                    (
-                        pairs0[sel, 0],
-                        pairs0[sel, 1],
-                        z,
-                        d0[sel],
-                        z + times[0],
-                        z + times[0],
-                        z + times[0],
-                    )
-                )
+    else:  # single frame: the closest pair and a count, never a list of all pairs
+        d0, p0 = _frame_separation(P[0], float(times[0]), min_sep, runs, opt.max_pairs)
+        if p0 is not None:
+            ser[0], pr[0] = d0, p0
     clipped = ser >= horizon
     pr[clipped] = -1
     ser = np.minimum(ser, horizon)
 
     findings: list[Finding] = []
-    if hits:
-        ii, jj, kk, dd, tc, t0, t1 = (np.concatenate(x) for x in zip(*hits, strict=True))
-        order, runs = _sorted_runs(ii * N + jj, kk)
-        ii, jj, kk, dd, tc, t0, t1 = (x[order] for x in (ii, jj, kk, dd, tc, t0, t1))
-        for s0, s1 in runs:
-            m = s0 + int(np.argmin(dd[s0:s1]))
-            i, j = int(ii[m]), int(jj[m])
-            findings.append(
-                Finding(
-                    "min_separation",
-                    f"drones {i} and {j} {dd[m]:.3f} m apart at t={tc[m]:.3f} s "
-                    f"(limit {min_sep:g} m), too close {t0[s0]:.3f}-{t1[s1 - 1]:.3f} s",
-                    time=float(t0[s0]),
-                    end=float(t1[s1 - 1]),
-                    drones=(i, j),
-                    value=float(dd[m]),
-                    limit=min_sep,
-                )
+    r = runs.listed()
+    for key, d, tc, t0, t1 in zip(
+        r["key"].tolist(), r["v"].tolist(), r["tv"].tolist(), r["t0"].tolist(),
+        r["t1"].tolist(), strict=True,
+    ):  # fmt: skip
+        i, j = divmod(key, N)
+        findings.append(
+            Finding(
+                "min_separation",
+                f"drones {i} and {j} {d:.3f} m apart at t={tc:.3f} s "
+                f"(limit {min_sep:g} m), too close {t0:.3f}-{t1:.3f} s",
+                time=t0,
+                end=t1,
+                drones=(i, j),
+                value=d,
+                limit=min_sep,
             )
+        )
+    findings += runs.more("min_separation", min_sep)
     findings += overflow
     if n_int and np.isfinite(imin).any():
         k = int(np.argmin(imin))
@@ -1129,38 +1200,195 @@ def _separation(
     else:
         best, bt, bp = math.inf, None, ()
     exact = best < horizon
+    count = runs.count + len(overflow)
     check = Check(
         "min_separation",
-        not findings,
+        count == 0,
         best if exact else horizon,
         min_sep,
         "m",
         "min",
         bp if exact else (),
         bt if exact else None,
-        len(findings),
+        count,
         exact,
     )
     return _Sep(check, findings, ser, pr, stats)
 
 
-def _frame_pairs(X: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray]:
+def _frame_separation(
+    X: np.ndarray, t: float, min_sep: float, runs: _Runs, budget: int
+) -> tuple[float, tuple[int, int] | None]:
+    """One frame: the closest pair (distance m, (i, j)) and every pair closer than
+    ``min_sep`` into ``runs``, without ever listing all pairs.
+
+    The nearest neighbour of every drone gives the closest pair, a dual-tree count the
+    exact number of violating pairs, and only the first ``runs.max_listed`` of them (by
+    drone id) are listed, each neighbour query bounded by ``budget`` entries: N drones
+    piled on one spot cost O(N log N), not N^2 pairs.
+    """
     X = np.asarray(X, dtype=np.float64)
-    pairs = cKDTree(X).query_pairs(r, output_type="ndarray").astype(np.int64)
-    if not len(pairs):
-        return np.zeros(0), np.zeros((0, 2), dtype=np.int64)
-    return np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1), pairs
+    N = len(X)
+    if N < 2:
+        return math.inf, None
+    tree = cKDTree(X)
+    d, j = tree.query(X, k=2)
+    idx = np.arange(N)
+    other = j[:, 0] != idx  # drones piled up: self may come second
+    nb = np.where(other, j[:, 0], j[:, 1])
+    i0 = int(np.argmin(np.where(other, d[:, 0], d[:, 1])))
+    pair = (min(i0, int(nb[i0])), max(i0, int(nb[i0])))
+    dmin = float(np.linalg.norm(X[pair[0]] - X[pair[1]]))
+    if not dmin < min_sep:
+        return dmin, pair
+    r = float(np.nextafter(min_sep, 0.0))
+    total = max((int(tree.count_neighbors(tree, r)) - N) // 2, 1)
+    got: list[tuple[np.ndarray, ...]] = []
+    need, start = runs.max_listed, 0
+    while need > 0 and start < N:
+        lens = tree.query_ball_point(X[start : start + 256], r, return_length=True)
+        m = max(1, int(np.searchsorted(np.cumsum(lens), min(budget, max(4 * need, N)))))
+        blk = np.arange(start, min(N, start + m))
+        lists = tree.query_ball_point(X[blk], r)
+        cnt = np.array([len(x) for x in lists], dtype=np.int64)
+        me = np.repeat(blk, cnt)
+        oth = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists])
+        keep = oth > me
+        me, oth = me[keep], oth[keep]
+        dd = np.linalg.norm(X[me] - X[oth], axis=1)
+        ok = dd < min_sep
+        o = np.lexsort((oth[ok], me[ok]))[:need]
+        me, oth, dd = me[ok][o], oth[ok][o], dd[ok][o]
+        got.append((me, oth, dd))
+        need -= me.size
+        start = int(blk[-1]) + 1
+    me, oth, dd = (np.concatenate(x) for x in zip(*got, strict=True))
+    z = np.zeros(me.size, dtype=np.int64)
+    tt = np.full(me.size, t)
+    runs.add(_fragments(me * N + oth, z, dd, tt, tt, tt, False), 0, 1)
+    runs.count = max(runs.count, total)
+    return dmin, pair
 
 
-def _sorted_runs(key: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int]]]:
-    """Order (M,) sorting hits by (key, k), and [start, stop) slices of that order for each
-    run of consecutive interval indices ``k`` with the same ``key``."""
+def _fragments(
+    key: np.ndarray,
+    k: np.ndarray,
+    v: np.ndarray,
+    tv: np.ndarray,
+    t0: np.ndarray,
+    t1: np.ndarray,
+    larger: bool,
+) -> tuple[np.ndarray, ...]:
+    """Hits (M,) -> fragments: maximal runs of consecutive indices ``k`` of one ``key``.
+
+    Each hit has a value ``v`` at time ``tv`` and covers ``t0``..``t1`` s. Returns arrays
+    (key, first k, last k, worst v, its time, start t, end t) sorted by (key, first k);
+    the worst is the largest ``v`` when ``larger`` else the smallest (the earliest on ties).
+    """
+    if key.size == 0:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z, z, np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)
     order = np.lexsort((k, key))
-    ks, kk = key[order], k[order]
-    brk = np.flatnonzero((ks[1:] != ks[:-1]) | (kk[1:] != kk[:-1] + 1)) + 1
-    starts = np.concatenate([[0], brk])
-    stops = np.concatenate([brk, [len(order)]])
-    return order, list(zip(starts.tolist(), stops.tolist(), strict=True))
+    key, k, v, tv, t0, t1 = (x[order] for x in (key, k, v, tv, t0, t1))
+    brk = np.flatnonzero((key[1:] != key[:-1]) | (k[1:] != k[:-1] + 1)) + 1
+    st = np.concatenate([[0], brk])
+    en = np.concatenate([brk, [key.size]]) - 1
+    fid = np.repeat(np.arange(st.size), en - st + 1)
+    best = np.lexsort((-v if larger else v, fid))[st]  # per fragment, worst first
+    return key[st], k[st], k[en], v[best], tv[best], t0[st], t1[en]
+
+
+class _Runs:
+    """Violations of one check merged into runs (consecutive indices of one key), streamed.
+
+    ``add`` takes the hits of one block of indices [k0, k1) as fragments (``_fragments``),
+    blocks in increasing order. Every run is counted exactly (``count``); the details of at
+    most ``max_listed`` runs (the first to start) are kept. Memory is bounded by the open
+    runs (at most one per key, those reaching the end of the last block), whatever the
+    number of violations.
+    """
+
+    _FIELDS = ("key", "last", "listed", "v", "tv", "t0", "t1")
+
+    def __init__(self, larger: bool, max_listed: int) -> None:
+        self.larger = larger
+        self.max_listed = max(int(max_listed), 0)
+        self.count = 0
+        self.assigned = 0
+        self.open = self._empty()
+        self.done: list[dict[str, np.ndarray]] = []
+
+    @staticmethod
+    def _empty() -> dict[str, np.ndarray]:
+        z, f = np.zeros(0, dtype=np.int64), np.zeros(0)
+        return {"key": z, "last": z, "listed": np.zeros(0, dtype=bool), "v": f, "tv": f,
+                "t0": f, "t1": f}  # fmt: skip
+
+    def _close(self, runs: dict[str, np.ndarray]) -> None:
+        keep = runs["listed"]
+        if keep.any():
+            self.done.append({f: a[keep] for f, a in runs.items()})
+
+    def add(self, frag: tuple[np.ndarray, ...], k0: int, k1: int) -> None:
+        """Fragments (from ``_fragments``) of every hit with index in [k0, k1)."""
+        key, kf, kl, v, tv, t0, t1 = frag
+        o = self.open
+        used = np.zeros(key.size, dtype=bool)
+        if o["key"].size and key.size:
+            first = np.concatenate([[True], key[1:] != key[:-1]]) & (kf == k0)
+            cand = np.flatnonzero(first)
+            pos = np.minimum(np.searchsorted(o["key"], key[cand]), o["key"].size - 1)
+            hit = (o["key"][pos] == key[cand]) & (o["last"][pos] == k0 - 1)
+            fi, oi = cand[hit], pos[hit]
+            better = v[fi] > o["v"][oi] if self.larger else v[fi] < o["v"][oi]
+            o["v"][oi] = np.where(better, v[fi], o["v"][oi])
+            o["tv"][oi] = np.where(better, tv[fi], o["tv"][oi])
+            o["t1"][oi] = t1[fi]
+            o["last"][oi] = kl[fi]
+            used[fi] = True
+        still = o["last"] == k1 - 1
+        self._close({f: a[~still] for f, a in o.items()})
+        o = {f: a[still] for f, a in o.items()}
+        new = np.flatnonzero(~used)
+        if new.size:
+            new = new[np.lexsort((key[new], kf[new]))]  # listing goes by start
+            room = max(self.max_listed - self.assigned, 0)
+            listed = np.arange(new.size) < room
+            self.assigned += int(listed.sum())
+            self.count += int(new.size)
+            runs = {"key": key[new], "last": kl[new], "listed": listed, "v": v[new],
+                    "tv": tv[new], "t0": t0[new], "t1": t1[new]}  # fmt: skip
+            stays = runs["last"] == k1 - 1
+            self._close({f: a[~stays] for f, a in runs.items()})
+            if stays.any():
+                o = {f: np.concatenate([o[f], runs[f][stays]]) for f in o}
+                order = np.argsort(o["key"], kind="stable")
+                o = {f: a[order] for f, a in o.items()}
+        self.open = o
+
+    def listed(self) -> dict[str, np.ndarray]:
+        """Close every open run; the listed runs' fields, ordered by start time then key."""
+        self._close(self.open)
+        self.open = self._empty()
+        if not self.done:
+            return self._empty()
+        out = {f: np.concatenate([d[f] for d in self.done]) for f in self._FIELDS}
+        self.done = [out]
+        order = np.lexsort((out["key"], out["t0"]))
+        return {f: a[order] for f, a in out.items()}
+
+    def more(self, name: str, limit: float | None) -> list[Finding]:
+        """The one finding that stands for the runs that were counted but not listed."""
+        n = self.count - self.assigned
+        if n <= 0:
+            return []
+        return [
+            Finding(
+                name,
+                f"... and {n} more {name} violation{'s' if n != 1 else ''} (not listed)",
+                limit=limit,
+            )
+        ]
 
 
 # ====================================================================== kinematics
@@ -1172,109 +1400,114 @@ class _Kin:
 
 
 class _Tracker:
-    """Worst value and per-(drone, index) hits of one "max" check, fed block by block."""
+    """Worst value and violation runs of one check whose LARGER value is worse, fed block by
+    block in increasing index order.
 
-    def __init__(self, name: str, limit: float, unit: str, n_index: int, max_hits: int) -> None:
+    Every quantity is fed oriented so that larger is worse (a bound from below, like the
+    ground, is fed negated: depth = home_z - z = offset + (-z)), and the checked value is
+    ``sqrt(vals)`` (when ``sqrt``) ``+ offset``: increasing by construction, so the row
+    maximum of the screened values is always the row's worst drone and no check can be
+    screened in the wrong direction.
+    """
+
+    def __init__(self, name: str, limit: float, unit: str, n_index: int, max_listed: int) -> None:
         self.name, self.limit, self.unit = name, float(limit), unit
         self.peak = np.full(n_index, -np.inf)
         self.arg = np.full(n_index, -1, dtype=np.int64)
-        self.hits: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        self.n_hits = 0
-        self.max_hits = max_hits
-        self.dropped = 0
+        self.when = np.full(n_index, np.nan)  # time of the peak (nan: the index's own time)
+        self.runs = _Runs(True, max_listed)
 
     def feed(
         self,
         vals: np.ndarray,
         k0: int,
+        times: np.ndarray,
+        span: int,
         *,
-        fn: Callable[[np.ndarray], np.ndarray] | None = None,
+        sqrt: bool = False,
+        offset: float = 0.0,
         margin: float = 0.0,
         exact: Callable[[np.ndarray], np.ndarray] | None = None,
         cols: np.ndarray | None = None,
+        when: np.ndarray | None = None,
     ) -> None:
-        """Screen ``vals`` (F, N) for indices k0..k0+F-1.
+        """Screen ``vals`` (F, N), larger is worse, for indices k0..k0+F-1.
 
-        ``fn`` maps the screening values to the checked quantity (monotone increasing, e.g.
-        ``sqrt`` of squared speeds; identity when None). Rows whose peak is within ``margin``
-        of the limit are recomputed by ``exact(indices) -> (len, N) float64`` when given,
-        so float32 screening never decides a pass or a fail. ``cols`` (N,) maps columns to
-        drone ids when ``vals`` holds only some drones.
+        The checked quantity is ``sqrt(vals) + offset`` (``sqrt``) or ``vals + offset``.
+        Rows whose worst is within ``margin`` of the limit are recomputed by
+        ``exact(indices) -> (len, N) float64`` (the checked quantity itself) when given, so
+        float32 screening never decides a pass or a fail. ``cols`` (N,) maps columns to
+        drone ids when ``vals`` holds only some drones; ``when`` (F, N) gives the time of
+        each value (default: the index's time). Index k covers ``times[k]`` to
+        ``times[k + span]``.
         """
-        if vals.size == 0:
+        F = vals.shape[0]
+        if F == 0:
             return
-        rows = np.arange(vals.shape[0])
+
+        def checked(x: np.ndarray) -> np.ndarray:
+            x = x.astype(np.float64)
+            return (np.sqrt(x) if sqrt else x) + offset
+
+        rows = np.arange(F)
+        if vals.shape[1] == 0:
+            self.runs.add(_fragments(*(np.zeros(0),) * 6, True), k0, k0 + F)
+            return
         arg = np.argmax(vals, axis=1)
-        pk = vals[rows, arg].astype(np.float64)
-        if fn is not None:
-            pk = fn(pk)
+        pk = checked(vals[rows, arg])
         sus = np.flatnonzero(pk > self.limit - margin)
         f = n = np.zeros(0, dtype=np.int64)
         hv = np.zeros(0)
         if sus.size:
-            if exact is not None:
-                ev = exact(sus + k0)
-            else:
-                ev = vals[sus].astype(np.float64)
-                if fn is not None:
-                    ev = fn(ev)
+            ev = exact(sus + k0) if exact is not None else checked(vals[sus])
             a2 = np.argmax(ev, axis=1)
             pk[sus] = ev[np.arange(len(sus)), a2]
             arg[sus] = a2
             fi, n = np.nonzero(ev > self.limit)
             f, hv = sus[fi], ev[fi, n]
+        tk = times[k0 : k0 + F]
+        tw = tk[rows] if when is None else when[rows, arg]
+        ht = tk[f] if when is None else when[f, n]
         if cols is not None:
             arg, n = cols[arg], cols[n]
-        better = pk > self.peak[k0 : k0 + len(rows)]
-        self.peak[k0 : k0 + len(rows)] = np.where(better, pk, self.peak[k0 : k0 + len(rows)])
-        self.arg[k0 : k0 + len(rows)] = np.where(better, arg, self.arg[k0 : k0 + len(rows)])
-        if f.size:
-            room = max(self.max_hits - self.n_hits, 0)
-            if f.size > room:
-                self.dropped += f.size - room
-                f, n, hv = f[:room], n[:room], hv[:room]
-            self.hits.append((n.astype(np.int64), f + k0, hv))
-            self.n_hits += f.size
+        sl = slice(k0, k0 + F)
+        better = pk > self.peak[sl]
+        self.peak[sl] = np.where(better, pk, self.peak[sl])
+        self.arg[sl] = np.where(better, arg, self.arg[sl])
+        self.when[sl] = np.where(better, tw, self.when[sl])
+        kk = f + k0
+        frag = _fragments(n.astype(np.int64), kk, hv, ht, times[kk], times[kk + span], True)
+        self.runs.add(frag, k0, k0 + F)
 
-    def result(self, times: np.ndarray, span: int, what: str) -> tuple[Check, list[Finding]]:
-        """``span`` 1 for segment quantities (index k covers t_k..t_{k+1}), 0 for frames."""
+    def result(self, times: np.ndarray, what: str) -> tuple[Check, list[Finding]]:
+        """The check (worst value, exact violation count) and at most ``max_listed`` findings."""
         findings: list[Finding] = []
-        if self.hits:
-            n, k, v = (np.concatenate(x) for x in zip(*self.hits, strict=True))
-            order, runs = _sorted_runs(n, k)
-            n, k, v = n[order], k[order], v[order]
-            for s0, s1 in runs:
-                m = s0 + int(np.argmax(v[s0:s1]))
-                t0, t1 = float(times[k[s0]]), float(times[k[s1 - 1] + span])
-                findings.append(
-                    Finding(
-                        self.name,
-                        f"drone {int(n[m])} {what} {v[m]:.3f} {self.unit} at t={times[k[m]]:.2f} s "
-                        f"(limit {self.limit:g} {self.unit}) during {t0:.2f}-{t1:.2f} s",
-                        time=t0,
-                        end=t1,
-                        drones=(int(n[m]),),
-                        value=float(v[m]),
-                        limit=self.limit,
-                    )
-                )
-        if self.dropped:
+        r = self.runs.listed()
+        for n, v, tv, t0, t1 in zip(
+            r["key"].tolist(), r["v"].tolist(), r["tv"].tolist(), r["t0"].tolist(),
+            r["t1"].tolist(), strict=True,
+        ):  # fmt: skip
             findings.append(
                 Finding(
                     self.name,
-                    f"{self.dropped} further {self.name} violations not itemised",
-                    value=None,
+                    f"drone {n} {what} {v:.3f} {self.unit} at t={tv:.2f} s "
+                    f"(limit {self.limit:g} {self.unit}) during {t0:.2f}-{t1:.2f} s",
+                    time=t0,
+                    end=t1,
+                    drones=(n,),
+                    value=v,
                     limit=self.limit,
                 )
             )
+        findings += self.runs.more(self.name, self.limit)
         if len(self.peak) and np.isfinite(self.peak).any():
             k = int(np.argmax(self.peak))
-            worst, drone, t = float(self.peak[k]), (int(self.arg[k]),), float(times[k])
+            t = float(self.when[k]) if np.isfinite(self.when[k]) else float(times[k])
+            worst, drone = float(self.peak[k]), (int(self.arg[k]),)
         else:
             worst, drone, t = None, (), None
-        check = Check(
-            self.name, not findings, worst, self.limit, self.unit, "max", drone, t, len(findings)
-        )
+        n_viol = self.runs.count
+        check = Check(self.name, n_viol == 0, worst, self.limit, self.unit, "max", drone, t, n_viol)
         return check, findings
 
 
@@ -1284,12 +1517,14 @@ def _kinematics(
     limits: Limits,
     home_z: float,
     opt: VerifyOptions,
-    max_hits: int = 2_000_000,
 ) -> _Kin:
-    """Segment speeds, frame accelerations and altitudes, block by block over frames.
+    """Segment speeds, frame accelerations, altitudes and depths, block by block over frames.
 
-    Float32 input is screened in float32; every frame whose worst value is within a small
-    margin of a limit is recomputed in float64 before anything is decided.
+    Every quantity goes to its ``_Tracker`` oriented so that larger is worse: altitude is
+    ``z - home_z``, the ground check's depth is ``home_z - z`` fed as ``-z`` (the lowest
+    drone is the row maximum). Float32 input is screened in float32; every frame whose
+    worst value is within a small margin of a limit is recomputed in float64 before
+    anything is decided.
     """
     T, N = P.shape[:2]
     nseg = max(T - 1, 0)
@@ -1301,14 +1536,15 @@ def _kinematics(
     work = np.float32 if P.dtype == np.float32 else np.float64
     f32 = work == np.float32
     rel = 1e-4 if f32 else 0.0
-    sxy = _Tracker("max_speed_xy", limits.max_speed_xy, "m/s", nseg, max_hits)
-    sup = _Tracker("max_speed_up", limits.max_speed_up, "m/s", nseg, max_hits)
-    sdn = _Tracker("max_speed_down", limits.max_speed_down, "m/s", nseg, max_hits)
-    acc = _Tracker("max_acceleration", limits.max_acceleration, "m/s^2", T, max_hits)
-    alt = _Tracker("max_altitude", limits.max_altitude, "m", T, max_hits)
+    cap = opt.max_findings
+    sxy = _Tracker("max_speed_xy", limits.max_speed_xy, "m/s", nseg, cap)
+    sup = _Tracker("max_speed_up", limits.max_speed_up, "m/s", nseg, cap)
+    sdn = _Tracker("max_speed_down", limits.max_speed_down, "m/s", nseg, cap)
+    acc = _Tracker("max_acceleration", limits.max_acceleration, "m/s^2", T, cap)
+    alt = _Tracker("max_altitude", limits.max_altitude, "m", T, cap)
     # Below the home plane is underground: checked at the frames, which is exact for the
     # straight segments between them (z is linear, so its minimum is at an end).
-    gnd = _Tracker("ground", GROUND_TOLERANCE, "m", T, max_hits)
+    gnd = _Tracker("ground", GROUND_TOLERANCE, "m", T, cap)
 
     def vel64(k: np.ndarray) -> np.ndarray:  # segments k -> (len, N, 3) float64
         return (P[k + 1].astype(np.float64) - P[k].astype(np.float64)) * inv_dt[k, None, None]
@@ -1317,23 +1553,25 @@ def _kinematics(
         A = (vel64(k) - vel64(k - 1)) * inv_h[k, None, None]
         return np.sqrt(np.einsum("fni,fni->fn", A, A))
 
+    def heights(Z: np.ndarray, k0: int) -> None:  # frames k0.. : altitude and depth
+        alt.feed(
+            Z, k0, times, 0, offset=-home_z, exact=lambda k: P[k, :, 2].astype(np.float64) - home_z
+        )
+        gnd.feed(
+            np.negative(Z),
+            k0,
+            times,
+            0,
+            offset=home_z,
+            exact=lambda k: home_z - P[k, :, 2].astype(np.float64),
+        )
+
     ex = (lambda f: None) if not f32 else (lambda f: f)  # noqa: E731 - exact only for float32
     prev_v = None
     for f0 in range(0, max(nseg, 1), opt.chunk):
         f1 = min(nseg, f0 + opt.chunk)
         X = P[f0 : f1 + 1]  # frames f0..f1
-        alt.feed(
-            X[: max(f1 - f0, 1), :, 2],
-            f0,
-            fn=lambda z: z - home_z,
-            exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
-        )
-        gnd.feed(
-            X[: max(f1 - f0, 1), :, 2],
-            f0,
-            fn=lambda z: home_z - z,
-            exact=lambda k: home_z - P[k, :, 2].astype(np.float64),
-        )
+        heights(X[: max(f1 - f0, 1), :, 2], f0)
         if nseg == 0:
             break
         V = np.diff(X, axis=0)
@@ -1345,7 +1583,9 @@ def _kinematics(
         sxy.feed(
             h2,
             f0,
-            fn=np.sqrt,
+            times,
+            1,
+            sqrt=True,
             margin=m_v,
             exact=ex(lambda k: np.hypot(*np.moveaxis(vel64(k)[..., :2], -1, 0))),
         )
@@ -1353,6 +1593,8 @@ def _kinematics(
         sup.feed(
             vz,
             f0,
+            times,
+            1,
             margin=rel * limits.max_speed_up + 1e-6 * f32,
             exact=ex(lambda k: vel64(k)[..., 2]),
         )
@@ -1360,6 +1602,8 @@ def _kinematics(
         sdn.feed(
             vz,
             f0,
+            times,
+            1,
             margin=rel * limits.max_speed_down + 1e-6 * f32,
             exact=ex(lambda k: -vel64(k)[..., 2]),
         )
@@ -1372,31 +1616,20 @@ def _kinematics(
             A *= inv_h[kf, None, None].astype(work)
             a2 = np.einsum("fni,fni->fn", A, A)
             m_a = rel * limits.max_acceleration + 16 * 1.2e-7 * vmax * float(inv_h[kf].max()) * f32
-            acc.feed(a2, int(kf[0]), fn=np.sqrt, margin=m_a, exact=ex(acc64))
+            acc.feed(a2, int(kf[0]), times, 0, sqrt=True, margin=m_a, exact=ex(acc64))
         prev_v = V[-1]
     if nseg:
-        alt.feed(
-            P[T - 1 : T, :, 2],
-            T - 1,
-            fn=lambda z: z - home_z,
-            exact=lambda k: P[k, :, 2].astype(np.float64) - home_z,
-        )
-        gnd.feed(
-            P[T - 1 : T, :, 2],
-            T - 1,
-            fn=lambda z: home_z - z,
-            exact=lambda k: home_z - P[k, :, 2].astype(np.float64),
-        )
+        heights(P[T - 1 : T, :, 2], T - 1)
     checks, findings = [], []
-    for tr, span, what in (
-        (sxy, 1, "horizontal speed"),
-        (sup, 1, "climb speed"),
-        (sdn, 1, "descent speed"),
-        (acc, 0, "acceleration"),
-        (alt, 0, "altitude"),
-        (gnd, 0, "depth below the home plane"),
+    for tr, what in (
+        (sxy, "horizontal speed"),
+        (sup, "climb speed"),
+        (sdn, "descent speed"),
+        (acc, "acceleration"),
+        (alt, "altitude"),
+        (gnd, "depth below the home plane"),
     ):
-        c, fs = tr.result(times, span, what)
+        c, fs = tr.result(times, what)
         if tr is acc and T < 3:
             c = Check(c.name, True, None, c.limit, c.unit, skipped=True)
         checks.append(c)
@@ -1433,69 +1666,34 @@ def _box_excess(X: np.ndarray, g: Geofence) -> np.ndarray:
     )
 
 
-def _point_seg_dist(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points xy (M, 2) to every edge a->b (E, 2): (M, E)."""
-    ab = b - a
-    L = np.einsum("ei,ei->e", ab, ab)
-    w = xy[:, None, :] - a[None]
-    t = np.clip(np.einsum("mei,ei->me", w, ab) / np.where(L > 0, L, 1), 0, 1)
-    c = w - t[..., None] * ab[None]
-    return np.sqrt(np.einsum("mei,mei->me", c, c))
-
-
-def _inside_poly(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Crossing-number point-in-polygon for xy (M, 2), edges a->b (E, 2): (M,) bool."""
-    x, y = xy[:, 0:1], xy[:, 1:2]
-    ay, by = a[None, :, 1], b[None, :, 1]
-    straddle = (ay > y) != (by > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = a[None, :, 0] + (y - ay) * (b[None, :, 0] - a[None, :, 0]) / (by - ay)
-    return (np.count_nonzero(straddle & (x < xc), axis=1) % 2) == 1
-
-
-def _poly_excess(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance outside the polygon per point (M,), 0 inside or on the boundary."""
-    if len(xy) == 0:
-        return np.zeros(0)
-    d = _point_seg_dist(xy, a, b).min(axis=1)
-    return np.where(_inside_poly(xy, a, b), 0.0, d)
-
-
-def _crosses(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Whether segment p->q (M, 2) properly crosses any edge a->b (E, 2): (M,) bool."""
-
-    def orient(u, v, w):
-        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - (v[..., 1] - u[..., 1]) * (
-            w[..., 0] - u[..., 0]
-        )
-
-    P_, Q_ = p[:, None], q[:, None]
-    A_, B_ = a[None], b[None]
-    o1, o2 = orient(P_, Q_, A_), orient(P_, Q_, B_)
-    o3, o4 = orient(A_, B_, P_), orient(A_, B_, Q_)
-    return np.any((o1 * o2 < 0) & (o3 * o4 < 0), axis=1)
-
-
 def _geofence(
     times: np.ndarray, P: np.ndarray, g: Geofence, home_z: float, opt: VerifyOptions
 ) -> tuple[Check, list[Finding]]:
-    """Box/floor/ceiling on frames (convex: frames suffice); polygon on segments.
+    """Box/floor/ceiling on frames, polygon on frames and exactly on segments.
 
-    Per block of frames each drone's bounding box gives its exact worst box excess at once;
-    only drones that leave the box are then evaluated frame by frame. For a polygon, drones
-    whose bounding box is farther inside than its half diagonal are cleared; the others are
-    checked frame by frame and segment by segment (a segment between two inside points can
-    still leave a non-convex polygon).
+    The box excess is a maximum of linear functions, convex along a straight segment, so
+    its largest value on a segment is at a frame: frames are exact. Per block of frames
+    each drone's bounding box gives its exact worst box excess at once; only drones that
+    leave the box are evaluated frame by frame. For a polygon, drones whose bounding box is
+    farther inside than its half diagonal are cleared; for the others every frame is
+    checked, and every segment that comes within a hair of the boundary or has an end
+    outside gets its exact largest excursion (``fence.segment_excess``). An excursion
+    inside a segment (beyond both of its ends) counts at both of its frames, with the time
+    where it is reached. ``opt.max_fence_work`` bounds that work; beyond it the
+    remaining segments fail as not verified.
     """
     T, N = P.shape[:2]
     # A drone resting on a floor at z = 0 lands a few float32 ulps below it: tolerated.
-    tr = _Tracker("geofence", GEOFENCE_TOLERANCE, "m", T, 2_000_000)
-    if g.polygon is not None:
-        poly = np.asarray(g.polygon, dtype=np.float64)
-        ea, eb = poly, np.roll(poly, -1, axis=0)
+    tr = _Tracker("geofence", GEOFENCE_TOLERANCE, "m", T, opt.max_findings)
+    poly = g.polygon is not None
+    if poly:
+        pv = np.asarray(g.polygon, dtype=np.float64)
+        ea, eb = pv, np.roll(pv, -1, axis=0)
     worst = (-np.inf, -1, -1)  # (excess, drone, frame): clearance when nothing is outside
+    work_left = opt.max_fence_work
+    unverified: list[Finding] = []
     for f0 in range(0, T, opt.chunk):
-        f1 = min(T, f0 + opt.chunk)  # frames f0..f1-1 (+ segment to f1 if any)
+        f1 = min(T, f0 + opt.chunk)  # frames f0..f1-1
         X = P[f0:f1]
         lo3 = X.min(axis=0).astype(np.float64)
         hi3 = X.max(axis=0).astype(np.float64)
@@ -1511,12 +1709,14 @@ def _geofence(
         )  # (N,) exact worst box excess of each drone over the block
         cand = e > 0
         sus = np.zeros(0, dtype=np.int64)
-        if g.polygon is not None:
-            Xs = P[f0 : min(T, f1 + 1), :, :2]  # include the next frame for the segments
+        s0 = max(f0 - 1, 0)  # the segments touching frames f0..f1-1: s0..s1-1
+        s1 = min(f1, T - 1)
+        if poly:
+            Xs = P[s0 : s1 + 1, :, :2]
             lo, hi = Xs.min(axis=0).astype(np.float64), Xs.max(axis=0).astype(np.float64)
             c = 0.5 * (lo + hi)
             h = 0.5 * np.linalg.norm(hi - lo, axis=1)
-            clear = _inside_poly(c, ea, eb) & (_point_seg_dist(c, ea, eb).min(axis=1) > h)
+            clear = fence.inside(c, ea, eb) & (fence.point_seg_dist(c, ea, eb).min(axis=1) > h)
             sus = np.flatnonzero(~clear)
             cand[sus] = True
         d = int(np.argmax(e))
@@ -1527,30 +1727,65 @@ def _geofence(
         if not cols.size:
             continue
         ex = _box_excess(X[:, cols].astype(np.float64), g)  # (F, m)
-        if g.polygon is not None:
+        when = np.repeat(times[f0:f1, None], cols.size, axis=1)
+        if poly:
             np.maximum(ex, 0.0, out=ex)  # clearance to a polygon is not computed
-            where_sus = np.searchsorted(cols, sus)
-            Xs64 = P[f0 : min(T, f1 + 1)][:, sus, :2].astype(np.float64)
-            pe = _poly_excess(Xs64[: len(X)].reshape(-1, 2), ea, eb).reshape(len(X), sus.size)
-            if len(Xs64) > 1:
-                p, q = Xs64[:-1].reshape(-1, 2), Xs64[1:].reshape(-1, 2)
-                cr = _crosses(p, q, ea, eb).reshape(len(Xs64) - 1, sus.size)
-                fi, mi = np.nonzero(cr)
-                if fi.size:
-                    # amount: farthest of 17 points along the segment outside the polygon
-                    sgrid = np.linspace(0, 1, 17)
-                    seg = (
-                        Xs64[fi, mi, None, :] * (1 - sgrid[None, :, None])
-                        + Xs64[fi + 1, mi, None, :] * sgrid[None, :, None]
+            ws = np.searchsorted(cols, sus)
+            Xp = P[s0 : s1 + 1][:, sus, :2].astype(np.float64)  # frames s0..s1
+            pe = fence.excess(Xp.reshape(-1, 2), ea, eb).reshape(len(Xp), sus.size)
+            ex[:, ws] = np.maximum(ex[:, ws], pe[f0 - s0 : f0 - s0 + (f1 - f0)])
+            if len(Xp) > 1:
+                p, q = Xp[:-1].reshape(-1, 2), Xp[1:].reshape(-1, 2)
+                ends = np.maximum(pe[:-1], pe[1:]).reshape(-1)
+                near = fence.seg_seg_dist(p, q, ea, eb).min(axis=1) <= 1e-6
+                si = np.flatnonzero(near | (ends > 0))
+                cost = fence.work(p[si], q[si], ea, eb) if si.size else 0
+                if cost > work_left:
+                    unverified.append(
+                        Finding(
+                            "geofence",
+                            f"{si.size} segments near the polygon during "
+                            f"{times[s0]:.2f}-{times[s1]:.2f} s need more exact work than "
+                            f"allowed ({opt.max_fence_work}); not verified",
+                            time=float(times[s0]),
+                            end=float(times[s1]),
+                            limit=GEOFENCE_TOLERANCE,
+                        )
                     )
-                    amt = _poly_excess(seg.reshape(-1, 2), ea, eb).reshape(fi.size, 17)
-                    amt = np.maximum(amt.max(axis=1), 1e-9)
-                    pe[fi, mi] = np.maximum(pe[fi, mi], amt)
-            ex[:, where_sus] = np.maximum(ex[:, where_sus], pe)
-        tr.feed(ex, f0, cols=cols)
-    c, fs = tr.result(times, 0, "outside the geofence by")
-    if not fs and worst[1] >= 0:
-        v = worst[0] if g.polygon is None else max(worst[0], 0.0)
+                    si = si[:0]
+                work_left -= cost
+                if si.size:
+                    amt, sa = fence.segment_excess(p[si], q[si], ea, eb)
+                    kseg, mi = np.divmod(si, sus.size)
+                    inner = (sa > 0) & (sa < 1) & (amt > ends[si])
+                    kseg, mi, amt, sa = kseg[inner], mi[inner], amt[inner], sa[inner]
+                    k = kseg + s0  # segment index
+                    tin = times[k] + sa * (times[k + 1] - times[k])
+                    for fr in (k, k + 1):  # both frames of the segment, if in this block
+                        ok = (fr >= f0) & (fr < f1)
+                        r, cc, v, tv = fr[ok] - f0, ws[mi[ok]], amt[ok], tin[ok]
+                        o = np.lexsort((-v, cc, r))  # one update per (frame, drone)
+                        o = (
+                            o[
+                                np.concatenate(
+                                    [[True], (r[o][1:] != r[o][:-1]) | (cc[o][1:] != cc[o][:-1])]
+                                )
+                            ]
+                            if o.size
+                            else o
+                        )
+                        r, cc, v, tv = r[o], cc[o], v[o], tv[o]
+                        up = v > ex[r, cc]
+                        ex[r[up], cc[up]] = v[up]
+                        when[r[up], cc[up]] = tv[up]
+        tr.feed(ex, f0, times, 0, cols=cols, when=when)
+    c, fs = tr.result(times, "outside the geofence by")
+    if unverified:
+        c = Check(c.name, False, c.value, c.limit, c.unit, c.sense, c.drones, c.time,
+                  c.count + len(unverified))  # fmt: skip
+        fs += unverified
+    elif not fs and worst[1] >= 0:
+        v = worst[0] if not poly else max(worst[0], 0.0)
         v = v if math.isfinite(v) else None
         c = Check(
             "geofence", True, v, GEOFENCE_TOLERANCE, "m", "max", (worst[1],), float(times[worst[2]])
