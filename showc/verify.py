@@ -11,9 +11,18 @@ continuous-time trajectory, not only at the samples.
   modelled and removed; an epoch lasts while what is left stays within ``skin``, so the
   pair list provably stays valid and the tree is rebuilt only every few dozen frames.
 * ``max_speed_xy`` / ``max_speed_up`` / ``max_speed_down``: segment velocities.
-* ``max_acceleration``: second differences at the frames (norm of the 3D vector).
-* ``max_altitude``: height above the home plane (the plan's home grid, else z = 0).
-* ``geofence``: the optional box or polygon prism with floor and ceiling.
+* ``max_acceleration``: second differences at the frames (norm of the 3D vector), on the
+  uniform frame grid the export promises (anything else is refused: the value of a second
+  difference depends on the spacing of the frames).
+* ``max_altitude`` / ``ground``: height above / depth below the home plane (the plan's home
+  grid, else z = 0) at the frames (z is linear between them).
+* ``geofence``: the optional box (convex: frames are exact) or polygon prism with floor and
+  ceiling (exact largest excursion of every segment that comes near the polygon).
+
+Every check but ``min_separation`` feeds a ``_Tracker`` the quantity whose larger value is
+worse (a bound from below is fed negated), so its screening can only look at the worst
+drone. Violations are merged per drone (pair) into runs of consecutive frames, counted
+exactly (``Check.count``); at most ``VerifyOptions.max_findings`` per check are listed.
 * ``arrival`` / ``hold`` / ``land`` (when a ``FlightPlan`` is given): every formation reached
   by its keyframe time within ``arrival_tolerance`` and held within it; every drone on a
   home-grid slot at landing.
@@ -545,10 +554,13 @@ def verify(
 ) -> Report:
     """Check the continuous-time trajectory through ``positions`` against ``limits``.
 
-    ``times`` (T,) float s, strictly increasing; ``positions`` (T, N, 3) float32/float64 m
-    (between frames drones move on straight segments). ``plan`` gives the schedule (None
-    skips arrival/hold/land). ``findings`` from earlier stages count as failures.
-    Raises ``InputError`` on malformed arrays.
+    ``times`` (T,) float s, strictly increasing and on a uniform grid ``t_0 + k h`` (only
+    the last frame may come sooner: ``land`` off the grid), the time grid of the export;
+    ``positions`` (T, N, 3) float32/float64 m (between frames drones move on straight
+    segments). ``plan`` gives the schedule (None skips arrival/hold/land). ``findings``
+    from earlier stages count as failures. Raises ``InputError`` on malformed arrays and
+    on frames off a uniform grid: acceleration (a second difference of the frames) would
+    depend on how the frames are spaced, so it is bounded only at the exported rate.
     """
     times = np.asarray(times, dtype=np.float64)
     positions = np.asarray(positions)
@@ -628,7 +640,9 @@ def verify(
         checks["geofence"] = Check("geofence", True, None, None, "m", "max", skipped=True)
 
     if plan is not None:
-        for c, fs in _schedule(times, positions, plan, limits.arrival_tolerance):
+        for c, fs in _schedule(
+            times, positions, plan, limits.arrival_tolerance, options.max_findings
+        ):
             checks[c.name] = c
             out += fs
     else:
@@ -637,7 +651,12 @@ def verify(
 
     if limits.max_flight_time is not None:
         c, fs = _flight_time(
-            times, positions, limits.max_flight_time, home_z, limits.arrival_tolerance
+            times,
+            positions,
+            limits.max_flight_time,
+            home_z,
+            limits.arrival_tolerance,
+            options.max_findings,
         )
         checks["max_flight_time"] = c
         out += fs
@@ -1032,12 +1051,46 @@ def _separation(
     margin = opt.screen_margin if work == np.float32 else 0.0
     slack = _SCREEN_SLACK * float(np.finfo(work).eps)
     lim2 = (min_sep + margin) * (min_sep + margin)  # inf, not OverflowError
+    min_sep2 = min_sep * min_sep
     clock = time.perf_counter()
     block_frags: list[tuple[np.ndarray, ...]] = []
 
+    def exact64(ii: np.ndarray, jj: np.ndarray, kk: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Float64 relative positions of pairs (ii, jj) at both ends of intervals kk, and
+        their closest approach: (r0, r1, d, s)."""
+        r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
+        r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
+        d, s_ = _closest(r0, r1)
+        return r0, r1, d, s_
+
+    def refine(key: np.ndarray, kf: np.ndarray, kl: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Exact (distance, its time, entry, exit) of runs key on intervals kf..kl."""
+        cnt = kl - kf + 1
+        fr = np.repeat(np.arange(key.size), cnt)
+        start = np.concatenate([[0], np.cumsum(cnt)[:-1]])
+        kk = kf[fr] + np.arange(fr.size) - start[fr]
+        ii, jj = np.divmod(key[fr], N)
+        r0, r1, d, s_ = exact64(ii, jj, kk)
+        best = np.lexsort((d, fr))[start]  # per run, the smallest (the earliest on ties)
+        lo_, _ = _below_interval(r0[start], r1[start], min_sep)
+        last = start + cnt - 1
+        _, hi_ = _below_interval(r0[last], r1[last], min_sep)
+        kb = kk[best]
+        return (
+            d[best],
+            times[kb] + s_[best] * dt[kb],
+            times[kf] + lo_ * dt[kf],
+            times[kl] + hi_ * dt[kl],
+        )
+
     def narrow(Ct: np.ndarray, f0: int, f1: int, pi_: np.ndarray, pj_: np.ndarray) -> int:
         """Exact closest approach of pairs (pi_, pj_) on intervals f0..f1-1 (Ct (N, F+1, 3)
-        the frames f0..f1 drone-major); merges the per-interval minimum, collects hits."""
+        the frames f0..f1 drone-major); merges the per-interval minimum, collects hits.
+
+        An entry whose float32 value, widened by its rounding bound, stays above the
+        screen is decided by it. Below: certainly violating when even its upper bound is
+        below ``min_separation`` (counted without float64 work); otherwise decided in
+        float64; the per-interval minimum among them is found in float64."""
         F = f1 - f0
         mper = int(max(1, opt.block // F))
         cols = np.arange(F)
@@ -1047,43 +1100,54 @@ def _separation(
             g = np.take(Ct, ci, axis=0)
             g -= np.take(Ct, cj, axis=0)
             d2, s, lo = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)), slack)  # (Mc, F)
-            mk = fk = None
-            if lo.min() < lim2:
-                mk, fk = np.nonzero(lo < lim2)
-                d2[mk, fk] = np.inf  # decided below in float64, not by the float32 value
+            flag = lo < lim2 if lo.min() < lim2 else None
+            fb = fs_ = fi_ = None
+            if flag is not None:
+                hi = d2 + (d2 - lo)  # an upper bound of the exact d2
+                H = flag & (hi < min_sep2)  # violating whatever the rounding
+                mk, fk = np.nonzero(flag & ~H)
+                if mk.size:
+                    _, _, d64, _ = exact64(ci[mk], cj[mk], fk + f0)
+                    H[mk[d64 < min_sep], fk[d64 < min_sep]] = True
+                # the least flagged entry per interval, in float64, then any that may beat it
+                df = np.where(flag, d2, np.inf)
+                fc = np.flatnonzero(flag.any(axis=0))
+                kr = np.argmin(df[:, fc], axis=0)
+                _, _, b64, bs64 = exact64(ci[kr], cj[kr], fc + f0)
+                fb = np.full(F, np.inf)
+                fs_ = np.zeros(F)
+                fi_ = np.zeros(F, dtype=np.int64)
+                fb[fc], fs_[fc], fi_[fc] = b64 * b64, bs64, kr
+                rival = flag & (lo < fb[None, :])
+                rival[kr, fc] = False
+                mk, fk = np.nonzero(rival)
+                if mk.size:
+                    _, _, d64, s64 = exact64(ci[mk], cj[mk], fk + f0)
+                    o = np.lexsort((d64, fk))
+                    o = o[np.concatenate([[True], fk[o][1:] != fk[o][:-1]])]
+                    up = d64[o] ** 2 < fb[fk[o]]
+                    o = o[up]
+                    fb[fk[o]], fs_[fk[o]], fi_[fk[o]] = d64[o] ** 2, s64[o], mk[o]
+                d2[flag] = np.inf  # decided in float64, not by their float32 values
+                if H.any():  # runs of consecutive violating intervals per pair
+                    st = H.copy()
+                    st[:, 1:] &= ~H[:, :-1]
+                    en = H.copy()
+                    en[:, :-1] &= ~H[:, 1:]
+                    rs, cs = np.nonzero(st)
+                    _, ce = np.nonzero(en)
+                    z = np.full(rs.size, np.nan)  # values: only for listed runs (refine)
+                    block_frags.append((ci[rs] * N + cj[rs], cs + f0, ce + f0, z, z, z, z))
             k = np.argmin(d2, axis=0)
             best = d2[k, cols].astype(np.float64)
             bs = s[k, cols].astype(np.float64)
             bi, bj = ci[k], cj[k]
-            if mk is not None:
-                kk = fk + f0
-                ii, jj = ci[mk], cj[mk]
-                r0 = P[kk, ii].astype(np.float64) - P[kk, jj].astype(np.float64)
-                r1 = P[kk + 1, ii].astype(np.float64) - P[kk + 1, jj].astype(np.float64)
-                d64, s64 = _closest(r0, r1)
-                o = np.lexsort((d64, fk))
-                first = o[np.concatenate([[True], fk[o][1:] != fk[o][:-1]])]
-                fc = fk[first]
-                b64 = d64[first] ** 2
-                take = b64 < best[fc]
-                fc, first = fc[take], first[take]
-                best[fc], bs[fc] = b64[take], s64[first]
-                bi[fc], bj[fc] = ii[first], jj[first]
-                v = d64 < min_sep
-                if v.any():
-                    lo_, hi_ = _below_interval(r0[v], r1[v], min_sep)
-                    kv = kk[v]
-                    block_frags.append(
-                        _fragments(
-                            ii[v] * N + jj[v],
-                            kv,
-                            d64[v],
-                            times[kv] + s64[v] * dt[kv],
-                            times[kv] + lo_ * dt[kv],
-                            times[kv] + hi_ * dt[kv],
-                            False,
-                        )
-                    )
+            if fb is not None:
+                take = fb < best
+                best = np.where(take, fb, best)
+                bs = np.where(take, fs_, bs)
+                bi = np.where(take, ci[fi_], bi)
+                bj = np.where(take, cj[fi_], bj)
             better = best < imin2[sl]
             if better.any():
                 imin2[sl] = np.where(better, best, imin2[sl])
@@ -1092,8 +1156,11 @@ def _separation(
         return len(pi_) * F
 
     def flush(f0: int, f1: int) -> None:
-        frag = tuple(np.concatenate(x) for x in zip(*block_frags, strict=True))
-        runs.add(frag if block_frags else _fragments(*(np.zeros(0),) * 6, False), f0, f1)
+        if block_frags:
+            frag = tuple(np.concatenate(x) for x in zip(*block_frags, strict=True))
+        else:
+            frag = _fragments(*(np.zeros(0),) * 6, False)
+        runs.add(frag, f0, f1, exact=refine)
         block_frags.clear()
 
     skipped = 0
@@ -1329,31 +1396,49 @@ class _Runs:
         if keep.any():
             self.done.append({f: a[keep] for f, a in runs.items()})
 
-    def add(self, frag: tuple[np.ndarray, ...], k0: int, k1: int) -> None:
-        """Fragments (from ``_fragments``) of every hit with index in [k0, k1)."""
+    def add(
+        self,
+        frag: tuple[np.ndarray, ...],
+        k0: int,
+        k1: int,
+        exact: Callable[..., tuple[np.ndarray, ...]] | None = None,
+    ) -> None:
+        """Fragments of every hit with index in [k0, k1), grouped by key (``_fragments``).
+
+        ``exact(key, first k, last k) -> (v, tv, t0, t1)`` when given computes the values
+        of the fragments that are kept in detail (the listed runs); the others are only
+        counted, so their values may be placeholders.
+        """
         key, kf, kl, v, tv, t0, t1 = frag
         o = self.open
         used = np.zeros(key.size, dtype=bool)
+        fi = oi = np.zeros(0, dtype=np.int64)
         if o["key"].size and key.size:
             first = np.concatenate([[True], key[1:] != key[:-1]]) & (kf == k0)
             cand = np.flatnonzero(first)
             pos = np.minimum(np.searchsorted(o["key"], key[cand]), o["key"].size - 1)
             hit = (o["key"][pos] == key[cand]) & (o["last"][pos] == k0 - 1)
             fi, oi = cand[hit], pos[hit]
+            used[fi] = True
+        new = np.flatnonzero(~used)
+        new = new[np.lexsort((key[new], kf[new]))]  # listing goes by start
+        room = max(self.max_listed - self.assigned, 0)
+        listed = np.arange(new.size) < room
+        if exact is not None:
+            need = np.concatenate([fi[o["listed"][oi]], new[listed]])
+            if need.size:
+                v, tv, t0, t1 = (x.copy() for x in (v, tv, t0, t1))
+                v[need], tv[need], t0[need], t1[need] = exact(key[need], kf[need], kl[need])
+        if fi.size:
             better = v[fi] > o["v"][oi] if self.larger else v[fi] < o["v"][oi]
             o["v"][oi] = np.where(better, v[fi], o["v"][oi])
             o["tv"][oi] = np.where(better, tv[fi], o["tv"][oi])
             o["t1"][oi] = t1[fi]
             o["last"][oi] = kl[fi]
-            used[fi] = True
         still = o["last"] == k1 - 1
         self._close({f: a[~still] for f, a in o.items()})
         o = {f: a[still] for f, a in o.items()}
-        new = np.flatnonzero(~used)
         if new.size:
-            new = new[np.lexsort((key[new], kf[new]))]  # listing goes by start
-            room = max(self.max_listed - self.assigned, 0)
-            listed = np.arange(new.size) < room
             self.assigned += int(listed.sum())
             self.count += int(new.size)
             runs = {"key": key[new], "last": kl[new], "listed": listed, "v": v[new],
@@ -1803,10 +1888,35 @@ def _interp(times: np.ndarray, P: np.ndarray, t: float) -> np.ndarray:
     return (1 - w) * P[k].astype(np.float64) + w * P[k + 1].astype(np.float64)
 
 
+class _Capped:
+    """Findings of one check: every violation counted, at most ``cap`` made (the first)."""
+
+    def __init__(self, name: str, cap: int) -> None:
+        self.name, self.cap, self.count = name, max(int(cap), 0), 0
+        self.items: list[Finding] = []
+
+    def add(self, idx: np.ndarray, make: Callable[[int], Finding]) -> None:
+        """Count the violations ``idx`` (drone ids); make findings for those that fit."""
+        room = max(self.cap - len(self.items), 0)
+        self.items += [make(int(i)) for i in idx[:room]]
+        self.count += int(idx.size)
+
+    def findings(self, limit: float | None) -> list[Finding]:
+        n = self.count - len(self.items)
+        more = f"... and {n} more {self.name} violation{'s' if n != 1 else ''} (not listed)"
+        return self.items + ([Finding(self.name, more, limit=limit)] if n > 0 else [])
+
+
 def _schedule(
-    times: np.ndarray, P: np.ndarray, plan: FlightPlan, tol: float
+    times: np.ndarray, P: np.ndarray, plan: FlightPlan, tol: float, cap: int
 ) -> list[tuple[Check, list[Finding]]]:
-    """Arrival at each formation keyframe, hold through each hold, home slot at landing."""
+    """Arrival at each formation keyframe, hold through each hold, home slot at landing.
+
+    Exact for the straight segments between frames: positions at a keyframe time are
+    interpolated, and the distance to a fixed target is convex along a segment, so during a
+    hold it is largest at a frame or at an end of the hold. At most ``cap`` findings per
+    check are made; every violation is counted.
+    """
     kt = np.asarray(plan.times, dtype=np.float64)
     kp = np.asarray(plan.positions, dtype=np.float64)
     labels = list(plan.labels)
@@ -1824,7 +1934,7 @@ def _schedule(
         )
 
     # ---- arrival
-    arr_f: list[Finding] = []
+    arr_f = _Capped("arrival", cap)
     worst = (-np.inf, None, ())
     hold_seg = {k for k, _, _, h in plan.segments() if h}
     for k in range(1, K - 1):
@@ -1834,36 +1944,37 @@ def _schedule(
             continue
         t = float(kt[k])
         if not t_lo <= t <= t_hi:
-            arr_f.append(not_covered("arrival", t, labels[k]))
+            arr_f.add(np.zeros(1), lambda _, t=t, k=k: not_covered("arrival", t, labels[k]))
             continue
         d = np.linalg.norm(_interp(times, P, t) - kp[k], axis=1)
         m = int(np.argmax(d))
         if d[m] > worst[0]:
             worst = (float(d[m]), t, (m,))
-        for i in np.flatnonzero(d > tol):
-            arr_f.append(
-                Finding(
-                    "arrival",
-                    f"drone {i} is {d[i]:.3f} m from its '{labels[k]}' "
-                    f"target at t={t:.2f} s (tolerance {tol:g} m)",
-                    time=t,
-                    end=t,
-                    drones=(int(i),),
-                    value=float(d[i]),
-                    limit=tol,
-                    where=labels[k],
-                )
-            )
+        arr_f.add(
+            np.flatnonzero(d > tol),
+            lambda i, d=d, t=t, k=k: Finding(
+                "arrival",
+                f"drone {i} is {d[i]:.3f} m from its '{labels[k]}' "
+                f"target at t={t:.2f} s (tolerance {tol:g} m)",
+                time=t,
+                end=t,
+                drones=(i,),
+                value=float(d[i]),
+                limit=tol,
+                where=labels[k],
+            ),
+        )
     arrival = _sched_check("arrival", worst, tol, arr_f)
 
     # ---- hold
-    hold_f: list[Finding] = []
+    hold_f = _Capped("hold", cap)
     hworst = (-np.inf, None, ())
     for k, t0, t1, is_hold in plan.segments():
         if not is_hold:
             continue
         if not (t_lo <= t0 and t1 <= t_hi):
-            hold_f.append(not_covered("hold", t1 if t1 > t_hi else t0, labels[k]))
+            tn = t1 if t1 > t_hi else t0
+            hold_f.add(np.zeros(1), lambda _, tn=tn, k=k: not_covered("hold", tn, labels[k]))
             continue
         inner = np.flatnonzero((times > t0) & (times < t1))
         tt = np.concatenate([[t0], times[inner], [t1]])
@@ -1894,64 +2005,65 @@ def _schedule(
         m = int(np.argmax(dmax))
         if dmax[m] > hworst[0]:
             hworst = (float(dmax[m]), float(tw[m]), (m,))
-        for i in np.flatnonzero(dmax > tol):
-            hold_f.append(
-                Finding(
-                    "hold",
-                    f"drone {i} drifts {dmax[i]:.3f} m from its "
-                    f"'{labels[k]}' target during the hold {first[i]:.2f}-"
-                    f"{last[i]:.2f} s (tolerance {tol:g} m)",
-                    time=float(first[i]),
-                    end=float(last[i]),
-                    drones=(int(i),),
-                    value=float(dmax[i]),
-                    limit=tol,
-                    where=labels[k],
-                )
-            )
+        hold_f.add(
+            np.flatnonzero(dmax > tol),
+            lambda i, dmax=dmax, first=first, last=last, k=k: Finding(
+                "hold",
+                f"drone {i} drifts {dmax[i]:.3f} m from its "
+                f"'{labels[k]}' target during the hold {first[i]:.2f}-"
+                f"{last[i]:.2f} s (tolerance {tol:g} m)",
+                time=float(first[i]),
+                end=float(last[i]),
+                drones=(i,),
+                value=float(dmax[i]),
+                limit=tol,
+                where=labels[k],
+            ),
+        )
     hold = _sched_check("hold", hworst, tol, hold_f, skipped=not hold_seg)
 
     # ---- land
-    land_f: list[Finding] = []
+    land_f = _Capped("land", cap)
     t = float(kt[-1])
     lworst = (-np.inf, None, ())
     if not t_lo <= t <= t_hi:
-        land_f.append(not_covered("land", t, labels[-1]))
+        land_f.add(np.zeros(1), lambda _: not_covered("land", t, labels[-1]))
     else:
         X = _interp(times, P, t)
         d, slot = cKDTree(kp[0]).query(X)  # the home grid (keyframe 0), whatever kp[-1] says
         m = int(np.argmax(d))
         lworst = (float(d[m]), t, (m,))
-        for i in np.flatnonzero(d > tol):
-            land_f.append(
-                Finding(
-                    "land",
-                    f"drone {i} is {d[i]:.3f} m from the nearest home "
-                    f"slot at landing t={t:.2f} s (tolerance {tol:g} m)",
-                    time=t,
-                    end=t,
-                    drones=(int(i),),
-                    value=float(d[i]),
-                    limit=tol,
-                    where=labels[-1],
-                )
-            )
+        land_f.add(
+            np.flatnonzero(d > tol),
+            lambda i: Finding(
+                "land",
+                f"drone {i} is {d[i]:.3f} m from the nearest home "
+                f"slot at landing t={t:.2f} s (tolerance {tol:g} m)",
+                time=t,
+                end=t,
+                drones=(i,),
+                value=float(d[i]),
+                limit=tol,
+                where=labels[-1],
+            ),
+        )
     land = _sched_check("land", lworst, tol, land_f)
     return [arrival, hold, land]
 
 
 def _sched_check(
-    name: str, worst: tuple, tol: float, fs: list[Finding], skipped: bool = False
+    name: str, worst: tuple, tol: float, fs: _Capped, skipped: bool = False
 ) -> tuple[Check, list[Finding]]:
     v, t, drones = worst
     value = None if not np.isfinite(v) else v
+    n = fs.count
     return Check(
-        name, not fs, value, tol, "m", "max", tuple(drones), t, len(fs), skipped=skipped and not fs
-    ), fs
+        name, n == 0, value, tol, "m", "max", tuple(drones), t, n, skipped=skipped and not n
+    ), fs.findings(tol)
 
 
 def _flight_time(
-    times: np.ndarray, P: np.ndarray, limit: float, home_z: float, tol: float
+    times: np.ndarray, P: np.ndarray, limit: float, home_z: float, tol: float, cap: int
 ) -> tuple[Check, list[Finding]]:
     """Per drone: from the frame before it first rises above ``home_z + tol`` to the frame
     after it last is above it (a bound at most two frames longer than the true time)."""
@@ -1970,21 +2082,23 @@ def _flight_time(
     t_down = times[np.clip(last + 1, 0, T - 1)]
     ft = np.where(flew, t_down - t_off, 0.0)
     m = int(np.argmax(ft))
-    fs = [
-        Finding(
+    fs = _Capped("max_flight_time", cap)
+    fs.add(
+        np.flatnonzero(ft > limit),
+        lambda i: Finding(
             "max_flight_time",
             f"drone {i} flies {ft[i]:.1f} s ({t_off[i]:.1f}-{t_down[i]:.1f} s), limit {limit:g} s",
             time=float(t_off[i]),
             end=float(t_down[i]),
-            drones=(int(i),),
+            drones=(i,),
             value=float(ft[i]),
             limit=limit,
-        )
-        for i in np.flatnonzero(ft > limit)
-    ]
+        ),
+    )
+    n = fs.count
     return Check(
-        "max_flight_time", not fs, float(ft[m]), limit, "s", "max", (m,), float(t_off[m]), len(fs)
-    ), fs
+        "max_flight_time", n == 0, float(ft[m]), limit, "s", "max", (m,), float(t_off[m]), n
+    ), fs.findings(limit)
 
 
 # ====================================================================== windows & text
