@@ -1519,9 +1519,10 @@ class _Tracker:
         """Screen ``vals`` (F, N), larger is worse, for indices k0..k0+F-1.
 
         The checked quantity is ``sqrt(vals) + offset`` (``sqrt``) or ``vals + offset``.
-        Rows whose worst is within ``margin`` of the limit are recomputed by
-        ``exact(indices) -> (len, N) float64`` (the checked quantity itself) when given, so
-        float32 screening never decides a pass or a fail. ``cols`` (N,) maps columns to
+        Rows whose worst is within ``margin`` of the limit or of the block's worst are
+        recomputed by ``exact(indices) -> (len, N) float64`` (the checked quantity itself)
+        when given, so float32 screening never decides a pass or a fail nor the worst
+        value. ``margin`` must bound the screening's rounding error. ``cols`` (N,) maps columns to
         drone ids when ``vals`` holds only some drones; ``when`` (F, N) gives the time of
         each value (default: the index's time). Index k covers ``times[k]`` to
         ``times[k + span]``.
@@ -1540,7 +1541,8 @@ class _Tracker:
             return
         arg = np.argmax(vals, axis=1)
         pk = checked(vals[rows, arg])
-        sus = np.flatnonzero(pk > self.limit - margin)
+        # near the limit, and the block's worst rows (so the reported worst is exact too)
+        sus = np.flatnonzero((pk > self.limit - margin) | (pk >= pk.max() - margin))
         f = n = np.zeros(0, dtype=np.int64)
         hv = np.zeros(0)
         if sus.size:
