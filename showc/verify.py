@@ -816,18 +816,17 @@ def _closest(r0: np.ndarray, r1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.einsum("...i,...i->...", c, c)), s
 
 
-def _closest2(r: np.ndarray, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _closest2(r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared closest approach per interval of component-major relative positions.
 
     ``r`` (3, M, F+1): relative position of M pairs at F+1 frames. Returns
-    ``(d2 (M, F), s (M, F), lo (M, F))``: squared minimum distance on each interval's
-    segment, the fraction of the interval where it is reached, and a lower bound of the
-    exact d2 of these ``r``: ``d2 - slack (|r_k|^2 + |r_k+1|^2)`` (``d2`` itself when
-    ``slack`` is 0). Rounding makes the computed d2 differ from the exact one by a multiple
-    of the unit roundoff times the squared magnitudes involved (which long segments make
-    large), never of the result; ``_SCREEN_SLACK`` eps is a bound with a wide margin.
-    Written as a few in-place passes over contiguous arrays (q_k = |r_k|^2,
-    c_k = r_k . r_k+1) because this is the hot loop.
+    ``(d2 (M, F), s (M, F), q (M, F+1))``: squared minimum distance on each interval's
+    segment, the fraction of the interval where it is reached, and the squared relative
+    distances at the frames. Rounding makes the computed d2 differ from the exact one of
+    these ``r`` by a multiple of the unit roundoff times ``q_k + q_k+1`` (which long
+    segments make large), never of the result: ``_SCREEN_SLACK`` eps is such a bound with
+    a wide margin. Written as a few in-place passes over contiguous arrays
+    (q_k = |r_k|^2, c_k = r_k . r_k+1) because this is the hot loop.
     """
     q = r[0] * r[0]
     q += r[1] * r[1]
@@ -850,12 +849,7 @@ def _closest2(r: np.ndarray, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray
     aa *= s
     aa += q0
     np.maximum(aa, 0, out=aa)
-    if not slack:
-        return aa, s, aa
-    lo = q0 + q[:, 1:]
-    lo *= -slack
-    lo += aa
-    return aa, s, lo
+    return aa, s, q
 
 
 def _below_interval(r0: np.ndarray, r1: np.ndarray, m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -1099,9 +1093,16 @@ def _separation(
             ci, cj = pi_[m0 : m0 + mper], pj_[m0 : m0 + mper]
             g = np.take(Ct, ci, axis=0)
             g -= np.take(Ct, cj, axis=0)
-            d2, s, lo = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)), slack)  # (Mc, F)
-            flag = lo < lim2 if lo.min() < lim2 else None
-            fb = fs_ = fi_ = None
+            d2, s, q = _closest2(np.ascontiguousarray(g.transpose(2, 0, 1)))  # (Mc, F)
+            k = np.argmin(d2, axis=0)
+            fb = fs_ = fi_ = flag = None
+            if d2[k, cols].min() < lim2 + 2 * slack * float(q.max()):  # else none can be
+                lo = q[:, :-1] + q[:, 1:]
+                lo *= -slack
+                lo += d2  # a lower bound of the exact d2
+                flag = lo < lim2
+                if not flag.any():
+                    flag = None
             if flag is not None:
                 hi = d2 + (d2 - lo)  # an upper bound of the exact d2
                 H = flag & (hi < min_sep2)  # violating whatever the rounding
@@ -1129,6 +1130,7 @@ def _separation(
                     o = o[up]
                     fb[fk[o]], fs_[fk[o]], fi_[fk[o]] = d64[o] ** 2, s64[o], mk[o]
                 d2[flag] = np.inf  # decided in float64, not by their float32 values
+                k = np.argmin(d2, axis=0)
                 if H.any():  # runs of consecutive violating intervals per pair
                     st = H.copy()
                     st[:, 1:] &= ~H[:, :-1]
@@ -1138,7 +1140,6 @@ def _separation(
                     _, ce = np.nonzero(en)
                     z = np.full(rs.size, np.nan)  # values: only for listed runs (refine)
                     block_frags.append((ci[rs] * N + cj[rs], cs + f0, ce + f0, z, z, z, z))
-            k = np.argmin(d2, axis=0)
             best = d2[k, cols].astype(np.float64)
             bs = s[k, cols].astype(np.float64)
             bi, bj = ci[k], cj[k]
@@ -1501,6 +1502,9 @@ class _Tracker:
         self.arg = np.full(n_index, -1, dtype=np.int64)
         self.when = np.full(n_index, np.nan)  # time of the peak (nan: the index's own time)
         self.runs = _Runs(True, max_listed)
+        self.screened = np.zeros(n_index, dtype=bool)  # peak only a float32 screen value
+        self.exact: Callable[[np.ndarray], np.ndarray] | None = None
+        self.margin = 0.0
 
     def feed(
         self,
@@ -1519,10 +1523,11 @@ class _Tracker:
         """Screen ``vals`` (F, N), larger is worse, for indices k0..k0+F-1.
 
         The checked quantity is ``sqrt(vals) + offset`` (``sqrt``) or ``vals + offset``.
-        Rows whose worst is within ``margin`` of the limit or of the block's worst are
-        recomputed by ``exact(indices) -> (len, N) float64`` (the checked quantity itself)
-        when given, so float32 screening never decides a pass or a fail nor the worst
-        value. ``margin`` must bound the screening's rounding error. ``cols`` (N,) maps columns to
+        Rows whose worst is within ``margin`` of the limit are recomputed by
+        ``exact(indices) -> (len, N) float64`` (the checked quantity itself) when given, so
+        float32 screening never decides a pass or a fail; ``result`` recomputes the rows
+        within ``margin`` of the overall worst, so the reported worst is exact too.
+        ``margin`` must bound the screening's rounding error. ``cols`` (N,) maps columns to
         drone ids when ``vals`` holds only some drones; ``when`` (F, N) gives the time of
         each value (default: the index's time). Index k covers ``times[k]`` to
         ``times[k + span]``.
@@ -1541,8 +1546,7 @@ class _Tracker:
             return
         arg = np.argmax(vals, axis=1)
         pk = checked(vals[rows, arg])
-        # near the limit, and the block's worst rows (so the reported worst is exact too)
-        sus = np.flatnonzero((pk > self.limit - margin) | (pk >= pk.max() - margin))
+        sus = np.flatnonzero(pk > self.limit - margin)
         f = n = np.zeros(0, dtype=np.int64)
         hv = np.zeros(0)
         if sus.size:
@@ -1562,6 +1566,11 @@ class _Tracker:
         self.peak[sl] = np.where(better, pk, self.peak[sl])
         self.arg[sl] = np.where(better, arg, self.arg[sl])
         self.when[sl] = np.where(better, tw, self.when[sl])
+        if exact is not None:
+            scr = np.ones(F, dtype=bool)
+            scr[sus] = False
+            self.screened[sl] |= scr & better
+            self.exact, self.margin = exact, max(self.margin, margin)
         kk = f + k0
         frag = _fragments(n.astype(np.int64), kk, hv, ht, times[kk], times[kk + span], True)
         self.runs.add(frag, k0, k0 + F)
@@ -1587,6 +1596,15 @@ class _Tracker:
                 )
             )
         findings += self.runs.more(self.name, self.limit)
+        if self.exact is not None and len(self.peak) and np.isfinite(self.peak).any():
+            # the rows that may hold the worst, if only screened: recomputed exactly
+            top = np.flatnonzero(self.screened & (self.peak >= self.peak.max() - self.margin))
+            for b0 in range(0, top.size, 128):
+                k = top[b0 : b0 + 128]
+                ev = self.exact(k)
+                a = np.argmax(ev, axis=1)
+                self.peak[k], self.arg[k] = ev[np.arange(k.size), a], a
+            self.screened[top] = False
         if len(self.peak) and np.isfinite(self.peak).any():
             k = int(np.argmax(self.peak))
             t = float(self.when[k]) if np.isfinite(self.when[k]) else float(times[k])
