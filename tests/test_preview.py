@@ -255,10 +255,12 @@ def test_findings_list_jumps_to_each(preview, show):
 
 def test_highlights_equal_what_the_verifier_reports(server):
     """Run the real verifier on the show and compare with the overlay frame by frame."""
-    from showc.verify import verify
+    from showc.verify import VerifyOptions, verify
 
     show = make_show(300, near_miss=True)
-    report = verify(show.times, show.positions, limits=show.limits, plan=show.plan)
+    # every violation listed (2,834 here; verify lists 1,000 per check by default)
+    full = VerifyOptions(max_findings=100_000)
+    report = verify(show.times, show.positions, limits=show.limits, plan=show.plan, options=full)
     seps = [f for f in report.findings if f.check == "min_separation"]
     assert not report.ok and len(seps) > 100  # straight-line transitions cross a lot
     intervals: dict[tuple[int, int], list[tuple[float, float]]] = {}
