@@ -523,3 +523,27 @@ def test_many_drones_off_target_capped():
     assert c.count == 4 and len(only(rep, "max_flight_time")) == 3
     assert "... and 2 more max_flight_time violations" in only(rep, "max_flight_time")[-1].message
     assert math.isclose(c.value, max(f.value for f in only(rep, "max_flight_time")[:2]))
+
+
+def test_polygon_work_is_bounded_before_it_starts():
+    """A comb polygon (200 teeth) and a drone sweeping across it on long segments: the exact
+    segment work is estimated before it runs; over the budget the segments fail as not
+    verified instead of running for minutes. Within the budget the same input is decided."""
+    teeth = 200
+    xs = np.linspace(0, 100, 2 * teeth + 1)
+    top = [(x, 10.0 if i % 2 else 9.0) for i, x in enumerate(xs)]
+    poly = ((0.0, 0.0), (100.0, 0.0), *top[::-1])
+    times = np.arange(5) * 10.0
+    pos = np.zeros((5, 1, 3))
+    pos[:, 0, 2] = 5.0
+    pos[:, 0, 0] = [1, 99, 1, 99, 1]
+    pos[:, 0, 1] = 9.5  # through every tooth and gap
+    lim = Limits(max_speed_xy=100, geofence=Geofence(polygon=poly))
+    small = verify(times, pos, limits=lim, plan=None, options=VerifyOptions(max_fence_work=10**5))
+    c = small.check("geofence")
+    assert not c.passed
+    assert any("not verified" in f.message for f in only(small, "geofence"))
+    full = verify(times, pos, limits=lim, plan=None)
+    assert not full.check("geofence").passed
+    # a valley 0.5 m below the line, between slopes rising 1 m in 0.25 m
+    assert full.check("geofence").value == pytest.approx(0.125 / np.hypot(0.25, 1.0), abs=1e-9)

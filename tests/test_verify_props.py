@@ -408,3 +408,40 @@ def test_flight_time_matches_brute_force(seed, n, T, dtype, rate, short, tol):
     assert c.count == bad.size and c.value == pytest.approx(ft.max())
     got = sorted((f.drones[0], f.time, f.end) for f in rep.findings if f.check == c.name)
     assert got == [(int(m), *span[m]) for m in bad]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    k=st.integers(3, 24),
+    m=st.integers(1, 16),
+    spread=st.floats(0.05, 0.95),
+)
+def test_segment_excess_matches_shapely_on_star_polygons(seed, k, m, spread):
+    """Random star-shaped (non-convex) polygons with k vertices and random segments: the
+    exact largest distance outside along each segment lies within half a sampling step
+    above shapely's sampled maximum (distance to a set is 1-Lipschitz), and its ``s``
+    is where that distance is reached."""
+    shapely = pytest.importorskip("shapely")
+    from showc import fence
+
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, size=k))
+    rad = 10 * (1 - spread * rng.uniform(size=k))
+    pv = np.stack([rad * np.cos(ang), rad * np.sin(ang)], axis=1)
+    P = shapely.Polygon(pv)
+    if not P.is_valid or P.area < 1e-3:
+        return
+    a, b = pv, np.roll(pv, -1, axis=0)
+    p = rng.uniform(-13, 13, size=(m, 2))
+    q = p + rng.normal(0, rng.uniform(0.1, 15), size=(m, 2))
+    amt, s = fence.segment_excess(p, q, a, b)
+    S = 2001
+    u = np.linspace(0, 1, S)[:, None, None]
+    pts = p[None] + u * (q - p)[None]  # (S, m, 2)
+    d = shapely.distance(shapely.points(pts.reshape(-1, 2)), P).reshape(S, m)
+    half = np.linalg.norm(q - p, axis=1) / (S - 1) / 2
+    assert np.all(amt >= d.max(axis=0) - 1e-9)
+    assert np.all(amt <= d.max(axis=0) + half + 1e-9)
+    at = shapely.distance(shapely.points(p + s[:, None] * (q - p)), P)
+    np.testing.assert_allclose(at, amt, atol=1e-9)
