@@ -1,0 +1,129 @@
+"""The show file's schema: pydantic models of every mapping, with types, ranges and defaults.
+
+Scalars are strict (no ``"3"`` -> 3, no ``true`` -> 1.0); containers are lax so YAML
+lists fill tuples. Unknown keys are refused (``extra="forbid"``). The models' class names
+(``_Home``, ...) appear in some pydantic messages, so they are kept as they are. The rules
+that span several keys (time order, assets, sizes) are checked in :mod:`showc.parse.build`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, Strict
+
+from showc.show import MAX_EXTENT
+
+MAX_DRONES = 50_000
+MAX_SEED = 2**64 - 1
+MAX_FORMATIONS = 1_000
+# Lengths, times and coordinates are bounded by MAX_EXTENT (100 km / 1e5 s): anything larger
+# is a typo, and would overflow squared distances downstream.
+Pos = Annotated[float, Strict(), Field(gt=0, le=MAX_EXTENT, allow_inf_nan=False)]
+NonNeg = Annotated[float, Strict(), Field(ge=0, le=MAX_EXTENT, allow_inf_nan=False)]
+Real = Annotated[float, Strict(), Field(ge=-MAX_EXTENT, le=MAX_EXTENT, allow_inf_nan=False)]
+Int = Annotated[int, Strict()]
+Str = Annotated[str, Strict()]
+Vec3 = tuple[Real, Real, Real]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _Home(_Model):
+    spacing: Pos = 3.0
+    origin: Vec3 = (0.0, 0.0, 0.0)
+
+
+class _Geofence(_Model):
+    floor: Real = 0.0
+    ceiling: Real | None = None
+    x: tuple[Real, Real] | None = None
+    y: tuple[Real, Real] | None = None
+    polygon: list[tuple[Real, Real]] | None = Field(None, min_length=3)
+
+
+class _Limits(_Model):
+    min_separation: Pos = 1.5
+    max_speed_xy: Pos = 8.0
+    max_speed_up: Pos = 3.0
+    max_speed_down: Pos = 2.0
+    max_acceleration: Pos = 4.0
+    max_altitude: Pos = 120.0
+    arrival_tolerance: Pos = 0.1
+    max_flight_time: Pos | None = None
+    geofence: _Geofence | None = None
+
+
+Gain = Pos | Literal["auto"]
+
+
+class _Controller(_Model):
+    k1: Gain = 0.85
+    k2: Gain = 2.56
+    b: Pos = 10.0
+    rho_min: Pos | None = None
+    d: Pos | None = None
+    delta: NonNeg = 1.0
+
+
+class _Formation(_Model):
+    name: Str = Field(min_length=1)
+    at: Pos
+    hold: NonNeg = 0.0
+    shape: dict[str, Any]
+    center: Vec3 = (0.0, 0.0, 50.0)
+    size: Pos | None = None
+    rotate: Vec3 = (0.0, 0.0, 0.0)
+    color: Any = None  # checked by parse_color: one message for every wrong form
+
+
+class _Show(_Model):
+    show: Str = Field(min_length=1)
+    drones: Int = Field(ge=1, le=MAX_DRONES)
+    seed: Int = Field(0, ge=0, le=MAX_SEED)
+    timestep: Annotated[float, Strict(), Field(gt=0, le=0.5, allow_inf_nan=False)] = 0.05
+    export_rate: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 10.0
+    home: _Home = _Home()
+    limits: _Limits = _Limits()
+    controller: _Controller = _Controller()
+    formations: list[_Formation] = Field(min_length=1, max_length=MAX_FORMATIONS)
+    land: Pos
+
+
+# Where each model sits, for "'drones' belongs at the top level of the show".
+PLACES: dict[type[_Model], str] = {
+    _Show: "at the top level of the show",
+    _Home: "in home",
+    _Limits: "in limits",
+    _Geofence: "in limits.geofence",
+    _Controller: "in controller",
+    _Formation: "in each formation",
+}
+
+
+def model_at(path: tuple[Any, ...]) -> type[_Model] | None:
+    """The pydantic model that validates the mapping at data ``path`` (list indices skipped)."""
+    model: type[_Model] = _Show
+    for part in path:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(str(part))
+        if field is None:
+            return None
+        inner = _inner_model(field.annotation)
+        if inner is None:
+            return None
+        model = inner
+    return model
+
+
+def _inner_model(annotation: Any) -> type[_Model] | None:
+    if isinstance(annotation, type) and issubclass(annotation, _Model):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
