@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from showc import pipeline
+from showc import choreography, pipeline
 from showc.cli import _print_planning, main
 from showc.export import read_mcap, write_mcap
 from showc.findings import group_by_cause
@@ -123,14 +123,14 @@ def test_sphere_underground_is_a_planning_finding_under_ground_and_exits_1(tmp_p
 
 def test_ground_finding_comes_before_any_flight_and_its_advice_clears_it():
     show = load_show_text(UNDERGROUND)
-    targets = [pipeline._sample(show, i, f) for i, f in enumerate(show.formations)]
+    targets = [choreography._sample(show, i, f) for i, f in enumerate(show.formations)]
     plan, _ = build_plan(show, show.home.positions(show.drones), targets)
     (f,) = ground_findings(show, plan)  # from the plan alone: nothing flown
     raised = float(re.search(r"center z >= ([\d.]+)", f.message).group(1))
     fixed = dataclasses.replace(
         show, formations=(dataclasses.replace(show.formations[0], center=(0.0, 0.0, raised)),)
     )
-    t2 = [pipeline._sample(fixed, 0, fixed.formations[0])]
+    t2 = [choreography._sample(fixed, 0, fixed.formations[0])]
     plan2, _ = build_plan(fixed, fixed.home.positions(fixed.drones), t2)
     assert ground_findings(fixed, plan2) == []
     assert plan2.positions[1, :, 2].min() >= GROUND_CLEARANCE  # truth: the raised targets
@@ -139,7 +139,7 @@ def test_ground_finding_comes_before_any_flight_and_its_advice_clears_it():
         show,
         formations=(dataclasses.replace(show.formations[0], center=(0.0, 0.0, raised - 0.2)),),
     )
-    t3 = [pipeline._sample(low, 0, low.formations[0])]
+    t3 = [choreography._sample(low, 0, low.formations[0])]
     plan3, _ = build_plan(low, low.home.positions(low.drones), t3)
     (f3,) = ground_findings(low, plan3)
     assert "too close to the ground" in f3.message and 0 < f3.value < GROUND_CLEARANCE
@@ -321,7 +321,7 @@ def test_advised_size_flies_clean(crowded):
     smaller = dataclasses.replace(
         show, formations=(dataclasses.replace(show.formations[0], size=size - 0.5),)
     )
-    t = pipeline._sample(smaller, 0, smaller.formations[0])
+    t = choreography._sample(smaller, 0, smaller.formations[0])
     assert pdist(t.points).min() < need
 
 

@@ -25,7 +25,8 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from showc.shapes import KINDS, _check_params, drawing, mesh, svg, text
-from showc.shapes.sampling import _resample, nn_distances
+from showc.shapes.polyline import resample
+from showc.shapes.quality import nn_distances
 from showc.show import ShapeSpec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,7 +56,7 @@ def measure_outline(items, pts2):
     size = float(np.ptp(np.vstack([ln.points for ln in lines]), axis=0).max())
     fid = float(shapely.distance(geom, shapely.points(pts2)).max()) / size
     step = size / 4000
-    dense = np.vstack([_resample(ln.points, ln.closed, step) for ln in lines])
+    dense = np.vstack([resample(ln.points, ln.closed, step) for ln in lines])
     return fid, dense
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from showc.shapes import place
 from showc.shapes.base import WHITE, Local, Param, ShapeKind, Targets
-from showc.shapes.sampling import evenness, min_spacing, nn_distances
+from showc.shapes.quality import evenness, min_spacing, nn_distances
 from showc.show import MAX_EXTENT, Formation, InputError, Limits, ShapeSpec
 
 

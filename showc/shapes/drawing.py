@@ -15,7 +15,8 @@ import numpy as np
 import shapely
 
 from showc.shapes import planar
-from showc.shapes.sampling import Polyline, nearest_owner, sample_curves
+from showc.shapes.curves import sample_curves
+from showc.shapes.polyline import Polyline, nearest_owner
 
 WHITE = (255, 255, 255, 255)
 

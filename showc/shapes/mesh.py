@@ -21,7 +21,8 @@ from scipy.spatial import cKDTree
 
 from showc.shapes import mesh_guard
 from showc.shapes.base import Local, Param, ShapeKind
-from showc.shapes.sampling import fcc_lattice, lattice_fit, relax
+from showc.shapes.lattice import fcc_lattice, lattice_fit
+from showc.shapes.relax import relax
 from showc.show import InputError, ShapeSpec, escaped
 
 MAX_BYTES = mesh_guard.MAX_BYTES  # refuse larger mesh files (and more unzipped 3MF content)

@@ -5,15 +5,11 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from showc.shapes.sampling import (
-    Polyline,
-    curve_length,
-    hex_lattice,
-    lattice_fit,
-    min_spacing,
-    relax,
-    sample_curves,
-)
+from showc.shapes.curves import sample_curves
+from showc.shapes.lattice import hex_lattice, lattice_fit
+from showc.shapes.polyline import Polyline, curve_length
+from showc.shapes.quality import min_spacing
+from showc.shapes.relax import relax
 
 INSET = 0.85  # the interior lattice keeps this many spacings away from the outline
 MAX_OUTLINE_VERTICES = 50_000  # above this (after simplifying), fill with the plain lattice

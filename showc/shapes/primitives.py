@@ -16,7 +16,8 @@ import shapely
 
 from showc.shapes import planar
 from showc.shapes.base import Local, Param, ShapeKind
-from showc.shapes.sampling import fcc_lattice, lattice_fit, relax
+from showc.shapes.lattice import fcc_lattice, lattice_fit
+from showc.shapes.relax import relax
 from showc.show import ShapeSpec
 
 
