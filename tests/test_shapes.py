@@ -294,9 +294,9 @@ def test_text_shorthand_and_font_errors():
 
 
 def test_svg_with_too_many_segments_is_refused(monkeypatch):
-    from showc.shapes import svg as svg_mod
+    from showc.shapes import svg_guard
 
-    monkeypatch.setattr(svg_mod, "MAX_SEGMENTS", 50)
+    monkeypatch.setattr(svg_guard, "MAX_SEGMENTS", 50)
     with pytest.raises(InputError, match="text_paths.svg: over 50 path segments"):
         sample(svg("text_paths.svg"), 50)
 

@@ -1,14 +1,12 @@
 """SVG shapes: real drawings (Inkscape, Illustrator, Figma exports) -> drone targets.
 
-The file is size-capped, checked to be text, and parsed first with ``defusedxml``
-(no entity declarations, no external references, so no XML bomb or XXE); ``<use>``
-expansion is bounded before ``svgelements`` reads it (nested transforms, ``<use>``,
-CSS classes and ``style`` fills, ``<defs>`` skipped, arcs, Béziers, units,
-``viewBox``). Gradient fills fall back to the mean of their stop colours. A drawing's cost
-are counted in the raw path data (``<use>`` copies included) before ``svgelements`` parses
-anything, and coordinates and stroke widths must stay finite and under MAX_COORD after
-every transform. Elements that are not drawn (text, images, clip paths, masks...) are
-named in warnings.
+The file is first read through :mod:`showc.shapes.svg_guard` (size, XML safety, ``<use>``
+expansion and the drawing's cost bounded before anything is parsed). ``svgelements`` then
+reads it (nested transforms, ``<use>``, CSS classes and ``style`` fills, ``<defs>``
+skipped, arcs, Béziers, units, ``viewBox``). Gradient fills fall back to the mean of
+their stop colours. Coordinates and stroke widths must stay finite and under MAX_COORD
+after every transform. Elements that are not drawn (text, images, clip paths, masks...)
+are named in warnings.
 """
 
 from __future__ import annotations
@@ -21,14 +19,14 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from showc.shapes import drawing
+from showc.shapes import drawing, svg_guard
 from showc.shapes.base import Local, Param, ShapeKind
+from showc.shapes.svg_guard import XLINK, local_name, path_cost, read_svg
 from showc.show import InputError, ShapeSpec, escaped
 
-MAX_BYTES = 16 * 1024 * 1024
-MAX_ELEMENTS = 200_000  # after <use> expansion
+__all__ = ["KIND", "load_drawing", "load_items", "not_drawn", "path_cost", "read_svg"]
+
 MAX_VERTICES = 2_000_000  # after flattening curves
-MAX_SEGMENTS = 100_000  # path segments in the whole drawing (parse time ~0.2 ms each)
 FLATTEN_STEPS = 2000  # a curve is flattened to ~1/FLATTEN_STEPS of the drawing's diagonal
 MAX_COORD = 1e9  # drawing units after transforms; larger is a typo (scale(1e200), width="1e300in")
 MIN_DIAG = 1e-6  # drawing units; a smaller drawing cannot be measured reliably
@@ -46,201 +44,12 @@ NOT_DRAWN = {
     "pattern": "pattern fills are drawn grey",
 }
 
-_XLINK = "{http://www.w3.org/1999/xlink}href"
-
-
-def read_svg(path: Path, where: Any = None) -> bytes:
-    """The SVG file's bytes after the size, binary and XML-safety checks (InputError)."""
-    path = Path(path)
-    name = path.name
-    size = path.stat().st_size
-    if size > MAX_BYTES:
-        raise InputError(
-            where,
-            f"{name}: SVG file is {size / 2**20:.0f} MiB, over the {MAX_BYTES // 2**20} MiB limit",
-        )
-    with path.open("rb") as fh:
-        data = fh.read(MAX_BYTES + 1)
-    if data[:2] == b"\x1f\x8b":
-        raise InputError(
-            where, f"{name}: compressed SVG (.svgz) is not supported; save it uncompressed"
-        )
-    if b"\x00" in data[:65536] and not data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise InputError(where, f"{name}: not an SVG file (binary data)")
-    import defusedxml
-    import defusedxml.ElementTree as SafeET
-
-    try:
-        root = SafeET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
-    except defusedxml.ExternalReferenceForbidden:
-        raise InputError(
-            where, f"{name}: SVG refers to an external entity; refused for safety"
-        ) from None
-    except defusedxml.EntitiesForbidden as exc:
-        if getattr(exc, "sysid", None) or getattr(exc, "pubid", None):
-            raise InputError(
-                where, f"{name}: SVG declares an external entity (XXE); refused for safety"
-            ) from None
-        raise InputError(
-            where, f"{name}: SVG declares XML entities (possible XML bomb); refused for safety"
-        ) from None
-    except defusedxml.DefusedXmlException as exc:
-        raise InputError(where, f"{name}: unsafe XML refused: {exc}") from None
-    except (ElementTree.ParseError, ValueError, UnicodeError) as exc:
-        raise InputError(where, f"{name}: not a valid SVG file (XML error: {exc})") from None
-    if _local(root.tag) != "svg":
-        raise InputError(where, f"{name}: not an SVG file (root element is <{_local(root.tag)}>)")
-    _check_expansion(root, where, name)
-    _check_numbers(root, where, name)
-    return data
-
-
-_GEOMETRY_ATTRS = (
-    "d",
-    "points",
-    "x",
-    "y",
-    "x1",
-    "y1",
-    "x2",
-    "y2",
-    "cx",
-    "cy",
-    "r",
-    "rx",
-    "ry",
-    "width",
-    "height",
-    "transform",
-    "viewBox",
-)
-_NAN = re.compile(r"(?i)\b(nan|inf|infinity)\b")
-
-
-def _check_numbers(root: ElementTree.Element, where: Any, name: str) -> None:
-    """Refuse NaN/inf written into geometry attributes (svgelements would drop them silently)."""
-    for el in root.iter():
-        for attr in _GEOMETRY_ATTRS:
-            value = el.get(attr)
-            if value and _NAN.search(value):
-                ident = el.get("id")
-                label = f"<{_local(el.tag)} id={ident}>" if ident else f"<{_local(el.tag)}>"
-                raise InputError(where, f"{name}: NaN or infinite coordinates in {label} {attr}")
-
-
-_COMMAND = re.compile(r"[MmZzLlHhVvCcSsQqTtAa][^MmZzLlHhVvCcSsQqTtAa]*")
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-# numbers per segment of each path command (Z closes with one segment)
-_ARITY = {
-    c: n
-    for cs, n in (("MLT", 2), ("HV", 1), ("SQ", 4), ("C", 6), ("A", 7), ("Z", 1))
-    for c in cs + cs.lower()
-}
-# What a drawing costs to read and sample, in units of a straight segment (~35 us): curves
-# are probed and flattened one by one, arcs through svgelements' slow ellipse code, and each
-# subpath or shape is resampled on its own (measured: 3,000 subpaths 3 s, 3,000 rects 5 s, 1,000 circles 4 s).
-COST_CURVE, COST_ARC, COST_PIECE = 5, 20, 60
-MAX_COST = 300_000  # ~10 s to read and sample
-_COST = {c: COST_ARC if c in "Aa" else COST_CURVE if c in "CcSsQqTt" else 1 for c in _ARITY}
-_SHAPE_COST = {  # <rect> (rounded: 4 arcs more), <circle>, <ellipse>, <line>
-    "rect": 4 + COST_PIECE,
-    "circle": 4 * COST_ARC + COST_PIECE,
-    "ellipse": 4 * COST_ARC + COST_PIECE,
-    "line": 1 + COST_PIECE,
-}
-
-
-def path_cost(d: str, stop: int = MAX_COST) -> tuple[int, int]:
-    """(segments, cost) of SVG path data ``d``, implicit repeats included (``L1,1 2,2`` is
-    two segments); counting stops once the cost is over ``stop``, so a 16 MiB path that
-    svgelements would take a minute to parse is refused in a fraction of a second."""
-    segments = cost = 0
-    for m in _COMMAND.finditer(d):
-        chunk = m.group()
-        c = chunk[0]
-        k = max(1, len(_NUMBER.findall(chunk, 1)) // _ARITY[c])
-        segments += k
-        cost += k * _COST[c] + (COST_PIECE if c in "Mm" else 0)
-        if cost > stop:
-            break
-    return segments, cost
-
-
-def _own_cost(el: ElementTree.Element) -> tuple[int, int]:
-    """(segments, cost) of one element, without its children or <use> target."""
-    tag = _local(el.tag)
-    if tag == "path":
-        return path_cost(el.get("d") or "")
-    if tag in ("polyline", "polygon"):
-        k = len(_NUMBER.findall(el.get("points") or "")) // 2 + 1
-        return k, k + COST_PIECE
-    if tag in _SHAPE_COST:
-        rounded = tag == "rect" and (el.get("rx") or el.get("ry"))
-        return 8 if rounded else 4, _SHAPE_COST[tag] + (4 * COST_ARC if rounded else 0)
-    return 0, 0
-
-
-def _local(tag: Any) -> str:
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
-
-
-def _check_expansion(root: ElementTree.Element, where: Any, name: str) -> None:
-    """Refuse files whose ``<use>`` references loop, or expand beyond MAX_ELEMENTS elements,
-    MAX_SEGMENTS path segments or a cost of MAX_COST, counted in the raw XML before any
-    parsing (``<use>`` copies included)."""
-    ids = {el.get("id"): el for el in root.iter() if el.get("id")}
-    memo: dict[int, np.ndarray] = {}
-    active: set[int] = set()
-    limit = np.array([MAX_ELEMENTS, MAX_SEGMENTS, MAX_COST])
-
-    def size(el: ElementTree.Element, depth: int) -> np.ndarray:
-        """[elements, segments, cost] of ``el`` with its children and <use> targets."""
-        key = id(el)
-        if key in memo:
-            return memo[key]
-        if key in active:
-            raise InputError(where, f"{name}: <use> references form a cycle")
-        if depth > 200:
-            raise InputError(where, f"{name}: elements nested more than 200 deep")
-        active.add(key)
-        total = np.array([1, *_own_cost(el)], dtype=np.int64)
-        for child in el:
-            total += size(child, depth + 1)
-            if (total > limit).any():
-                break
-        if _local(el.tag) == "use":
-            ref = (el.get(_XLINK) or el.get("href") or "").lstrip("#")
-            if ref in ids:
-                total += size(ids[ref], depth + 1)
-        active.discard(key)
-        memo[key] = total
-        if total[0] > MAX_ELEMENTS:
-            raise InputError(
-                where, f"{name}: over {MAX_ELEMENTS} elements once <use> is expanded; refused"
-            )
-        if total[1] > MAX_SEGMENTS:
-            raise InputError(
-                where,
-                f"{name}: over {MAX_SEGMENTS:,} path segments (<use> copies included); "
-                "simplify the drawing",
-            )
-        if total[2] > MAX_COST:
-            raise InputError(
-                where,
-                f"{name}: the drawing is too detailed to read in seconds (over {MAX_COST:,} "
-                f"units: a straight segment counts 1, a curve {COST_CURVE}, an arc {COST_ARC}, "
-                f"a subpath or shape {COST_PIECE}, <use> copies included); simplify it",
-            )
-        return total
-
-    size(root, 0)
-
 
 def not_drawn(root: ElementTree.Element, name: str) -> tuple[str, ...]:
     """One warning per kind of element in the file that showc does not draw or apply."""
     counts: dict[str, int] = {}
     for el in root.iter():
-        tag = _local(el.tag)
+        tag = local_name(el.tag)
         if tag in NOT_DRAWN:
             counts[tag] = counts.get(tag, 0) + 1
     return tuple(
@@ -260,10 +69,10 @@ def _drop_unrendered(root: ElementTree.Element) -> None:
     defs = None
     for parent in list(root.iter()):
         for child in list(parent):
-            tag = _local(child.tag)
+            tag = local_name(child.tag)
             if tag in _UNRENDERED:
                 parent.remove(child)
-            elif tag == "symbol" and _local(parent.tag) != "defs":
+            elif tag == "symbol" and local_name(parent.tag) != "defs":
                 if defs is None:
                     defs = ElementTree.SubElement(root, ns + "defs")
                 parent.remove(child)
@@ -282,7 +91,7 @@ def _gradients(root: ElementTree.Element) -> dict[str, tuple[int, int, int, int]
     def stops(el: ElementTree.Element, depth: int = 0) -> list[tuple[int, int, int]]:
         out = []
         for st in el:
-            if _local(st.tag) != "stop":
+            if local_name(st.tag) != "stop":
                 continue
             value = st.get("stop-color")
             style = st.get("style") or ""
@@ -293,14 +102,14 @@ def _gradients(root: ElementTree.Element) -> dict[str, tuple[int, int, int, int]
             if c.value is not None:
                 out.append((c.red, c.green, c.blue))
         if not out and depth < 10:
-            ref = (el.get(_XLINK) or el.get("href") or "").lstrip("#")
+            ref = (el.get(XLINK) or el.get("href") or "").lstrip("#")
             if ref in els:
                 return stops(els[ref], depth + 1)
         return out
 
     result = {}
     for gid, el in els.items():
-        if _local(el.tag) in ("linearGradient", "radialGradient"):
+        if local_name(el.tag) in ("linearGradient", "radialGradient"):
             s = stops(el)
             if s:
                 m = np.rint(np.mean(np.array(s, dtype=float), axis=0)).astype(int)
@@ -430,9 +239,9 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
         except Exception as exc:
             raise InputError(where, f"{name}: bad geometry in <{_tag(el)}>: {exc}") from None
         n_segments += len(segs)
-        if n_segments > MAX_SEGMENTS:
+        if n_segments > svg_guard.MAX_SEGMENTS:
             raise InputError(
-                where, f"{name}: over {MAX_SEGMENTS} path segments; simplify the drawing"
+                where, f"{name}: over {svg_guard.MAX_SEGMENTS} path segments; simplify the drawing"
             )
         lengths: dict[int, float] = {}
         pts = [np.array([[seg.end.x, seg.end.y]], dtype=float) for _, seg in segs]
