@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict
 
-from showc.show import MAX_EXTENT
+from showc.show import MAX_EXTENT, ControllerParams, Geofence, HomeGrid, Limits
 
 MAX_DRONES = 50_000
 MAX_SEED = 2**64 - 1
@@ -31,13 +31,17 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+# Defaults come from the records the parser builds (one declaration of each).
+_HOME, _LIMITS, _CONTROLLER = HomeGrid(), Limits(), ControllerParams()
+
+
 class _Home(_Model):
-    spacing: Pos = 3.0
-    origin: Vec3 = (0.0, 0.0, 0.0)
+    spacing: Pos = _HOME.spacing
+    origin: Vec3 = _HOME.origin
 
 
 class _Geofence(_Model):
-    floor: Real = 0.0
+    floor: Real = Geofence().floor
     ceiling: Real | None = None
     x: tuple[Real, Real] | None = None
     y: tuple[Real, Real] | None = None
@@ -45,14 +49,14 @@ class _Geofence(_Model):
 
 
 class _Limits(_Model):
-    min_separation: Pos = 1.5
-    max_speed_xy: Pos = 8.0
-    max_speed_up: Pos = 3.0
-    max_speed_down: Pos = 2.0
-    max_acceleration: Pos = 4.0
-    max_altitude: Pos = 120.0
-    arrival_tolerance: Pos = 0.1
-    max_flight_time: Pos | None = None
+    min_separation: Pos = _LIMITS.min_separation
+    max_speed_xy: Pos = _LIMITS.max_speed_xy
+    max_speed_up: Pos = _LIMITS.max_speed_up
+    max_speed_down: Pos = _LIMITS.max_speed_down
+    max_acceleration: Pos = _LIMITS.max_acceleration
+    max_altitude: Pos = _LIMITS.max_altitude
+    arrival_tolerance: Pos = _LIMITS.arrival_tolerance
+    max_flight_time: Pos | None = _LIMITS.max_flight_time
     geofence: _Geofence | None = None
 
 
@@ -62,10 +66,10 @@ Gain = Pos | Literal["auto"]
 class _Controller(_Model):
     k1: Gain = 0.85
     k2: Gain = 2.56
-    b: Pos = 10.0
-    rho_min: Pos | None = None
-    d: Pos | None = None
-    delta: NonNeg = 1.0
+    b: Pos = _CONTROLLER.b
+    rho_min: Pos | None = _CONTROLLER.rho_min
+    d: Pos | None = _CONTROLLER.d
+    delta: NonNeg = _CONTROLLER.delta
 
 
 class _Formation(_Model):
