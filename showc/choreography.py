@@ -5,7 +5,7 @@ and lays the keyframes out in time (:class:`~showc.show.FlightPlan`, one
 :class:`Transition` per assignment). ``planning_findings`` looks at the plan before
 anything is flown: formations too crowded for ``min_separation`` (with the size at which
 they fly), targets underground or too close to it, and the shapes' own warnings. These
-findings are the likely causes of what the flight then violates (``showc.findings``).
+findings are the likely causes of what the flight then violates (``showc.model.causes``).
 """
 
 from __future__ import annotations
