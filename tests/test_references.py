@@ -292,16 +292,18 @@ def test_plan_references_profiles_moves_and_reports_what_cannot_fit():
     assert design_profile(0.0, rushed.min_duration * 0.99, last) is None
     # 60 m in 4 s with the quintic: peak 60 * 1.875 / 4 = 28.1 m/s, 60 * 5.77 / 16 = 21.7 m/s^2.
     rushed_findings = [f for f in findings if f.where == "up -> over"]
-    assert {f.check for f in rushed_findings} == {"max_speed_xy", "max_acceleration"}
-    speed = next(f for f in rushed_findings if f.check == "max_speed_xy")
-    assert speed.value == pytest.approx(60 * QUINTIC_PEAK_RATE / 4)
-    assert speed.limit == LIMITS.max_speed_xy and (speed.time, speed.end) == (24.0, 28.0)
-    acc = next(f for f in rushed_findings if f.check == "max_acceleration")
+    # One finding per transition, under the limit that binds (here acceleration: at 4 m/s^2 a
+    # 60 m rest-to-rest move needs 2 sqrt(60 / 4) = 7.75 s, at 8 m/s it would need 7.5 s).
+    assert len(rushed_findings) == 1
+    acc = rushed_findings[0]
+    assert acc.check == "max_acceleration" and acc.planning
     assert acc.value == pytest.approx(60 * QUINTIC_PEAK_ACCEL / 16)
+    assert acc.limit == LIMITS.max_acceleration and (acc.time, acc.end) == (24.0, 28.0)
+    assert "too short" in acc.message and "max_acceleration" in acc.message
     # The zero-length move is named too.
     jump = [f for f in findings if f.where == "over -> jump"]
     assert len(jump) == 1 and "has no time" in jump[0].message
-    assert len(findings) == 3
+    assert len(findings) == 2
 
 
 def test_plan_references_is_deterministic():
