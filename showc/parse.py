@@ -83,8 +83,8 @@ Gain = Pos | Literal["auto"]
 
 
 class _Controller(_Model):
-    k1: Gain = 0.85
-    k2: Gain = 2.56
+    k1: Gain = ControllerParams().k1
+    k2: Gain = ControllerParams().k2
     b: Pos = 10.0
     rho_min: Pos | None = None
     d: Pos | None = None

@@ -15,11 +15,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from showc.assign import Assignment, assign
+from showc.fly.simulate import Flight, simulate
 from showc.lights import colors_at
 from showc.parse import load_show
 from showc.shapes import Targets, sample_formation
 from showc.show import MAX_EXTENT, Finding, FlightPlan, Formation, InputError, Limits, Show
-from showc.simulate import Flight, simulate
 from showc.verify import Report, verify
 
 Progress = Callable[[str, float], None]

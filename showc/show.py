@@ -247,6 +247,12 @@ class FlightPlan:
     def n_drones(self) -> int:
         return int(self.positions.shape[1])
 
+    def segment_label(self, k: int) -> str:
+        """Name of segment k (keyframe k to k + 1): ``"a -> b"``, or ``"a"`` when both
+        keyframes carry the same label (a hold)."""
+        a, b = self.labels[k], self.labels[k + 1]
+        return a if a == b else f"{a} -> {b}"
+
     def segments(self) -> list[tuple[int, float, float, bool]]:
         """(k, t0, t1, is_hold) for every segment k with t1 > t0."""
         out = []
