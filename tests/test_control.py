@@ -2,24 +2,25 @@
 
 from __future__ import annotations
 
+import ast
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from showc.control import (
+from showc.fly.control import avoidance_term, consensus_term, pair_state, sat
+from showc.fly.gains import (
     Gains,
-    avoidance_term,
     circulant_graph,
     closed_loop_margin,
-    consensus_term,
     design_gains,
     directed_ring,
-    pair_state,
     riccati_residual,
-    sat,
 )
-from showc.simulate import simulate_consensus
+from showc.fly.paper import simulate_consensus
+from showc.show import ControllerParams
 
 # Table 1 scenario: a triangle (side 4 m); drones 2 and 3 start on each other's side.
 TRIANGLE = np.array([[0.0, 2.309, 0.0], [-2.0, -1.155, 0.0], [2.0, -1.155, 0.0]])
@@ -168,3 +169,30 @@ def test_repulsion_is_pairwise_opposite_and_pushes_apart(pts):
     # Two drones: the push on 0 points away from 1.
     if n == 2 and 1e-9 < ps.rho[0] < 3.0:
         assert np.dot(u[0], q[0] - q[1]) > 0
+
+
+def _literal_defaults(path: Path, cls: str) -> set[str]:
+    """Fields of class ``cls`` in ``path`` whose default is written as a number literal."""
+    tree = ast.parse(path.read_text())
+    (node,) = [n for n in ast.walk(tree) if isinstance(n, ast.ClassDef) and n.name == cls]
+    return {
+        a.target.id
+        for a in node.body
+        if isinstance(a, ast.AnnAssign) and isinstance(a.value, ast.Constant)
+    }
+
+
+def test_controller_defaults_have_one_source():
+    # ControllerParams holds the default gains; Gains and the show schema read them from it.
+    from showc.parse import _Controller
+
+    paper = dict(k1=0.85, k2=2.56, b=10.0, delta=1.0)  # the design paper's values
+    cp = ControllerParams()
+    assert {k: getattr(cp, k) for k in paper} == paper
+    assert {k: getattr(Gains(), k) for k in paper} == paper
+    assert {k: getattr(_Controller(), k) for k in paper} == paper
+    root = Path(__file__).parents[1] / "showc"
+    # No second copy of the numbers: Gains' k1, k2, b, delta and the schema's k1, k2.
+    assert not _literal_defaults(root / "fly" / "gains.py", "Gains") & set(paper)
+    assert not _literal_defaults(root / "parse.py", "_Controller") & {"k1", "k2"}
+    assert {"k1", "k2", "b", "delta"} <= _literal_defaults(root / "show.py", "ControllerParams")

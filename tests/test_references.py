@@ -1,4 +1,5 @@
-"""Reference profiles: the shared time-scaling s(t) of each transition (showc.references).
+"""Reference profiles: the shared time-scaling s(t) of each transition (showc.fly.profiles,
+showc.fly.references).
 
 The truth is independent of the module: end conditions and peaks from the quintic's closed
 form (and finite differences), the drones' speeds and accelerations recomputed from their
@@ -16,17 +17,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from showc.references import (
+from showc.fly.profiles import (
     QUINTIC_PEAK_ACCEL,
     QUINTIC_PEAK_RATE,
     Profile,
     RateBounds,
-    ReferenceSettings,
     design_profile,
-    plan_references,
     rate_bounds,
     shortest_duration,
 )
+from showc.fly.references import plan_references
+from showc.fly.settings import ReferenceSettings
 from showc.show import FlightPlan, Limits
 
 LIMITS = Limits()  # 8 m/s horizontal, 3 up, 2 down, 4 m/s^2
@@ -179,7 +180,7 @@ def test_nlp_profile_flies_every_drone_within_its_limits(dx, dz, frac):
     strict=True,
     reason="known: the NLP bounds s' at knots and piece midpoints only; between them a "
     "quadratic piece overshoots by up to ~0.5 % (here 0.51 %), more than the last margin's "
-    "0.5 % headroom. Fix in references._solve_nlp (bound each piece's interior maximum), "
+    "0.5 % headroom. Fix in showc.fly.profiles._solve_nlp (bound each piece's interior maximum), "
     "then drop this xfail.",
 )
 def test_nlp_profile_has_no_overshoot_between_knots():

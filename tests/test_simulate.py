@@ -11,9 +11,13 @@ from hypothesis import strategies as st
 from scipy.spatial.distance import pdist
 
 from showc.assign import assign
-from showc.references import Profile, RateBounds, design_profile, plan_references
+from showc.fly.findings import landing_findings
+from showc.fly.gains import keyframe_spacings
+from showc.fly.profiles import Profile, RateBounds, design_profile
+from showc.fly.references import plan_references
+from showc.fly.simulate import export_times, simulate, step_grid
 from showc.show import ControllerParams, FlightPlan, HomeGrid, Limits
-from showc.simulate import export_times, keyframe_spacings, simulate, step_grid
+from showc.verify import verify
 
 
 def circle(n: int, radius: float, center=(0.0, 0.0, 30.0)) -> np.ndarray:
@@ -44,6 +48,12 @@ def fly(plan, limits=None, params=None, dt=0.05, rate=10.0):
         timestep=dt,
         export_rate=rate,
     )
+
+
+def on_schedule(flight, plan, limits=None) -> bool:
+    """The verifier's arrival, hold and land checks of the recording all pass."""
+    rep = verify(flight.times, flight.positions, limits=limits or Limits(), plan=plan)
+    return all(rep.check(name).passed for name in ("arrival", "hold", "land"))
 
 
 def check_limits(times, pos, limits):
@@ -150,7 +160,7 @@ def test_off_grid_landing_gets_a_final_frame_and_odd_timestep():
     assert flight.times[-1] == pytest.approx(33.03)
     assert flight.times[-1] == plan.times[-1]
     assert np.allclose(flight.times[:-1], np.arange(len(flight.times) - 1) / 7.0, rtol=0, atol=0)
-    assert not [f for f in flight.findings if f.check == "arrival"]
+    assert on_schedule(flight, plan)
 
 
 def test_too_short_transition_is_reported_with_shortest_duration_and_flown():
@@ -185,17 +195,59 @@ def swap_plan() -> FlightPlan:
     )
 
 
-def test_head_on_swap_is_avoided_and_late_arrival_reported():
-    flight = fly(swap_plan())
+def test_head_on_swap_is_avoided_and_late_arrival_reported_once():
+    # The avoidance makes both drones late at 'b' (t = 8 s) and at landing (t = 16 s): the
+    # verifier reports each miss, and the simulator does not report it a second time.
+    plan = swap_plan()
+    flight = fly(plan)
     assert flight.stats["min_distance"] > Limits().min_separation
     assert flight.stats["avoidance_active_fraction"] > 0
     assert not [f for f in flight.findings if f.check == "barrier"]
-    arrivals = [f for f in flight.findings if f.check == "arrival" and f.time == 8.0]
-    assert {f.drones for f in arrivals} == {(0,), (1,)}
-    f = arrivals[0]
-    assert f.value > 0.1 and f.limit == 0.1 and f.where == "a -> b"
-    left = np.linalg.norm(flight.positions[80] - swap_plan().positions[1], axis=1)
-    assert f.value == pytest.approx(left.max())
+    assert not [f for f in flight.findings if f.check == "arrival"]
+    rep = verify(
+        flight.times, flight.positions, limits=Limits(), plan=plan, findings=flight.findings
+    )
+    late = {(f.check, f.time, f.drones) for f in rep.findings if f.check in ("arrival", "land")}
+    # The truth from the recording: drones farther than the tolerance at each keyframe.
+    truth = set()
+    for check, k in (("arrival", 1), ("land", 2)):
+        i = int(np.flatnonzero(flight.times == plan.times[k])[0])
+        left = np.linalg.norm(flight.positions[i] - plan.positions[k], axis=1)
+        truth |= {(check, float(plan.times[k]), (int(d),)) for d in np.flatnonzero(left > 0.1)}
+    assert truth == {(c, t, (d,)) for c, t in (("arrival", 8.0), ("land", 16.0)) for d in (0, 1)}
+    arrivals = [f for f in rep.findings if f.check in ("arrival", "land")]
+    assert len(arrivals) == len(truth) and late == truth  # each miss once
+    assert rep.check("arrival").count == 2 and rep.check("land").count == 2
+    f = next(f for f in arrivals if f.check == "arrival")
+    left = np.linalg.norm(flight.positions[80] - plan.positions[1], axis=1)
+    assert f.value == pytest.approx(left.max()) and f.limit == 0.1
+
+
+def test_landing_on_a_slot_not_its_own_is_the_simulators_to_report():
+    # Drone 0 lands exactly on drone 1's planned slot and drone 1 on no slot at all: the
+    # verifier's land check (nearest home slot) passes drone 0 and reports drone 1, so the
+    # simulator reports drone 0 only (it knows the planned slot).
+    home = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [6.0, 0.0, 0.0]])
+    plan = FlightPlan(
+        np.array([0.0, 10.0, 20.0]),
+        np.stack([home, home + [0.0, 0.0, 10.0], home]),
+        np.zeros((3, 3, 4), np.uint8),
+        ("home", "up", "land"),
+    )
+    q = home.copy()
+    q[0] = home[1]
+    q[1] = home[1] + [0.0, 1.5, 0.0]
+    found = landing_findings(plan, q, 0.1)
+    assert [(f.check, f.drones, f.time, f.where) for f in found] == [
+        ("arrival", (0,), 20.0, "up -> land")
+    ]
+    assert found[0].value == pytest.approx(3.0)
+    assert landing_findings(plan, home, 0.1) == []
+
+
+def test_segment_label_names_transitions_and_holds():
+    plan = make_plan(4)  # home, ring, ring, land
+    assert [plan.segment_label(k) for k in range(3)] == ["home -> ring", "ring", "ring -> land"]
 
 
 def test_barrier_crossing_is_reported():
@@ -213,7 +265,7 @@ def test_d_above_formation_spacing_is_reported_not_flown():
     bad = [f for f in flight.findings if f.check == "controller"]
     assert len(bad) == 1 and "push each other all the time" in bad[0].message
     assert flight.stats["d"] < 3.0 and flight.stats["d_requested"] == 5.0
-    assert not [f for f in flight.findings if f.check == "arrival"]
+    assert on_schedule(flight, plan)
 
 
 def test_single_drone_and_progress_callback():
@@ -267,8 +319,8 @@ def test_instant_jump_is_a_timing_finding():
 @given(seed=st.integers(0, 2**31 - 1), skin_steps=st.sampled_from([0.0, 4.0, 16.0]))
 @settings(max_examples=15, deadline=None)
 def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
-    from showc.control import Gains, directed_ring
-    from showc.simulate import _Stepper
+    from showc.fly.gains import Gains, directed_ring
+    from showc.fly.stepper import Stepper
 
     rng = np.random.default_rng(seed)
     n = 40
@@ -276,7 +328,7 @@ def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
     v0 = rng.uniform(-6.0, 6.0, (n, 3))
     goal = rng.uniform(0.0, 12.0, (n, 3))
     gains = Gains(rho_min=0.5, d=1.5, pinning=1.0, max_acceleration=4.0, sat_position=2.0)
-    st_ = _Stepper(q0, v0, directed_ring(n), gains, 1.0, 64, 0.5, skin_steps, (0.6, 3.0), 0.05)
+    st_ = Stepper(q0, v0, directed_ring(n), gains, 1.0, 64, 0.5, skin_steps, (0.6, 3.0), 0.05)
     zero = np.zeros((n, 3))
     for k in range(60):
         st_.step(0.05 * k, 0.05, lambda t, h: (goal, zero, None))
@@ -288,7 +340,7 @@ def test_verlet_list_always_holds_every_pair_nearer_than_d(seed, skin_steps):
 
 
 def test_nlp_with_loose_bounds_is_the_minimum_jerk_quintic():
-    from showc.references import _solve_nlp
+    from showc.fly.profiles import _solve_nlp
 
     state, _ = _solve_nlp(10.0, RateBounds({"max_speed_xy": 10.0}, 10.0), 48)
     tau = np.linspace(0.0, 1.0, 49)
@@ -297,7 +349,7 @@ def test_nlp_with_loose_bounds_is_the_minimum_jerk_quintic():
 
 
 def test_shortest_duration_is_tight():
-    from showc.references import bang_bang_duration, shortest_duration
+    from showc.fly.profiles import bang_bang_duration, shortest_duration
 
     b = RateBounds({"max_speed_xy": 0.1}, 0.05)
     tmin = shortest_duration(b)
@@ -343,3 +395,39 @@ def test_random_assigned_plans_with_enough_time_fly_clean(n, seed, alt):
         assert worst["min_separation"] >= lim.min_separation
     for key in ("max_speed_xy", "max_speed_up", "max_speed_down", "max_acceleration"):
         assert worst[key] <= getattr(lim, key), key
+
+
+def test_old_import_paths_still_work():
+    # showc.simulate / showc.references / showc.control are shims over showc.fly: every name
+    # they export is the moved object itself.
+    import showc.control
+    import showc.fly.control
+    import showc.fly.gains
+    import showc.fly.paper
+    import showc.fly.profiles
+    import showc.fly.references
+    import showc.fly.settings
+    import showc.fly.simulate
+    import showc.fly.stepper
+    import showc.references
+    import showc.simulate
+
+    new = [
+        showc.fly.control,
+        showc.fly.gains,
+        showc.fly.paper,
+        showc.fly.profiles,
+        showc.fly.references,
+        showc.fly.settings,
+        showc.fly.simulate,
+        showc.fly.stepper,
+    ]
+    for shim in (showc.simulate, showc.references, showc.control):
+        assert shim.__doc__.startswith("Moved to showc.fly.")
+        for name in shim.__all__:
+            obj = getattr(shim, name)
+            assert any(
+                obj is vars(m).get(name.lstrip("_") if name == "_Stepper" else name) for m in new
+            ), name
+    assert showc.simulate._Stepper is showc.fly.stepper.Stepper
+    assert showc.simulate.simulate is simulate

@@ -1,17 +1,18 @@
-"""What a flight reports: barrier crossings, sub-step cap hits, misses at landing.
+"""What a flight reports that the verifier cannot: barrier crossings, sub-step cap hits,
+drones landed on a slot not theirs.
 
-The simulator sees the float64 state at every step; the verifier sees the recorded
-(float32) frames. Only what the verifier cannot say from the recording is reported here:
-pairs that reached ``rho_min`` (the controller's barrier), steps the integration could not
-resolve, and drones away from their *planned* home slot at landing (the verifier's
-``land`` check measures the nearest slot, whichever it is). Formation arrivals and holds
-are the verifier's: it reports every drone that misses, at the same keyframe time, so the
-simulator no longer reports them a second time.
+The verifier checks the recording (arrival at each formation keyframe, holds, landing on
+a home slot) and reports every drone that misses, at the keyframe time; the simulator does
+not report those a second time. What it adds: pairs that reached ``rho_min`` (the
+controller's barrier), steps the integration could not resolve, and drones that landed
+within the tolerance of a home slot other than their planned one (the verifier's ``land``
+check measures the nearest slot, so it passes them).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from showc.show import Finding, FlightPlan
 
@@ -80,13 +81,18 @@ def barrier_findings(
     return out
 
 
-def arrival_findings(
-    plan: FlightPlan, k: int, q: np.ndarray, tol: float, cap: int = 10
-) -> list[Finding]:
-    """'arrival' findings for drones at q (N, 3) m farther than ``tol`` m from keyframe k at
-    its time: the ``cap`` worst one by one, then one for the rest."""
+def landing_findings(plan: FlightPlan, q: np.ndarray, tol: float, cap: int = 10) -> list[Finding]:
+    """'arrival' findings for drones at q (N, 3) m, the state at landing, that are farther
+    than ``tol`` m from their planned slot (the last keyframe) yet within ``tol`` of another
+    home slot (keyframe 0): landed on a slot not theirs, which the verifier's ``land`` check
+    (nearest slot) passes. A drone off every slot is the verifier's to report, at the same
+    time. The ``cap`` worst one by one, then one for the rest."""
+    k = len(plan.times) - 1
     left = np.linalg.norm(q - plan.positions[k], axis=1)
     bad = np.flatnonzero(left > tol)
+    if bad.size:
+        near, _ = cKDTree(plan.positions[0]).query(q[bad])
+        bad = bad[near <= tol]
     if bad.size == 0:
         return []
     t = float(plan.times[k])

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from showc.fly.findings import arrival_findings, barrier_findings
+from showc.fly.findings import barrier_findings, landing_findings
 from showc.fly.gains import Gains, directed_ring, resolve_gains
 from showc.fly.profiles import QUINTIC_PEAK_ACCEL
 from showc.fly.references import PlanReference, TransitionReference, plan_references
@@ -41,10 +41,10 @@ class Flight:
     ``times`` (T,) float64 s: exported frames 0, 1/export_rate, ..., plus ``land`` when it
     is not on that grid. ``positions`` (T, N, 3) float32 m at those times, the exported
     precision (straight lines in between). ``findings``: infeasible timing, barrier
-    crossings, controller settings that cannot work, drones not on their planned home
-    slot at landing (formation arrivals and holds are checked by the verifier, on the
-    recording). ``stats``: resolved gains (k1, k2, b, rho_min, d, delta, ...) and run
-    figures (steps, substeps, avoidance fractions, min distance).
+    crossings, controller settings that cannot work, drones landed on a home slot not
+    theirs (arrivals, holds and landing are the verifier's checks of the recording).
+    ``stats``: resolved gains (k1, k2, b, rho_min, d, delta, ...) and run figures (steps,
+    substeps, avoidance fractions, min distance).
     """
 
     times: np.ndarray
@@ -159,12 +159,8 @@ def simulate(
         settings.skin_range,
         timestep,
     )
-    # Frame / keyframe lookup by step index (both are breakpoints of the step grid).
+    # Frame lookup by step index (frames are breakpoints of the step grid).
     frame_of = dict(zip(_nearest(ends, times[1:]).tolist(), range(1, len(times)), strict=True))
-    arrivals: dict[int, list[int]] = {}
-    for k, si in zip(range(1, len(kf_times)), _nearest(ends, kf_times[1:]).tolist(), strict=True):
-        arrivals.setdefault(si, []).append(k)
-    arrival: list[Finding] = []
     every = max(1, len(ends) // 100)
     t = 0.0
     loop0 = _time.perf_counter()
@@ -177,8 +173,6 @@ def simulate(
         fi = frame_of.get(s_idx)
         if fi is not None:
             positions[fi] = stepper.q
-        for k in arrivals.get(s_idx, ()):
-            arrival.extend(arrival_findings(plan, k, stepper.q, limits.arrival_tolerance))
         if progress is not None and (s_idx % every == 0 or s_idx == len(ends) - 1):
             progress((s_idx + 1) / len(ends))
     loop_time = _time.perf_counter() - loop0
@@ -188,7 +182,8 @@ def simulate(
             plan, stepper.crossings, stepper.capped, gains.rho_min, settings.max_substeps
         )
     )
-    findings.extend(arrival)
+    if len(kf_times) > 1:  # the last step ends at land: the state is the landing
+        findings.extend(landing_findings(plan, stepper.q, limits.arrival_tolerance))
     stats: dict[str, float] = {
         **_gain_stats(gains, settings),
         **info,
