@@ -20,8 +20,8 @@ import time
 
 import numpy as np
 
-from showc.control import Gains, directed_ring
-from showc.simulate import simulate_consensus
+from showc.fly.gains import Gains, directed_ring
+from showc.fly.paper import simulate_consensus
 
 PAPER = dict(k1=0.85, k2=2.56, b=10.0, rho_min=1.0, d=3.0, delta=1.0)
 TRIANGLE = np.array([[0.0, 2.309, 0.0], [-2.0, -1.155, 0.0], [2.0, -1.155, 0.0]])

@@ -19,8 +19,8 @@ import tracemalloc
 
 import numpy as np
 
+from showc.fly.simulate import simulate
 from showc.show import ControllerParams, FlightPlan, HomeGrid, Limits
-from showc.simulate import simulate
 
 
 def spd(angles: tuple[float, float, float], stretch: tuple[float, float, float]) -> np.ndarray:
