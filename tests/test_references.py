@@ -201,6 +201,19 @@ def test_nlp_profile_is_smooth_across_its_knots():
     assert_within(p, b)
 
 
+def test_scalar_path_equals_array_path_everywhere():
+    # The simulator evaluates profiles with ``at`` (scalar, every step); reports and tests
+    # with ``__call__`` (arrays): both must agree inside and outside the window (to an ulp:
+    # Python's and numpy's powers may round differently).
+    nlp = design_profile(2.0, 22.0, RateBounds({"max_speed_xy": 0.08}, 0.04))
+    assert nlp is not None and nlp.kind == "nlp"
+    for p in (Profile(2.0, 9.5), nlp, Profile(3.0, 3.0)):
+        t = np.linspace(0.0, 25.0, 2001)
+        arrays = np.stack(p(t), axis=1)
+        scalars = np.array([p.at(float(x)) for x in t])
+        np.testing.assert_allclose(arrays, scalars, rtol=1e-15, atol=1e-15, err_msg=p.kind)
+
+
 # --------------------------------------------------------------------------- shortest duration
 
 CASES = {

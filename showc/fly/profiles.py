@@ -22,7 +22,7 @@ import signal
 import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -60,18 +60,12 @@ class Profile:
             return (1.0 if t >= self.t0 else 0.0), 0.0, 0.0
         tau = min(max((t - self.t0) / T, 0.0), 1.0)
         if self.kind == "quintic":
-            s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-            ds = 30.0 * tau**2 * (1.0 - tau) ** 2
-            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+            s, ds, dds = _quintic(tau)
         else:
             assert self.knots is not None and self.state is not None and self.jerk is not None
             m = min(max(bisect.bisect_right(self._knots_list, tau) - 1, 0), len(self.jerk) - 1)
-            h = tau - self._knots_list[m]
             s0, v0, a0 = self._state_list[m]
-            j = self._jerk_list[m]
-            s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
-            ds = v0 + h * (a0 + h * j / 2.0)
-            dds = a0 + h * j
+            s, ds, dds = _piece(tau - self._knots_list[m], s0, v0, a0, self._jerk_list[m])
         return s, ds / T, dds / (T * T)
 
     @functools.cached_property
@@ -95,19 +89,32 @@ class Profile:
             return np.where(t >= self.t0, one, 0.0 * one), 0.0 * one, 0.0 * one
         tau = np.clip((t - self.t0) / T, 0.0, 1.0)
         if self.kind == "quintic":
-            s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-            ds = 30.0 * tau**2 * (1.0 - tau) ** 2
-            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+            s, ds, dds = _quintic(tau)
         else:
             assert self.knots is not None and self.state is not None and self.jerk is not None
             m = np.clip(np.searchsorted(self.knots, tau, side="right") - 1, 0, len(self.jerk) - 1)
-            h = tau - self.knots[m]
             s0, v0, a0 = self.state[m, 0], self.state[m, 1], self.state[m, 2]
-            j = self.jerk[m]
-            s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
-            ds = v0 + h * (a0 + h * j / 2.0)
-            dds = a0 + h * j
+            s, ds, dds = _piece(tau - self.knots[m], s0, v0, a0, self.jerk[m])
         return s, ds / T, dds / (T * T)
+
+
+Num = TypeVar("Num", float, np.ndarray)
+
+
+def _quintic(tau: Num) -> tuple[Num, Num, Num]:
+    """s, ds/dtau, d2s/dtau2 of the quintic 10 tau^3 - 15 tau^4 + 6 tau^5 (scalar or array)."""
+    s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+    ds = 30.0 * tau**2 * (1.0 - tau) ** 2
+    dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+    return s, ds, dds
+
+
+def _piece(h: Num, s0: Num, v0: Num, a0: Num, j: Num) -> tuple[Num, Num, Num]:
+    """s, ds/dtau, d2s/dtau2 at h into a constant-jerk piece starting at (s0, v0, a0)."""
+    s = s0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
+    ds = v0 + h * (a0 + h * j / 2.0)
+    dds = a0 + h * j
+    return s, ds, dds
 
 
 @dataclass(frozen=True)
