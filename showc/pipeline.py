@@ -25,11 +25,11 @@ from showc.choreography import (
     shape_warnings,
     spacing_findings,
 )
+from showc.fly.simulate import Flight, simulate
 from showc.lights import colors_at
 from showc.parse import load_show
 from showc.shapes import Targets, sample_formation
 from showc.show import Finding, FlightPlan, InputError, Limits, Show
-from showc.simulate import Flight, simulate
 from showc.verify import Report, verify
 
 # Planning moved to showc.choreography; these names stay importable from here.

@@ -1,4 +1,5 @@
-"""Reference profiles: the shared time-scaling s(t) of each transition (showc.references).
+"""Reference profiles: the shared time-scaling s(t) of each transition (showc.fly.profiles,
+showc.fly.references).
 
 The truth is independent of the module: end conditions and peaks from the quintic's closed
 form (and finite differences), the drones' speeds and accelerations recomputed from their
@@ -16,17 +17,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from showc.references import (
+from showc.fly.profiles import (
     QUINTIC_PEAK_ACCEL,
     QUINTIC_PEAK_RATE,
     Profile,
     RateBounds,
-    ReferenceSettings,
     design_profile,
-    plan_references,
     rate_bounds,
     shortest_duration,
 )
+from showc.fly.references import plan_references
+from showc.fly.settings import ReferenceSettings
 from showc.show import FlightPlan, Limits
 
 LIMITS = Limits()  # 8 m/s horizontal, 3 up, 2 down, 4 m/s^2
@@ -179,7 +180,7 @@ def test_nlp_profile_flies_every_drone_within_its_limits(dx, dz, frac):
     strict=True,
     reason="known: the NLP bounds s' at knots and piece midpoints only; between them a "
     "quadratic piece overshoots by up to ~0.5 % (here 0.51 %), more than the last margin's "
-    "0.5 % headroom. Fix in references._solve_nlp (bound each piece's interior maximum), "
+    "0.5 % headroom. Fix in showc.fly.profiles._solve_nlp (bound each piece's interior maximum), "
     "then drop this xfail.",
 )
 def test_nlp_profile_has_no_overshoot_between_knots():
@@ -198,6 +199,19 @@ def test_nlp_profile_is_smooth_across_its_knots():
     before, after = np.array(p(knots - 1e-9)), np.array(p(knots + 1e-9))
     assert np.abs(before - after).max() <= 1e-8  # s, s' and s'' continuous (jerk jumps)
     assert_within(p, b)
+
+
+def test_scalar_path_equals_array_path_everywhere():
+    # The simulator evaluates profiles with ``at`` (scalar, every step); reports and tests
+    # with ``__call__`` (arrays): both must agree inside and outside the window (to an ulp:
+    # Python's and numpy's powers may round differently).
+    nlp = design_profile(2.0, 22.0, RateBounds({"max_speed_xy": 0.08}, 0.04))
+    assert nlp is not None and nlp.kind == "nlp"
+    for p in (Profile(2.0, 9.5), nlp, Profile(3.0, 3.0)):
+        t = np.linspace(0.0, 25.0, 2001)
+        arrays = np.stack(p(t), axis=1)
+        scalars = np.array([p.at(float(x)) for x in t])
+        np.testing.assert_allclose(arrays, scalars, rtol=1e-15, atol=1e-15, err_msg=p.kind)
 
 
 # --------------------------------------------------------------------------- shortest duration

@@ -19,6 +19,7 @@ from typing import Any
 from pydantic import ValidationError
 from ruamel.yaml.comments import CommentedMap
 
+from showc.model.budget import check_size
 from showc.parse.colors import parse_color
 from showc.parse.errors import validation_error
 from showc.parse.schema import _Controller, _Limits, _Show
@@ -191,11 +192,9 @@ def _limits(lim: _Limits, pos: Positions) -> Limits:
 def _check_cost(m: _Show, pos: Positions) -> None:
     """Refuse a show whose simulation would cost more than the compiler allows (steps x
     drones, frames x drones) now, before any shape is sampled or drone assigned."""
-    from showc.simulate import SimSettings, _check_size
-
     frames = math.floor(m.land * m.export_rate) + 2
     try:
-        _check_size(m.land, frames, m.drones, m.timestep, SimSettings())
+        check_size(m.land, frames, m.drones, m.timestep)
     except InputError as e:
         raise InputError(pos.loc(("land",)), e.message) from None
 

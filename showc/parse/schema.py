@@ -64,8 +64,8 @@ Gain = Pos | Literal["auto"]
 
 
 class _Controller(_Model):
-    k1: Gain = 0.85
-    k2: Gain = 2.56
+    k1: Gain = _CONTROLLER.k1
+    k2: Gain = _CONTROLLER.k2
     b: Pos = _CONTROLLER.b
     rho_min: Pos | None = _CONTROLLER.rho_min
     d: Pos | None = _CONTROLLER.d
