@@ -47,8 +47,14 @@ CYAN = (0, 220, 255)
 
 @dataclass(frozen=True)
 class FakeReport:
+    """What the preview reads from a ``showc.verify.Report``."""
+
     ok: bool
     findings: tuple[Finding, ...] = ()
+
+    @property
+    def warnings(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "warning")
 
 
 @dataclass(frozen=True)
@@ -743,3 +749,121 @@ def test_cli_warns_when_the_preview_is_reachable_from_the_network(capsys, monkey
     assert "warning: --host 0 listens on every network interface (0.0.0.0)" in err
     rc = main(["preview", str(show), "--port", "0"])
     assert "warning" not in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- package layout
+MATHS_MODULES = (
+    "frames",
+    "timeline",
+    "nearmiss",
+    "findings",
+    "camera",
+    "playback",
+    "settings",
+    "access",
+    "scene",
+)
+
+
+def test_maths_modules_import_without_viser():
+    """With viser unimportable, the maths modules and the package itself still import and
+    compute; only ``Preview`` (which needs viser) fails, and only when asked for."""
+    code = (
+        "import sys\n"
+        "sys.modules['viser'] = None\n"
+        "import numpy as np\n"
+        + "".join(f"import showc.preview.{m}\n" for m in MATHS_MODULES)
+        + "import showc.preview as p\n"
+        "pos, rgb, k = p.frame_at(np.array([0.0, 1.0]), np.zeros((2, 3, 3)),\n"
+        "                         np.full((2, 3, 4), 255, np.uint8), 0.5)\n"
+        "assert k == 0 and pos.shape == (3, 3)\n"
+        "assert len(p.near_misses(np.zeros((3, 3)), 1.0, 1.0).pairs) == 3\n"
+        "p.check_address('127.0.0.1', 0)\n"
+        "try:\n"
+        "    p.Preview\n"
+        "except ImportError:\n"
+        "    print('NO VISER')\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == "NO VISER\n"
+
+
+def test_only_the_panel_app_and_server_import_viser():
+    """Parse every module of the package: viser imported at run time (not only for type
+    hints) by exactly the three modules that build GUI controls or a server."""
+    import ast
+
+    folder = Path(__file__).resolve().parents[1] / "showc" / "preview"
+    importers = set()
+    for path in folder.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in tree.body:  # top level; `if TYPE_CHECKING:` blocks are not
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            if any(n == "viser" or n.startswith("viser.") for n in names):
+                importers.add(path.stem)
+    assert importers == {"panel", "app", "server"}
+    assert set(MATHS_MODULES) | importers | {"__init__"} == {p.stem for p in folder.glob("*.py")}
+
+
+def test_every_name_of_the_single_module_preview_still_imports():
+    import showc.preview as p
+    from showc.preview.app import Preview as AppPreview
+    from showc.preview.server import serve as real_serve
+
+    old = (
+        "NearMisses Preview PreviewSettings ServeAddress check_address finding_time "
+        "formation_label frame_at near_misses request_refusal serve led_rgb audience_camera "
+        "DANGER_RGB WARNING_RGB FOCUS_RGB SPEEDS STEP_OPTIONS MAX_FINDINGS_LISTED "
+        "MAX_DRAWN_PAIRS TRAIL_SEGMENT_BUDGET _finding_text"
+    ).split()
+    assert all(hasattr(p, name) for name in old)
+    assert p.Preview is AppPreview and p.serve is real_serve
+    assert set(p.__all__) <= set(dir(p))
+    with pytest.raises(AttributeError):
+        p.no_such_name  # noqa: B018
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    start=st.floats(0.0, 40.0),
+    speed=st.floats(0.0, 20.0),
+    steps=st.lists(st.floats(0.0, 3.0), min_size=1, max_size=8),
+    loop=st.booleans(),
+)
+def test_playback_state_machine_alone(start, speed, steps, loop):
+    """``Playback`` without a scene: time = start + speed x wall time, wrapped or stopped
+    at the end, speed clamped to 0.25..8, as the brute-force sum says."""
+    from showc.preview.playback import Playback
+
+    pb = Playback(SMALL.times, loop=loop)
+    pb.seek(start)
+    pb.set_speed(speed)
+    assert pb.speed == min(max(speed, 0.25), 8.0)
+    pb.play()
+    t0 = 0.0 if start >= 40.0 else start  # play() at the end restarts
+    total = t0 + pb.speed * sum(steps)
+    for dt in steps:
+        assert pb.advance(dt)  # playing (stopping happens inside the last step)
+        if not pb.playing:
+            break
+    if loop:
+        assert pb.playing and 0.0 <= pb.time < 40.0
+        assert abs((pb.time - total) / 40.0 - round((pb.time - total) / 40.0)) < 1e-9
+    else:
+        assert pb.time == pytest.approx(min(total, 40.0), abs=1e-9)
+        assert pb.playing == (total < 40.0)
+    pb.pause()
+    assert not pb.advance(1.0)
