@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -93,7 +93,9 @@ class Scene:
         )
         blank = np.zeros((1, 3), dtype=np.float32)
 
-        def halo(name: str, rgb: tuple[int, int, int], shape: str) -> viser.PointCloudHandle:
+        def halo(
+            name: str, rgb: tuple[int, int, int], shape: Literal["circle", "diamond"]
+        ) -> viser.PointCloudHandle:
             return scene.add_point_cloud(
                 f"/safety/{name}",
                 points=blank,
@@ -139,16 +141,16 @@ class Scene:
             "/ground",
             width=size,
             height=size,
-            plane="xy",
             cell_size=cell,
             section_size=cell * 5,
             cell_color=(28, 34, 48),
             section_color=(52, 62, 86),
             plane_color=(6, 8, 14),
-            plane_opacity=1.0,
-            shadow_opacity=0.0,
             fade_distance=3.0 * span,
             position=(float(center[0]), float(center[1]), -0.15),
+            plane="xy",
+            plane_opacity=1.0,
+            shadow_opacity=0.0,
         )
         spacing = home_spacing(home)
         h_lo, h_hi = home[:, :2].min(axis=0) - spacing / 2, home[:, :2].max(axis=0) + spacing / 2
@@ -161,16 +163,16 @@ class Scene:
             "/home_grid",
             width=float(2 * h_half[0]),
             height=float(2 * h_half[1]),
-            plane="xy",
             cell_size=spacing,
             section_size=spacing,
             cell_color=(50, 60, 88),
             section_color=(50, 60, 88),
             plane_color=(12, 15, 26),
-            plane_opacity=1.0,
-            shadow_opacity=0.0,
             fade_distance=6.0 * span,
             position=(float(h_mid[0]), float(h_mid[1]), float(home[:, 2].min()) - 0.05),
+            plane="xy",
+            plane_opacity=1.0,
+            shadow_opacity=0.0,
         )
         return ground, homes
 
