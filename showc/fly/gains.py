@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
-from scipy.spatial import cKDTree
 
 from showc.fly.settings import SimSettings
+from showc.model.spacing import min_spacing
 from showc.show import ControllerParams, Finding, FlightPlan, Limits
 
 A_DI = np.array([[0.0, 1.0], [0.0, 0.0]])
@@ -179,11 +179,7 @@ def keyframe_spacings(plan: FlightPlan) -> list[tuple[str, float]]:
         if prev is not None and np.array_equal(prev, p):
             continue
         prev = p
-        if len(p) < 2:
-            out.append((plan.labels[k], math.inf))
-            continue
-        dist, _ = cKDTree(p).query(p, k=2)
-        out.append((plan.labels[k], float(np.min(dist[:, 1]))))
+        out.append((plan.labels[k], min_spacing(p)))
     return out
 
 

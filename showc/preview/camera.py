@@ -11,8 +11,8 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from showc.model.spacing import nearest_spacing
 from showc.show import FlightPlan
 
 if TYPE_CHECKING:
@@ -59,11 +59,6 @@ def show_bounds(positions: np.ndarray, plan: FlightPlan | None) -> tuple[np.ndar
         kp = np.asarray(plan.positions, dtype=np.float32).reshape(-1, 3)
         lo, hi = np.minimum(lo, kp.min(axis=0)), np.maximum(hi, kp.max(axis=0))
     return lo.astype(np.float64), hi.astype(np.float64)
-
-
-def nearest_spacing(points: np.ndarray) -> np.ndarray:
-    """(N,) distance from each of ``points`` (N, D) to its nearest other point (N >= 2)."""
-    return cKDTree(points).query(points, k=2)[0][:, 1]
 
 
 def formation_spacing(plan: FlightPlan | None, positions: np.ndarray) -> float:

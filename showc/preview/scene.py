@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from showc.preview.camera import nearest_spacing
+from showc.model.spacing import nearest_spacing
 from showc.preview.nearmiss import NearMisses
 
 if TYPE_CHECKING:

@@ -85,10 +85,9 @@ def formation_label(plan: FlightPlan | None, t: float) -> str:
         return plan.labels[0]
     if k >= len(times) - 1 or t <= times[k]:
         return plan.labels[min(k, len(times) - 1)]
-    a, b = plan.labels[k], plan.labels[k + 1]
-    if a == b or np.array_equal(plan.positions[k], plan.positions[k + 1]):
-        return a
-    return f"{a} -> {b}"
+    if np.array_equal(plan.positions[k], plan.positions[k + 1]):
+        return plan.labels[k]  # a hold, whatever the next keyframe is called
+    return plan.segment_label(k)
 
 
 def formation_names(plan: FlightPlan | None) -> tuple[str, ...]:
