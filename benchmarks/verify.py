@@ -114,4 +114,11 @@ def main(sizes: list[int]) -> None:
 
 
 if __name__ == "__main__":
-    main([int(a) for a in sys.argv[1:]] or [1000, 10000, 20000])
+    args = sys.argv[1:]
+    if any(a in ("-h", "--help") for a in args):
+        print(__doc__)
+        sys.exit(0)
+    if not all(a.isdigit() and int(a) > 0 for a in args):
+        print("usage: python benchmarks/verify.py [N ...]  (N: fleet sizes > 0)", file=sys.stderr)
+        sys.exit(2)
+    main([int(a) for a in args] or [1000, 10000, 20000])
