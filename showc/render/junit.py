@@ -11,8 +11,6 @@ from showc.verify.explain import _caused_lines, _finding_text, _unique, _worst_f
 from showc.verify.records import _WINDOWED, Report, Window, _in_window, _span
 
 _CONTROL = re.compile("[\x00-\x09\x0b-\x1f\x7f]")
-
-
 _XML_INVALID = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 
 

@@ -19,8 +19,6 @@ from showc.findings import Cause, group_by_cause
 from showc.show import Finding, Limits
 
 SCHEMA = "showc.verify.report"
-
-
 _WINDOWED = {
     "min_separation",
     "max_speed_xy",
@@ -33,23 +31,14 @@ _WINDOWED = {
     "arrival",
     "hold",
 }
-
-
 SCHEMA_VERSION = 1
-
-
 NEAR_LIMIT = 0.01
 """A passing check whose worst value is within this fraction of its limit (1 %: 1.507 m
 against min_separation 1.5 m) is reported as a warning: it passes (exit 0), but barely."""
-
-
 # How far (m) below the home plane a drone may dip (float32 noise at touch-down) before the
 # ``ground`` check calls it flying into the ground.
 GROUND_TOLERANCE = 0.01
-
-
 GEOFENCE_TOLERANCE = 0.01  # m outside the geofence that is float32 noise, not a violation
-
 
 # Check names in report order, with their unit and sense ("max": value must stay <= limit,
 # "min": value must stay >= limit).
@@ -68,8 +57,6 @@ _CHECKS: dict[str, tuple[str, str]] = {
     "land": ("m", "max"),
     "max_flight_time": ("s", "max"),
 }
-
-
 # Unit and sense of checks that earlier stages report (for "worst" in grouped lines).
 _STAGE_CHECKS: dict[str, tuple[str, str]] = {"barrier": ("m", "min")}
 
