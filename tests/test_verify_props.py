@@ -423,7 +423,7 @@ def test_segment_excess_matches_shapely_on_star_polygons(seed, k, m, spread):
     above shapely's sampled maximum (distance to a set is 1-Lipschitz), and its ``s``
     is where that distance is reached."""
     shapely = pytest.importorskip("shapely")
-    from showc import fence
+    from showc.verify import polygon as fence
 
     rng = np.random.default_rng(seed)
     ang = np.sort(rng.uniform(0, 2 * np.pi, size=k))
