@@ -17,7 +17,7 @@ PKG = Path(__file__).resolve().parents[1] / "showc"
 # The stages in pipeline order: a module may import only its own stage and earlier ones.
 # Old module paths kept as re-export shims sit in the stage of what they re-export.
 STAGES: list[tuple[str, ...]] = [
-    ("showc.model", "showc.show", "showc.findings"),
+    ("showc.model", "showc.show"),
     ("showc.parse",),
     ("showc.shapes",),
     ("showc.assign",),

@@ -28,7 +28,7 @@ from scipy.spatial.distance import pdist
 from showc import choreography, pipeline
 from showc.cli import _print_planning, main
 from showc.export import read_mcap, write_mcap
-from showc.findings import group_by_cause
+from showc.model.causes import group_by_cause
 from showc.parse import load_show
 from showc.pipeline import (
     FLIGHT_SPACING,

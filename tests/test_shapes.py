@@ -378,8 +378,8 @@ def test_fill_with_fewer_drones_than_outline_rings():
     drones grew the lattice spacing without bound (non-finite buffer distance)."""
     import shapely
 
+    from showc.model.spacing import min_spacing
     from showc.shapes import drawing, planar, text
-    from showc.shapes.sampling import min_spacing
 
     items = text.text_items("HI", "DejaVu Sans")
     region = shapely.union_all([drawing.item_region(it) for it in items if it.fill is not None])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import base64
 import html as _html_mod
 
-from showc.findings import group_by_cause, printable
+from showc.model.causes import group_by_cause, printable
 from showc.render.json import to_json
 from showc.verify.explain import _caused_lines, _finding_text, _status, check_text
 from showc.verify.records import Report

@@ -10,7 +10,7 @@ import io
 import os
 from pathlib import Path
 
-from showc.findings import printable
+from showc.model.causes import printable
 from showc.render.html import html
 from showc.show import InputError
 from showc.verify.records import Report

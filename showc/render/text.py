@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from showc.findings import group_by_cause, printable
+from showc.model.causes import group_by_cause, printable
 from showc.verify.explain import _caused_lines, _finding_text, _status, check_text
 from showc.verify.records import Report
 

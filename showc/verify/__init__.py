@@ -31,7 +31,7 @@ exactly (``Check.count``); at most ``VerifyOptions.max_findings`` per check are 
 Findings from earlier stages (simulator, shape spacing) passed as ``findings`` count as
 failures and appear under their own check names (warnings are reported, never failures).
 The report lists what was found while planning first, with the violations it explains
-grouped under it (``showc.findings``), and warns about checks that pass within 1 % of a
+grouped under it (``showc.model.causes``), and warns about checks that pass within 1 % of a
 limit.
 
 The result is a ``Report`` that summarises (``summary``), serialises (``to_dict``,

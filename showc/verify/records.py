@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from showc.findings import Cause, group_by_cause
+from showc.model.causes import Cause, group_by_cause
 from showc.show import Finding, Limits
 
 SCHEMA = "showc.verify.report"
