@@ -29,6 +29,10 @@ def __getattr__(name: str):
         from showc import pipeline
 
         return getattr(pipeline, name)
+    if name in {"check", "load_and_check"}:
+        from showc import checking
+
+        return getattr(checking, name)
     if name == "load_show":
         from showc.parse import load_show
 
@@ -38,6 +42,7 @@ def __getattr__(name: str):
 
 __all__ = [
     "CompiledShow",
+    "check",
     "compile_show",
     "load_show",
     "ControllerParams",

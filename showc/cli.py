@@ -92,53 +92,34 @@ def _progress(args: argparse.Namespace) -> _Progress:
     return _Progress(sys.stderr.isatty() and not getattr(args, "quiet", False))
 
 
-def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
-    from showc.parse import load_show
+def _guard(outputs: Sequence[Output]):
+    """The ``on_inputs`` hook that refuses ``outputs`` overwriting an input of the command."""
+    return lambda inputs: _refuse_overwriting_inputs(outputs, inputs)
 
-    show = load_show(path)  # validate before importing the heavier stages
-    inputs = [(show.path or Path(path), "the show file")]
-    _refuse_overwriting_inputs(outputs, inputs + [(a, "an asset of the show") for a in show.assets])
-    from showc.pipeline import compile_show
+
+def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
+    """The compiled show file ``path``, with progress on stderr (:func:`compile_file`)."""
+    from showc.checking import compile_file
 
     prog = _progress(args)
     try:
-        return compile_show(show, progress=prog)
+        return compile_file(path, progress=prog, on_inputs=_guard(outputs))
     finally:
         prog.done()
 
 
-def _is_mcap(path: str) -> bool:
-    return Path(path).suffix.lower() == ".mcap"
-
-
 def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
-    """A compiled show (YAML) or a recording (MCAP) with a fresh verification report.
+    """A compiled show (YAML) or a recording (MCAP) with its verification report
+    (:func:`showc.checking.check`). ``outputs`` (the files the command will write) are
+    refused before any work when one of them is an input: the show file, one of its
+    assets, or the MCAP."""
+    from showc.checking import check
 
-    Both have ``name, limits, plan, times, positions, colors, report``. An MCAP is checked
-    against the limits in its own metadata, from the frames it actually holds. ``outputs``
-    (the files the command will write) are refused before any work when one of them is
-    this input: the show file, one of its assets, or the MCAP.
-    """
-    if _is_mcap(path):
-        from dataclasses import replace
-
-        from showc.export import read_mcap
-        from showc.verify import verify
-
-        _refuse_overwriting_inputs(outputs, [(Path(path), "the MCAP being read")])
-        rec = read_mcap(path)
-        return replace(
-            rec,
-            report=verify(
-                rec.times,
-                rec.positions,
-                limits=rec.limits,
-                plan=rec.plan,
-                findings=rec.findings,
-                name=rec.name,
-            ),
-        )
-    return _compile(path, args, outputs)
+    prog = _progress(args)
+    try:
+        return check(path, progress=prog, on_inputs=_guard(outputs))[0]
+    finally:
+        prog.done()
 
 
 @dataclass(frozen=True)
@@ -188,7 +169,7 @@ def _header(data) -> str:
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
-    from showc.export import write_mcap
+    from showc.io.mcap_write import write_mcap
 
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
     compiled = _compile(args.show, args, [Output(str(out))])
@@ -241,6 +222,8 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from showc.checking import is_mcap
+
     outputs = [Output(p) for p in (args.junit, args.plot) if p]
     results = []
     for path in args.files:
@@ -256,28 +239,18 @@ def cmd_check(args: argparse.Namespace) -> int:
     else:
         for path, data, report in results:
             print(f"{path}: {_header(data)}")
-            if not _is_mcap(path):
+            if not is_mcap(path):
                 _print_planning(data)
             print(report.summary())
     if args.junit:
-        _write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
+        from showc.io.atomic import write_text
+
+        write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
     if args.plot:
         if len(results) != 1:
             raise ShowcError("--plot takes a single show")
         results[0][2].plot(args.plot)
     return EXIT_OK if all(r.ok for _, _, r in results) else EXIT_UNSAFE
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write atomically: a temporary file beside the target, renamed at the end."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except OSError as e:
-        raise ShowcError(f"{path}: cannot write: {e.strerror or e}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
@@ -304,17 +277,19 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from showc.export import extract_attachments, read_mcap, write_csv, write_npz
+    from showc.checking import is_mcap, read_recording
+    from showc.io.attachments import extract_attachments
+    from showc.io.csv import write_csv
+    from showc.io.npz import write_npz
 
     if not (args.csv or args.npz or args.extract):
         raise ShowcError("nothing to export: give --csv DIR, --npz FILE and/or --extract DIR")
-    if args.extract and not _is_mcap(args.file):
+    if args.extract and not is_mcap(args.file):
         raise ShowcError("--extract takes a compiled SHOW.mcap")
     outputs = [Output(args.npz)] if args.npz else []
     outputs += [Output(args.csv, csv_folder=True)] if args.csv else []
-    if _is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
-        _refuse_overwriting_inputs(outputs, [(Path(args.file), "the MCAP being read")])
-        data = read_mcap(args.file)
+    if is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
+        data = read_recording(args.file, on_inputs=_guard(outputs))
     else:
         data = _compile(args.file, args, outputs)
     if args.extract:

@@ -3,8 +3,9 @@
 Everything here is a frozen dataclass with no behaviour beyond small derived
 properties: the parsed show (``Show`` and its parts), the flight plan that the
 assignment stage produces (``FlightPlan``) and the ``Finding`` records that any
-stage may report. Units are SI throughout: metres, seconds, m/s, m/s^2.
-Axes: x east, y north, z up.
+stage may report (``Location``/``InputError``, ``Limits``/``Geofence`` and ``Finding``
+now live in :mod:`showc.model` and are re-exported here). Units are SI throughout:
+metres, seconds, m/s, m/s^2. Axes: x east, y north, z up.
 """
 
 from __future__ import annotations
@@ -16,88 +17,17 @@ from typing import Any
 
 import numpy as np
 
+# Moved to showc.model; imported here so every existing `from showc.show import ...` works.
+from showc.model.errors import InputError, Location, ShowcError, escaped  # noqa: F401
+from showc.model.findings import Finding  # noqa: F401
+from showc.model.limits import Geofence, Limits  # noqa: F401
+
 Vec3 = tuple[float, float, float]
 RGB = tuple[int, int, int]
 
 MAX_EXTENT = 100_000.0
 """m: the largest length or coordinate a show may use (100 km). Anything larger is a typo,
 and squared distances of ~1e150 m would overflow the assignment and the simulator."""
-
-
-class ShowcError(Exception):
-    """Base of every error showc reports to a user (CLI exit code 2)."""
-
-    exit_code = 2
-
-
-@dataclass(frozen=True)
-class Location:
-    """Where something came from in a show file: ``FILE:LINE:COL`` and a key path.
-
-    ``line`` and ``col`` are 1-based; either may be 0 when unknown.
-    """
-
-    file: str
-    line: int = 0
-    col: int = 0
-    key: str = ""
-
-    def __str__(self) -> str:
-        head = f"{self.file}:{self.line}:{self.col}"
-        return f"{head}: {self.key}" if self.key else head
-
-
-def escaped(text: str) -> str:
-    """``text`` with every non-printable character (control characters, lone surrogates,
-    bidi overrides) written as its Python escape, so file content never reaches a terminal
-    raw. Idempotent on printable text."""
-    if text.isprintable():
-        return text
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
-
-
-class InputError(ShowcError):
-    """Invalid input, reported as ``FILE:LINE:COL: key.path: what is wrong``.
-
-    The message and place are stored with non-printable characters escaped (one line,
-    nothing raw from the file)."""
-
-    def __init__(self, where: Location | str | None, message: str) -> None:
-        self.where = where
-        self.message = escaped(message)
-        super().__init__(escaped(f"{where}: {message}") if where else self.message)
-
-
-@dataclass(frozen=True)
-class Geofence:
-    """Allowed flight volume: an axis-aligned box, or a polygon prism.
-
-    ``polygon`` is a sequence of (x, y) vertices in metres (None for a box given by
-    ``xmin..ymax``); ``floor``/``ceiling`` bound z in metres.
-    """
-
-    floor: float = 0.0
-    ceiling: float = math.inf
-    xmin: float = -math.inf
-    xmax: float = math.inf
-    ymin: float = -math.inf
-    ymax: float = math.inf
-    polygon: tuple[tuple[float, float], ...] | None = None
-
-
-@dataclass(frozen=True)
-class Limits:
-    """The safety envelope every compiled show must satisfy (``limits:`` in the show)."""
-
-    min_separation: float = 1.5  # m, centre to centre, every pair, every moment
-    max_speed_xy: float = 8.0  # m/s horizontal
-    max_speed_up: float = 3.0  # m/s climb
-    max_speed_down: float = 2.0  # m/s descent
-    max_acceleration: float = 4.0  # m/s^2, norm of the 3D acceleration
-    max_altitude: float = 120.0  # m above the home plane
-    arrival_tolerance: float = 0.1  # m, distance to a formation target at `at` and during `hold`
-    max_flight_time: float | None = None  # s from take-off to touch-down, per drone
-    geofence: Geofence | None = None
 
 
 @dataclass(frozen=True)
@@ -211,32 +141,6 @@ class Show:
     def rng(self, stream: int = 0) -> np.random.Generator:
         """A generator derived from ``seed``; distinct ``stream`` ids give independent streams."""
         return np.random.default_rng([self.seed, stream])
-
-
-@dataclass(frozen=True)
-class Finding:
-    """A problem found by any stage (simulation, verification...).
-
-    ``check`` names the limit or rule (``min_separation``, ``max_speed_xy``, ``arrival``...),
-    ``drones`` the drone ids involved, ``time`` the show time in s (start of the
-    violating interval), ``value``/``limit`` the measured worst value and the limit.
-    ``severity`` is ``"error"`` (the show fails, exit 1) or ``"warning"`` (reported, exit 0:
-    a margin within 1 % of a limit, an SVG element that is not drawn...). ``planning`` is
-    True for what the compiler found before flying anything (a crowded shape, a transition
-    too short, targets underground, controller settings): the likely cause of violations in
-    its window, so reports list it first and group those violations under it.
-    """
-
-    check: str
-    message: str
-    time: float | None = None
-    drones: tuple[int, ...] = ()
-    value: float | None = None
-    limit: float | None = None
-    end: float | None = None  # s, end of the violating interval if known
-    where: str = ""  # formation or transition label, e.g. "ring" or "ring -> star"
-    severity: str = "error"  # "error" | "warning"
-    planning: bool = False  # found while planning, before simulation
 
 
 @dataclass(frozen=True)

@@ -304,12 +304,12 @@ def test_export_onto_the_input_mcap_is_refused(tmp_path, capsys, hello_mcap):
 
 def test_an_unexpected_exception_is_one_line_and_exit_2(capsys, monkeypatch, hello_mcap):
     """An uncaught exception used to exit 1, which reads as 'unsafe show'."""
-    import showc.export
+    import showc.io.mcap_read
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("float division by zero\nsecond line")
 
-    monkeypatch.setattr(showc.export, "read_mcap", broken)
+    monkeypatch.setattr(showc.io.mcap_read, "read_mcap", broken)
     rc, out, err = run_main(capsys, "check", hello_mcap[0])
     assert rc == 2
     lines = err.strip().splitlines()

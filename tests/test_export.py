@@ -26,6 +26,8 @@ from mcap_protobuf.decoder import DecoderFactory
 
 import showc
 from showc import export
+from showc.io import csv as io_csv
+from showc.io import mcap_write, metadata
 from showc.export import extract_attachments, read_mcap, write_csv, write_mcap, write_npz
 from showc.show import (
     ControllerParams,
@@ -46,11 +48,16 @@ STATS = {"k1": 0.85, "k2": 2.56, "b": 10.0, "rho_min": 1.5, "d": 3.0, "delta": 1
 
 @dataclass(frozen=True)
 class FakeReport:
+    """What the exporters read from a report (``showc.model.frames.Verdict``)."""
+
     ok: bool
     min_separation: float
+    time: float | None = None
+    drones: list[int] | None = None
 
-    def to_json(self) -> str:
-        return json.dumps({"ok": self.ok, "min_separation": self.min_separation})
+    @property
+    def closest_approach(self) -> dict:
+        return {"distance": self.min_separation, "time": self.time, "drones": self.drones}
 
 
 def time_grid(land: float, rate: float) -> np.ndarray:
@@ -116,6 +123,7 @@ def make_compiled(folder: Path, *, n: int = 6, rate: float = 10.0, land: float =
         colors=colors,
         report=FakeReport(ok=True, min_separation=2.75),
         flight=SimpleNamespace(stats=dict(STATS)),
+        findings=(),
     )
 
 
@@ -243,35 +251,36 @@ def test_extraction_refuses_names_that_leave_the_folder(tmp_path, compiled, name
     assert not (tmp_path / "out").exists()
 
 
-class JsonOnlyReport:
-    """A report that, like showc.verify.Report, tells its minimum separation only in JSON."""
+def test_min_separation_comes_from_the_typed_report(tmp_path, compiled):
+    """The verdict and the closest pair in the metadata are the report's (verify's own
+    ``Report.closest_approach``), checked against a brute-force search over the frames'
+    straight segments (the pair and the distance at 1 mm)."""
+    from showc.verify import verify
 
-    def __init__(self, payload: dict) -> None:
-        self.ok = payload["ok"]
-        self._payload = payload
-
-    def to_json(self) -> str:
-        return json.dumps(self._payload)
-
-
-@pytest.mark.parametrize(
-    "payload",
-    [
-        {"ok": False, "closest_approach": {"distance": 0.9, "time": 2.5, "drones": [1, 4]}},
-        {
-            "ok": False,
-            "checks": [{"name": "min_separation", "value": 0.9, "time": 2.5, "drones": [1, 4]}],
-        },
-    ],
-)
-def test_min_separation_is_read_from_the_report_json(tmp_path, compiled, payload):
-    compiled.report = JsonOnlyReport(payload)
+    rep = verify(compiled.times, compiled.positions, limits=compiled.limits, plan=compiled.plan)
+    compiled.report = rep
     write_mcap(tmp_path / "a.mcap", compiled)
     md = read_mcap(tmp_path / "a.mcap").metadata
-    assert md["verdict"] == "fail"
-    assert json.loads(md["min_separation"]) == 0.9
-    assert json.loads(md["min_separation_time"]) == 2.5
-    assert json.loads(md["min_separation_drones"]) == [1, 4]
+    assert md["verdict"] == ("pass" if rep.ok else "fail")
+    p = compiled.positions.astype(np.float64)
+    s = np.linspace(0.0, 1.0, 2001)[None, :, None, None]
+    fine = (p[:-1, None] * (1 - s) + p[1:, None] * s).reshape(-1, p.shape[1], 3)
+    d = np.linalg.norm(fine[:, :, None] - fine[:, None], axis=-1)
+    d[:, np.arange(p.shape[1]), np.arange(p.shape[1])] = np.inf
+    k, i, j = np.unravel_index(np.argmin(d), d.shape)
+    assert json.loads(md["min_separation"]) == pytest.approx(d[k, i, j], abs=1e-3)
+    assert sorted(json.loads(md["min_separation_drones"])) == sorted([int(i), int(j)])
+    assert json.loads(md["min_separation_time"]) == rep.closest_approach["time"]
+
+
+def test_a_closest_pair_that_is_not_finite_is_written_as_null(tmp_path, compiled):
+    """A distance or time that is not a finite number is unknown: null, as in the JSON
+    report; drone ids that are not whole numbers are dropped."""
+    compiled.report = FakeReport(ok=True, min_separation=math.inf, time=math.nan, drones=[1.5])
+    write_mcap(tmp_path / "a.mcap", compiled)
+    md = read_mcap(tmp_path / "a.mcap").metadata
+    got = [md[f"min_separation{k}"] for k in ("", "_time", "_drones")]
+    assert got == ["null", "null", "null"]
 
 
 def test_metadata_is_strict_json_even_for_infinite_limits(tmp_path, compiled):
@@ -303,6 +312,7 @@ def test_failing_report_and_missing_show_are_recorded(tmp_path, compiled):
         times=compiled.times,
         positions=compiled.positions,
         colors=compiled.colors,
+        report=None,
     )
     write_mcap(tmp_path / "b.mcap", bare)
     rec = read_mcap(tmp_path / "b.mcap")
@@ -333,7 +343,13 @@ def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t,
         labels=("home", "land"),
     )
     obj = SimpleNamespace(
-        name="h", limits=Limits(), plan=plan, times=times, positions=positions, colors=colors
+        name="h",
+        limits=Limits(),
+        plan=plan,
+        times=times,
+        positions=positions,
+        colors=colors,
+        report=None,
     )
     out = tmp_path / "h.mcap"
     write_mcap(out, obj)
@@ -405,7 +421,7 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
     out_dir.mkdir()
     out = out_dir / "show.mcap"
     out.write_bytes(b"previous export")
-    real = export._timestamp
+    real = mcap_write._timestamp
     calls = []
 
     def failing(ns):
@@ -414,7 +430,7 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
             raise error("simulated failure")
         return real(ns)
 
-    monkeypatch.setattr(export, "_timestamp", failing)
+    monkeypatch.setattr(mcap_write, "_timestamp", failing)
     with pytest.raises(error):
         write_mcap(out, compiled)
     assert len(calls) == 6
@@ -545,7 +561,7 @@ def test_any_damaged_byte_is_a_clear_error(good_file, tmp_path, where, mask):
 
 def test_file_from_a_newer_format_is_refused(tmp_path, compiled, monkeypatch):
     with monkeypatch.context() as m:
-        m.setattr(export, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
+        m.setattr(metadata, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
         write_mcap(tmp_path / "new.mcap", compiled)
     with pytest.raises(InputError, match="newer showc"):
         read_mcap(tmp_path / "new.mcap")
@@ -595,8 +611,8 @@ def test_vectorised_decimal_text_matches_integer_formatting(values, decimals):
         head, tail = divmod(a, 10**decimals)
         return sign + str(head) + (f".{tail:0{decimals}d}" if decimals else "")
 
-    chars = export._decimal_chars(values, decimals).T  # (S, W)
-    got = [bytes(row[row != export._PAD]).decode() for row in chars]
+    chars = io_csv._decimal_chars(values, decimals).T  # (S, W)
+    got = [bytes(row[row != io_csv._PAD]).decode() for row in chars]
     assert got == [expected(int(v)) for v in values]
 
 
@@ -630,8 +646,8 @@ def test_interrupted_csv_export_leaves_the_folder_as_it_was(tmp_path, compiled, 
     folder = tmp_path / "csv"
     folder.mkdir()
     (folder / "drone_0000.csv").write_text("old")
-    monkeypatch.setattr(export, "_CSV_BATCH_BYTES", 1)  # one drone per batch
-    real, calls = export._csv_rows, []
+    monkeypatch.setattr(io_csv, "_CSV_BATCH_BYTES", 1)  # one drone per batch
+    real, calls = io_csv._csv_rows, []
 
     def failing(*args):
         calls.append(1)
@@ -639,7 +655,7 @@ def test_interrupted_csv_export_leaves_the_folder_as_it_was(tmp_path, compiled, 
             raise KeyboardInterrupt
         return real(*args)
 
-    monkeypatch.setattr(export, "_csv_rows", failing)
+    monkeypatch.setattr(io_csv, "_csv_rows", failing)
     with pytest.raises(KeyboardInterrupt):
         write_csv(compiled, folder)
     assert len(calls) == 3

@@ -267,18 +267,18 @@ def test_extract_never_follows_a_symbolic_link(tmp_path, capsys, base):
 def test_a_link_planted_after_the_check_is_not_followed(tmp_path, base, monkeypatch):
     """The check and the writing are separate steps: a link created between them (a race)
     is still refused by O_NOFOLLOW, and what was already written is removed again."""
-    from showc import untrusted
+    from showc.io import attachments
 
     out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
     elsewhere.mkdir()
-    real_check = untrusted._check_targets
+    real_check = attachments._check_targets
 
     def check_then_plant(root, names):
         real_check(root, names)
         root.mkdir()
         (root / "assets").symlink_to(elsewhere)
 
-    monkeypatch.setattr(untrusted, "_check_targets", check_then_plant)
+    monkeypatch.setattr(attachments, "_check_targets", check_then_plant)
     with pytest.raises(InputError, match="cannot extract"):
         extract_attachments(read_mcap(base), out)
     assert not list(elsewhere.iterdir())

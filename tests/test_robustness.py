@@ -724,16 +724,16 @@ def test_metadata_frame_count_is_checked_before_allocating(tmp_path, capsys, hel
     write_mcap(p, hello)
     rec = read_mcap(p)
     assert rec.metadata["frames"] == str(len(hello.times))
-    from showc import export
+    from showc.io import metadata
 
-    real = export._metadata
+    real = metadata.encode
 
     def lying(*args, **kwargs):
         meta = real(*args, **kwargs)
         meta["frames"] = str(10**9)
         return meta
 
-    monkeypatch.setattr(export, "_metadata", lying)
+    monkeypatch.setattr(metadata, "encode", lying)
     write_mcap(p, hello)
     rc, _, err = run_cli(capsys, "check", p)
     assert rc == 2
@@ -741,14 +741,14 @@ def test_metadata_frame_count_is_checked_before_allocating(tmp_path, capsys, hel
 
 
 def test_duplicate_frame_times_in_an_mcap_are_named(tmp_path, capsys, hello, monkeypatch):
-    from showc import export
+    from showc.io import mcap_write
 
     def dup(times):
         ns = np.rint(np.asarray(times) * 1e9).astype(np.int64)
         ns[500] = ns[499]
         return ns
 
-    monkeypatch.setattr(export, "_time_ns", dup)
+    monkeypatch.setattr(mcap_write, "_time_ns", dup)
     p = tmp_path / "dup.mcap"
     write_mcap(p, hello)
     rc, _, err = run_cli(capsys, "check", p)

@@ -1,0 +1,99 @@
+"""``check(path)``: a show file or an MCAP, loaded and verified in one pass down.
+
+A show file (``.yaml``) is compiled (:func:`showc.pipeline.compile_show`, which verifies
+what it flies); an MCAP (``.mcap``) is read back (:func:`showc.io.mcap_read.read_mcap`)
+and verified against the limits in its own metadata, from the frames it actually holds,
+with the planning findings it recorded. Either way the result is :class:`Frames` with its
+``report`` set, and the report. ``showc check`` and ``showc preview`` are this call.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from showc.io.recording import Recording
+    from showc.model.frames import Frames
+    from showc.pipeline import CompiledShow, Progress
+    from showc.verify import Report
+
+Inputs = Sequence[tuple[Path, str]]
+"""The files a check reads, each with what it is ("the show file", "an asset of the
+show", "the MCAP being read")."""
+
+
+def is_mcap(path: str | os.PathLike[str]) -> bool:
+    """True for a compiled show (``.mcap``), False for a show file."""
+    return Path(path).suffix.lower() == ".mcap"
+
+
+def compile_file(
+    path: str | os.PathLike[str],
+    *,
+    progress: Progress | None = None,
+    on_inputs: Callable[[Inputs], None] | None = None,
+) -> CompiledShow:
+    """Compile the show file ``path``. The file is parsed and validated first (before the
+    heavier stages are imported); ``on_inputs`` is then called with the show file and its
+    assets, before any costly work (the CLI refuses outputs that would overwrite them).
+    ``progress(stage, fraction)`` as in :func:`showc.pipeline.compile_show`."""
+    from showc.parse import load_show
+
+    show = load_show(path)
+    if on_inputs is not None:
+        files = [(show.path or Path(path), "the show file")]
+        on_inputs(files + [(Path(a), "an asset of the show") for a in show.assets])
+    from showc.pipeline import compile_show
+
+    return compile_show(show, progress=progress)
+
+
+def read_recording(
+    path: str | os.PathLike[str], *, on_inputs: Callable[[Inputs], None] | None = None
+) -> Recording:
+    """The MCAP ``path`` read back, unverified; ``on_inputs`` called first with it."""
+    if on_inputs is not None:
+        on_inputs([(Path(path), "the MCAP being read")])
+    from showc.io.mcap_read import read_mcap
+
+    return read_mcap(path)
+
+
+def check(
+    path: str | os.PathLike[str],
+    *,
+    progress: Progress | None = None,
+    on_inputs: Callable[[Inputs], None] | None = None,
+) -> tuple[Frames, Report]:
+    """``(frames, report)`` for the show file or MCAP ``path`` (see the module).
+
+    ``frames`` is the ``CompiledShow`` or the ``Recording`` (with ``report`` set);
+    ``report`` its :class:`showc.verify.Report` (``report.ok``: every limit holds).
+    ``on_inputs`` is called with the files the check reads before any costly work;
+    ``progress(stage, fraction)`` reports a compile's stages. Raises ``InputError`` for an
+    invalid show file or a damaged, hostile or foreign MCAP.
+    """
+    if not is_mcap(path):
+        compiled = compile_file(path, progress=progress, on_inputs=on_inputs)
+        return compiled, compiled.report
+    rec = read_recording(path, on_inputs=on_inputs)
+    from showc.verify import verify
+
+    report = verify(
+        rec.times,
+        rec.positions,
+        limits=rec.limits,
+        plan=rec.plan,
+        findings=rec.findings,
+        name=rec.name,
+    )
+    return replace(rec, report=report), report
+
+
+load_and_check = check
+
+__all__ = ["check", "compile_file", "is_mcap", "load_and_check", "read_recording"]
