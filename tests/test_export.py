@@ -10,6 +10,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -26,9 +27,9 @@ from mcap_protobuf.decoder import DecoderFactory
 
 import showc
 from showc import export
+from showc.export import extract_attachments, read_mcap, write_csv, write_mcap, write_npz
 from showc.io import csv as io_csv
 from showc.io import mcap_write, metadata
-from showc.export import extract_attachments, read_mcap, write_csv, write_mcap, write_npz
 from showc.show import (
     ControllerParams,
     FlightPlan,
@@ -442,6 +443,141 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
         write_mcap(fresh, compiled)
     assert not fresh.exists()
     assert sorted(p.name for p in out_dir.iterdir()) == ["show.mcap"]
+
+
+_KILL_CHILD = """
+import os, sys, time
+from pathlib import Path
+sys.path[:0] = [sys.argv[1], sys.argv[2]]
+mode, folder = sys.argv[3], Path(sys.argv[4])
+
+
+def stall(*_):  # mid-write: say so, then wait for the signal
+    print("writing", flush=True)
+    time.sleep(60)
+
+
+if mode == "atomic":
+    from showc.io.atomic import atomic_path
+
+    with atomic_path(folder / "out.txt") as tmp:
+        tmp.write_bytes(b"half a file")
+        stall()
+elif mode == "mcap":
+    from test_export import make_compiled
+    from showc.export import write_mcap
+
+    compiled = make_compiled(folder / "show")
+    write_mcap(folder / "out.mcap", compiled, progress=lambda f: f > 0 and stall())
+else:
+    from test_export import make_compiled
+    from showc.io import csv as io_csv
+
+    compiled = make_compiled(folder / "show")
+    io_csv._CSV_BATCH_BYTES, real, calls = 1, io_csv._csv_rows, []
+
+    def rows(*args):
+        calls.append(1)
+        if len(calls) == 3:  # two drones' files are in the staging folder
+            stall()
+        return real(*args)
+
+    io_csv._csv_rows = rows
+    io_csv.write_csv(compiled, folder / "csv")
+"""
+
+
+@pytest.mark.parametrize(
+    ("mode", "sig"),
+    [("atomic", "SIGTERM"), ("atomic", "SIGHUP"), ("mcap", "SIGTERM"), ("csv", "SIGTERM")],
+)
+def test_a_kill_mid_write_leaves_no_temporary_file(tmp_path, mode, sig):
+    """SIGTERM (``kill``, a CI timeout) or SIGHUP (terminal closed) during a write used to end
+    the process without cleanup: the hidden temporary file (or CSV staging folder) stayed.
+    Now the cleanup runs, the old file is untouched and the process still dies by the
+    signal."""
+    signum = getattr(signal, sig)
+    (tmp_path / "out.txt").write_bytes(b"old")
+    (tmp_path / "out.mcap").write_bytes(b"old")
+    (tmp_path / "csv").mkdir()
+    (tmp_path / "csv" / "drone_0000.csv").write_bytes(b"old")
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if "show" not in p.parts)
+    args = [sys.executable, "-c", _KILL_CHILD, str(REPO), str(REPO / "tests"), mode, str(tmp_path)]
+    child = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline() == "writing\n"
+        hidden = [p for p in tmp_path.rglob(".*") if "show" not in p.parts]
+        assert hidden, "the write should be under way, its temporary file present"
+        child.send_signal(signum)
+        assert child.wait(timeout=30) == -signum  # the signal still ends the process
+    finally:
+        child.kill()
+        child.wait()
+    after = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if "show" not in p.parts)
+    assert after == before  # no temporary file or folder left, nothing new
+    for name in ("out.txt", "out.mcap", "csv/drone_0000.csv"):
+        assert (tmp_path / name).read_bytes() == b"old"
+
+
+def test_a_signal_while_the_temporary_file_is_created_is_delivered_after_cleanup(tmp_path):
+    """The temporary file's creation and the recording of its name are one step for the
+    signal: a SIGTERM in between is raised only after it, so the cleanup knows the file."""
+    script = (
+        "import os, signal, sys; sys.path[:0] = [sys.argv[1]]\n"
+        "from showc.io.atomic import Terminated, _Guard\n"
+        "g = _Guard(); g.install()\n"
+        "try:\n"
+        "    with g.hold():\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "        print('held', flush=True)\n"
+        "except Terminated:\n"
+        "    print('raised after', flush=True)\n"
+        "g.restore()\n"
+        "print('not reached', flush=True)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", script, str(REPO)], capture_output=True, text=True, timeout=60
+    )
+    assert proc.stdout == "held\nraised after\n"
+    assert proc.returncode == -signal.SIGTERM
+
+
+def test_signal_dispositions_are_restored_and_custom_ones_left_alone(tmp_path):
+    from showc.io.atomic import atomic_path, write_text
+
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    write_text(tmp_path / "a.txt", "x")
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    seen = []
+    old = signal.signal(signal.SIGTERM, lambda *a: seen.append(a[0]))
+    try:
+        with atomic_path(tmp_path / "b.txt") as tmp:
+            os.kill(os.getpid(), signal.SIGTERM)  # the caller's own handler runs as before
+            tmp.write_text("y")
+        assert seen == [signal.SIGTERM] and (tmp_path / "b.txt").read_text() == "y"
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def test_atomic_writes_work_outside_the_main_thread(tmp_path):
+    """Signal handlers can only be set in the main thread; a write from another thread
+    still works (cleaning up on exceptions only)."""
+    import threading
+
+    from showc.io.atomic import write_text
+
+    errors: list[BaseException] = []
+
+    def run():
+        try:
+            write_text(tmp_path / "t.txt", "from a thread")
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join()
+    assert not errors and (tmp_path / "t.txt").read_text() == "from a thread"
 
 
 def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, compiled):
