@@ -197,7 +197,7 @@ def _print_planning(compiled) -> None:
     The report's summary opens with what was found while planning (crowded shapes, timing,
     formations underground), each with the violations it explains, so this prints only
     findings missing from the report (none for a compile), names made printable."""
-    listed = {id(f) for f in getattr(compiled.report, "findings", ())}
+    listed = {id(f) for f in compiled.report.findings}
     missing = [f for f in compiled.findings if id(f) not in listed]
     if missing:
         print(f"{len(missing)} problem(s) found while planning:")

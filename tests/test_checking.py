@@ -85,3 +85,22 @@ def test_the_cli_check_is_the_library_check(tiny, capsys):
     doc = json.loads(out)
     assert rc == 0 and doc.pop("file") == str(mcap)
     assert doc == json.loads(report.to_json())
+
+
+def test_compiled_shows_and_recordings_satisfy_the_frames_contract(tiny):
+    """Both carry every member of ``Frames`` (their reports every member of ``Verdict``),
+    with the documented types: what verify, export and preview read."""
+    from showc.model.frames import Frames, Verdict
+
+    _, compiled, _, mcap = tiny
+    rec, _ = showc.check(mcap)
+    members = sorted(n for n in vars(Frames) if not n.startswith("_"))
+    members += ["times", "positions", "colors"]  # from FrameArrays
+    for frames in (compiled, rec):
+        assert all(hasattr(frames, m) for m in members), type(frames)
+        assert frames.times.dtype == np.float64 and frames.times.ndim == 1
+        assert frames.positions.dtype == np.float32
+        assert frames.positions.shape == (len(frames.times), 4, 3)
+        assert frames.colors.dtype == np.uint8 and frames.colors.shape == (len(frames.times), 4, 4)
+        for m in (n for n in vars(Verdict) if not n.startswith("_")):
+            assert hasattr(frames.report, m)

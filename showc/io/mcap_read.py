@@ -15,7 +15,7 @@ import stat
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
@@ -39,6 +39,9 @@ from showc.io.npz import plan_from_npz
 from showc.io.recording import Recording
 from showc.model.errors import InputError
 from showc.model.frames import check_plan
+
+if TYPE_CHECKING:
+    from mcap.summary import Summary
 
 
 @dataclass(frozen=True)
@@ -188,7 +191,7 @@ def _check_crcs(f: BinaryIO, size: int, where: str) -> int:
 
 
 def _check_chunks(
-    f: BinaryIO, summary: Any, chunks: int, budget: tuple[int, str], where: str
+    f: BinaryIO, summary: Summary, chunks: int, budget: tuple[int, str], where: str
 ) -> int:
     """Bytes all chunks decompress to, checked before any is: at most ``budget`` (bytes,
     what bounds them), each

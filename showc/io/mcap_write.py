@@ -13,7 +13,7 @@ import os
 import re
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -38,6 +38,9 @@ from showc.io.npz import plan_npz
 from showc.model.errors import InputError
 from showc.model.frames import FrameError, Frames, check_frames
 from showc.show import FlightPlan, Show
+
+if TYPE_CHECKING:
+    from foxglove.messages import PackedElementField, SceneUpdate, Timestamp
 
 
 class _Collect(logging.Handler):
@@ -75,7 +78,7 @@ def _time_ns(times: np.ndarray) -> np.ndarray:
     return ns
 
 
-def _point_fields() -> list[Any]:
+def _point_fields() -> list[PackedElementField]:
     from foxglove.messages import PackedElementField
     from foxglove.messages import PackedElementFieldNumericType as T
 
@@ -85,13 +88,13 @@ def _point_fields() -> list[Any]:
     ]
 
 
-def _timestamp(ns: int) -> Any:
+def _timestamp(ns: int) -> Timestamp:
     from foxglove.messages import Timestamp
 
     return Timestamp(sec=int(ns // 1_000_000_000), nsec=int(ns % 1_000_000_000))
 
 
-def _scene_update(show: Show, plan: FlightPlan) -> Any:
+def _scene_update(show: Show, plan: FlightPlan) -> SceneUpdate:
     """The small `/showc/scene` message: home-grid pad and formation labels."""
     from foxglove import messages as m
 

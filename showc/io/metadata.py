@@ -22,9 +22,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -37,6 +37,7 @@ from showc.model.frames import Frames, Verdict
 from showc.model.limits import LIMIT_NAMES, Limits, limits_from_dict, limits_to_dict
 from showc.show import Show
 
+T = TypeVar("T")
 GAINS = ("k1", "k2", "b", "rho_min", "d", "delta")  # controller.<name>
 
 
@@ -166,13 +167,14 @@ def encode(
         meta[f"limits.{name}"] = to_json(value)
     # Controller: the resolved gains of the simulation, else what the show asked for.
     requested = show.controller if show is not None else None
+    asked = (
+        {} if requested is None else {f.name: getattr(requested, f.name) for f in fields(requested)}
+    )
     for key in GAINS:
-        value = source.gains.get(key, getattr(requested, key, None))
+        value = source.gains.get(key, asked.get(key))
         meta[f"controller.{key}"] = to_json(None if value is None else float(value))
     if requested is not None:
-        meta["controller.requested"] = to_json(
-            {f.name: getattr(requested, f.name) for f in fields(requested)}
-        )
+        meta["controller.requested"] = to_json(asked)
     if show is not None:
         meta["formations"] = to_json(
             [{"name": f.name, "at": float(f.at), "hold": float(f.hold)} for f in show.formations]
@@ -230,28 +232,35 @@ def formation_count(meta: Mapping[str, str], most: int, where: str) -> int:
     return len(formations)
 
 
-def limits_of(meta: Mapping[str, str], where: str) -> Limits:
-    """The file's own limits (its contract), validated as strictly as a show file's
-    (:func:`limits_from_dict`); a missing one takes its default."""
+def _decoded(what: str, where: str, decode: Callable[[], T]) -> T:
+    """``decode()``, its ``InputError`` or JSON error as ``InputError(where, invalid what)``."""
     try:
-        d = {n: json.loads(meta[f"limits.{n}"]) for n in LIMIT_NAMES if f"limits.{n}" in meta}
-        return limits_from_dict(d)
+        return decode()
     except ValueError as exc:  # not JSON
         reason = str(exc)
     except InputError as exc:
         reason = exc.message
-    raise InputError(where, f"invalid limits in the showc metadata: {reason}")
+    raise InputError(where, f"invalid {what}: {reason}")
+
+
+def limits_of(meta: Mapping[str, str], where: str) -> Limits:
+    """The file's own limits (its contract), validated as strictly as a show file's
+    (:func:`limits_from_dict`); a missing one takes its default."""
+
+    def decode() -> Limits:
+        keys = [n for n in LIMIT_NAMES if f"limits.{n}" in meta]
+        return limits_from_dict({n: json.loads(meta[f"limits.{n}"]) for n in keys})
+
+    return _decoded("limits in the showc metadata", where, decode)
 
 
 def findings_of(meta: Mapping[str, str], where: str) -> tuple[Finding, ...]:
     """The planning findings a compile recorded (shape spacing, controller, timing...)."""
-    try:
+
+    def decode() -> tuple[Finding, ...]:
         raw = json.loads(meta.get("planning_findings", "[]"))
         if not isinstance(raw, list):
             raise InputError(None, "planning_findings should be a list")
         return tuple(finding_from_dict(r) for r in raw)
-    except ValueError as exc:  # not JSON
-        reason = str(exc)
-    except InputError as exc:
-        reason = exc.message
-    raise InputError(where, f"invalid planning findings in the metadata: {reason}")
+
+    return _decoded("planning findings in the metadata", where, decode)
