@@ -10,20 +10,17 @@ with the planning findings it recorded. Either way the result is :class:`Frames`
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from showc.io.outputs import Inputs
     from showc.io.recording import Recording
     from showc.model.frames import Frames
     from showc.pipeline import CompiledShow, Progress
     from showc.verify import Report
-
-Inputs = Sequence[tuple[Path, str]]
-"""The files a check reads, each with what it is ("the show file", "an asset of the
-show", "the MCAP being read")."""
 
 
 def is_mcap(path: str | os.PathLike[str]) -> bool:
@@ -45,8 +42,9 @@ def compile_file(
 
     show = load_show(path)
     if on_inputs is not None:
-        files = [(show.path or Path(path), "the show file")]
-        on_inputs(files + [(Path(a), "an asset of the show") for a in show.assets])
+        from showc.io.outputs import show_inputs
+
+        on_inputs(show_inputs(show))
     from showc.pipeline import compile_show
 
     return compile_show(show, progress=progress)

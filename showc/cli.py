@@ -10,14 +10,13 @@ import contextlib
 import io
 import json
 import os
-import re
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 from showc import __version__
+from showc.io.outputs import Output, refuse_overwriting_inputs
 from showc.show import InputError, ShowcError
 
 EXIT_OK, EXIT_UNSAFE, EXIT_INPUT = 0, 1, 2
@@ -94,7 +93,7 @@ def _progress(args: argparse.Namespace) -> _Progress:
 
 def _guard(outputs: Sequence[Output]):
     """The ``on_inputs`` hook that refuses ``outputs`` overwriting an input of the command."""
-    return lambda inputs: _refuse_overwriting_inputs(outputs, inputs)
+    return lambda inputs: refuse_overwriting_inputs(outputs, inputs)
 
 
 def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
@@ -120,46 +119,6 @@ def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
         return check(path, progress=prog, on_inputs=_guard(outputs))[0]
     finally:
         prog.done()
-
-
-@dataclass(frozen=True)
-class Output:
-    """A path a command writes: a ``file``, or a folder of ``drone_NNNN.csv`` files."""
-
-    path: str
-    csv_folder: bool = False
-
-
-_CSV_NAME = re.compile(r"drone_\d{4,}\.csv")
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    if a.resolve() == b.resolve():
-        return True
-    try:
-        return os.path.samefile(a, b)  # hard links, bind mounts
-    except (OSError, ValueError):
-        return False
-
-
-def _refuse_overwriting_inputs(
-    outputs: Sequence[Output], inputs: Sequence[tuple[Path, str]]
-) -> None:
-    """ShowcError when a file the command writes is one of its ``(input, description)``
-    (the show file, an asset, an MCAP): the report, plot or export would destroy it."""
-    for out in outputs:
-        target = Path(out.path)
-        for src, what in inputs:
-            src = Path(src)
-            if out.csv_folder:
-                hit = bool(_CSV_NAME.fullmatch(src.name)) and _same_file(src.parent, target)
-            else:
-                hit = _same_file(target, src)
-            if hit:
-                raise ShowcError(
-                    f"{out.path}: refusing to overwrite {src.name}, {what}, with this "
-                    "output; give another path"
-                )
 
 
 def _header(data) -> str:

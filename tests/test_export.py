@@ -591,6 +591,17 @@ def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, co
     assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "show.mcap"]
 
 
+@pytest.mark.parametrize("which", ["show file", "asset"])
+def test_writing_the_mcap_over_an_input_of_the_show_is_refused(compiled, which):
+    """From Python too (not only the CLI): the target is the show file or an asset."""
+    target = compiled.show.path if which == "show file" else compiled.show.assets[0]
+    before = target.read_bytes()
+    with pytest.raises(InputError, match=f"refusing to overwrite {target.name}, "):
+        write_mcap(target, compiled)
+    assert target.read_bytes() == before
+    assert not [p for p in target.parent.iterdir() if p.name.startswith(".")]
+
+
 def test_asset_gone_since_compile_is_an_input_error(tmp_path, compiled):
     compiled.show.assets[0].unlink()
     with pytest.raises(InputError, match="cannot attach"):

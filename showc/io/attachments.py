@@ -72,21 +72,6 @@ def collect(show: Show | None) -> tuple[str | None, list[tuple[str, bytes]]]:
     return source_name, out
 
 
-def refuse_inputs(path: Path, show: Show | None) -> None:
-    """InputError when ``path`` is the show file or one of its assets: writing the MCAP
-    there would destroy the user's source (``showc compile show.yaml -o show.yaml``)."""
-    if show is None or not path.exists():
-        return
-    sources = [Path(show.path)] if show.path is not None else []
-    sources += [Path(a) for a in show.assets]
-    for src in sources:
-        with contextlib.suppress(OSError):
-            if os.path.samefile(path, src):
-                raise InputError(
-                    str(path), "refusing to overwrite an input of the show with its MCAP output"
-                )
-
-
 def extract_attachments(recording: Recording, directory: str | os.PathLike[str]) -> Path | None:
     """Write the show file and assets a recording carries into ``directory``.
 

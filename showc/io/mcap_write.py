@@ -19,7 +19,7 @@ import numpy as np
 
 from showc.io import metadata
 from showc.io.atomic import atomic_path
-from showc.io.attachments import collect, media_type, refuse_inputs
+from showc.io.attachments import collect, media_type
 from showc.io.contract import (
     CHUNK_SIZE,
     FLIGHTPLAN_MEDIA_TYPE,
@@ -35,6 +35,7 @@ from showc.io.contract import (
     grid_problem,
 )
 from showc.io.npz import plan_npz
+from showc.io.outputs import Output, refuse_overwriting_inputs, show_inputs
 from showc.model.errors import InputError
 from showc.model.frames import FrameError, Frames, check_frames
 from showc.show import FlightPlan, Show
@@ -157,7 +158,8 @@ def write_mcap(
 
     path = Path(path)
     source = metadata.source_of(compiled)
-    refuse_inputs(path, source.show)
+    if source.show is not None:  # `showc compile show.yaml -o show.yaml`
+        refuse_overwriting_inputs([Output(str(path))], show_inputs(source.show))
     times, positions, colors = check_frames(compiled.times, compiled.positions, compiled.colors)
     positions = positions.astype(np.float32, copy=False)
     ns = _time_ns(times)
