@@ -162,7 +162,8 @@ def _print_planning(compiled) -> None:
         print(f"{len(missing)} problem(s) found while planning:")
         for f in missing[:10]:
             where = f" [{f.where}]" if f.where else ""
-            print(f"  - {f.check}{where}: {f.message}")  # stdout escapes control characters
+            # Escaped here too: the caller's stdout need not be main's escaping stream.
+            print(_escape(f"  - {f.check}{where}: {f.message}"))
         if len(missing) > 10:
             print(f"  ... and {len(missing) - 10} more")
 

@@ -486,7 +486,7 @@ def test_camera_starts_on_the_audience_side(preview, show):
 def test_a_recording_read_back_from_mcap_previews_the_same(server, show, tmp_path):
     from showc.export import read_mcap, write_mcap
 
-    write_mcap(tmp_path / "s.mcap", show)
+    write_mcap(tmp_path / "s.mcap", replace(show, report=None))  # FakeReport is no Verdict
     rec = read_mcap(tmp_path / "s.mcap")
     server.scene.reset()
     server.gui.reset()
