@@ -12,12 +12,17 @@ import json
 import os
 import sys
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from showc import __version__
-from showc.io.outputs import Output, refuse_overwriting_inputs
+from showc.io.outputs import Inputs, Output, refuse_overwriting_inputs
 from showc.show import InputError, ShowcError
+
+if TYPE_CHECKING:
+    from showc.model.frames import Frames
+    from showc.pipeline import CompiledShow
 
 EXIT_OK, EXIT_UNSAFE, EXIT_INPUT = 0, 1, 2
 EXIT_INTERRUPTED, EXIT_PIPE = 130, 141  # 128 + SIGINT, 128 + SIGPIPE: neither reads as a verdict
@@ -91,12 +96,12 @@ def _progress(args: argparse.Namespace) -> _Progress:
     return _Progress(sys.stderr.isatty() and not getattr(args, "quiet", False))
 
 
-def _guard(outputs: Sequence[Output]):
+def _guard(outputs: Sequence[Output]) -> Callable[[Inputs], None]:
     """The ``on_inputs`` hook that refuses ``outputs`` overwriting an input of the command."""
     return lambda inputs: refuse_overwriting_inputs(outputs, inputs)
 
 
-def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
+def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()) -> CompiledShow:
     """The compiled show file ``path``, with progress on stderr (:func:`compile_file`)."""
     from showc.checking import compile_file
 
@@ -107,7 +112,7 @@ def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()
         prog.done()
 
 
-def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
+def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()) -> Frames:
     """A compiled show (YAML) or a recording (MCAP) with its verification report
     (:func:`showc.checking.check`). ``outputs`` (the files the command will write) are
     refused before any work when one of them is an input: the show file, one of its

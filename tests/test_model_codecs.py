@@ -117,8 +117,7 @@ def test_the_json_report_writes_the_same_codec_with_null_for_non_finite(lim):
     doc = verify(t, pos, limits=lim, plan=None).to_dict()["limits"]
     expected = limits_to_dict(lim)
     assert doc == expected
-    flat = json.dumps(expected, allow_nan=False)  # strict JSON: no inf / NaN left
-    assert "Infinity" not in flat
+    json.dumps(expected, allow_nan=False)  # strict JSON: raises if an inf / NaN is left
 
 
 BAD_LIMITS = [
