@@ -10,15 +10,19 @@ import contextlib
 import io
 import json
 import os
-import re
 import sys
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from showc import __version__
+from showc.io.outputs import Inputs, Output, refuse_overwriting_inputs
 from showc.show import InputError, ShowcError
+
+if TYPE_CHECKING:
+    from showc.model.frames import Frames
+    from showc.pipeline import CompiledShow
 
 EXIT_OK, EXIT_UNSAFE, EXIT_INPUT = 0, 1, 2
 EXIT_INTERRUPTED, EXIT_PIPE = 130, 141  # 128 + SIGINT, 128 + SIGPIPE: neither reads as a verdict
@@ -92,93 +96,34 @@ def _progress(args: argparse.Namespace) -> _Progress:
     return _Progress(sys.stderr.isatty() and not getattr(args, "quiet", False))
 
 
-def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
-    from showc.parse import load_show
+def _guard(outputs: Sequence[Output]) -> Callable[[Inputs], None]:
+    """The ``on_inputs`` hook that refuses ``outputs`` overwriting an input of the command."""
+    return lambda inputs: refuse_overwriting_inputs(outputs, inputs)
 
-    show = load_show(path)  # validate before importing the heavier stages
-    inputs = [(show.path or Path(path), "the show file")]
-    _refuse_overwriting_inputs(outputs, inputs + [(a, "an asset of the show") for a in show.assets])
-    from showc.pipeline import compile_show
+
+def _compile(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()) -> CompiledShow:
+    """The compiled show file ``path``, with progress on stderr (:func:`compile_file`)."""
+    from showc.checking import compile_file
 
     prog = _progress(args)
     try:
-        return compile_show(show, progress=prog)
+        return compile_file(path, progress=prog, on_inputs=_guard(outputs))
     finally:
         prog.done()
 
 
-def _is_mcap(path: str) -> bool:
-    return Path(path).suffix.lower() == ".mcap"
+def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()) -> Frames:
+    """A compiled show (YAML) or a recording (MCAP) with its verification report
+    (:func:`showc.checking.check`). ``outputs`` (the files the command will write) are
+    refused before any work when one of them is an input: the show file, one of its
+    assets, or the MCAP."""
+    from showc.checking import check
 
-
-def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()):
-    """A compiled show (YAML) or a recording (MCAP) with a fresh verification report.
-
-    Both have ``name, limits, plan, times, positions, colors, report``. An MCAP is checked
-    against the limits in its own metadata, from the frames it actually holds. ``outputs``
-    (the files the command will write) are refused before any work when one of them is
-    this input: the show file, one of its assets, or the MCAP.
-    """
-    if _is_mcap(path):
-        from dataclasses import replace
-
-        from showc.export import read_mcap
-        from showc.verify import verify
-
-        _refuse_overwriting_inputs(outputs, [(Path(path), "the MCAP being read")])
-        rec = read_mcap(path)
-        return replace(
-            rec,
-            report=verify(
-                rec.times,
-                rec.positions,
-                limits=rec.limits,
-                plan=rec.plan,
-                findings=rec.findings,
-                name=rec.name,
-            ),
-        )
-    return _compile(path, args, outputs)
-
-
-@dataclass(frozen=True)
-class Output:
-    """A path a command writes: a ``file``, or a folder of ``drone_NNNN.csv`` files."""
-
-    path: str
-    csv_folder: bool = False
-
-
-_CSV_NAME = re.compile(r"drone_\d{4,}\.csv")
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    if a.resolve() == b.resolve():
-        return True
+    prog = _progress(args)
     try:
-        return os.path.samefile(a, b)  # hard links, bind mounts
-    except (OSError, ValueError):
-        return False
-
-
-def _refuse_overwriting_inputs(
-    outputs: Sequence[Output], inputs: Sequence[tuple[Path, str]]
-) -> None:
-    """ShowcError when a file the command writes is one of its ``(input, description)``
-    (the show file, an asset, an MCAP): the report, plot or export would destroy it."""
-    for out in outputs:
-        target = Path(out.path)
-        for src, what in inputs:
-            src = Path(src)
-            if out.csv_folder:
-                hit = bool(_CSV_NAME.fullmatch(src.name)) and _same_file(src.parent, target)
-            else:
-                hit = _same_file(target, src)
-            if hit:
-                raise ShowcError(
-                    f"{out.path}: refusing to overwrite {src.name}, {what}, with this "
-                    "output; give another path"
-                )
+        return check(path, progress=prog, on_inputs=_guard(outputs))[0]
+    finally:
+        prog.done()
 
 
 def _header(data) -> str:
@@ -188,7 +133,7 @@ def _header(data) -> str:
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
-    from showc.export import write_mcap
+    from showc.io.mcap_write import write_mcap
 
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
     compiled = _compile(args.show, args, [Output(str(out))])
@@ -216,12 +161,13 @@ def _print_planning(compiled) -> None:
     The report's summary opens with what was found while planning (crowded shapes, timing,
     formations underground), each with the violations it explains, so this prints only
     findings missing from the report (none for a compile), names made printable."""
-    listed = {id(f) for f in getattr(compiled.report, "findings", ())}
+    listed = {id(f) for f in compiled.report.findings}
     missing = [f for f in compiled.findings if id(f) not in listed]
     if missing:
         print(f"{len(missing)} problem(s) found while planning:")
         for f in missing[:10]:
             where = f" [{f.where}]" if f.where else ""
+            # Escaped here too: the caller's stdout need not be main's escaping stream.
             print(_escape(f"  - {f.check}{where}: {f.message}"))
         if len(missing) > 10:
             print(f"  ... and {len(missing) - 10} more")
@@ -241,6 +187,8 @@ def _merge_junit(parts: list[tuple[str, str]]) -> str:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from showc.checking import is_mcap
+
     outputs = [Output(p) for p in (args.junit, args.plot) if p]
     results = []
     for path in args.files:
@@ -256,28 +204,18 @@ def cmd_check(args: argparse.Namespace) -> int:
     else:
         for path, data, report in results:
             print(f"{path}: {_header(data)}")
-            if not _is_mcap(path):
+            if not is_mcap(path):
                 _print_planning(data)
             print(report.summary())
     if args.junit:
-        _write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
+        from showc.io.atomic import write_text
+
+        write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
     if args.plot:
         if len(results) != 1:
             raise ShowcError("--plot takes a single show")
         results[0][2].plot(args.plot)
     return EXIT_OK if all(r.ok for _, _, r in results) else EXIT_UNSAFE
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write atomically: a temporary file beside the target, renamed at the end."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except OSError as e:
-        raise ShowcError(f"{path}: cannot write: {e.strerror or e}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
@@ -304,17 +242,19 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from showc.export import extract_attachments, read_mcap, write_csv, write_npz
+    from showc.checking import is_mcap, read_recording
+    from showc.io.attachments import extract_attachments
+    from showc.io.csv import write_csv
+    from showc.io.npz import write_npz
 
     if not (args.csv or args.npz or args.extract):
         raise ShowcError("nothing to export: give --csv DIR, --npz FILE and/or --extract DIR")
-    if args.extract and not _is_mcap(args.file):
+    if args.extract and not is_mcap(args.file):
         raise ShowcError("--extract takes a compiled SHOW.mcap")
     outputs = [Output(args.npz)] if args.npz else []
     outputs += [Output(args.csv, csv_folder=True)] if args.csv else []
-    if _is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
-        _refuse_overwriting_inputs(outputs, [(Path(args.file), "the MCAP being read")])
-        data = read_mcap(args.file)
+    if is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
+        data = read_recording(args.file, on_inputs=_guard(outputs))
     else:
         data = _compile(args.file, args, outputs)
     if args.extract:

@@ -27,7 +27,7 @@ STAGES: list[tuple[str, ...]] = [
     ("showc.render",),
     ("showc.io", "showc.export", "showc.untrusted"),
     ("showc.preview",),
-    ("showc.pipeline",),
+    ("showc.pipeline", "showc.checking"),
     ("showc.cli", "showc.__main__", "showc"),
 ]
 

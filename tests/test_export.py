@@ -10,6 +10,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -27,6 +28,8 @@ from mcap_protobuf.decoder import DecoderFactory
 import showc
 from showc import export
 from showc.export import extract_attachments, read_mcap, write_csv, write_mcap, write_npz
+from showc.io import csv as io_csv
+from showc.io import mcap_write, metadata
 from showc.show import (
     ControllerParams,
     FlightPlan,
@@ -46,11 +49,16 @@ STATS = {"k1": 0.85, "k2": 2.56, "b": 10.0, "rho_min": 1.5, "d": 3.0, "delta": 1
 
 @dataclass(frozen=True)
 class FakeReport:
+    """What the exporters read from a report (``showc.model.frames.Verdict``)."""
+
     ok: bool
     min_separation: float
+    time: float | None = None
+    drones: list[int] | None = None
 
-    def to_json(self) -> str:
-        return json.dumps({"ok": self.ok, "min_separation": self.min_separation})
+    @property
+    def closest_approach(self) -> dict:
+        return {"distance": self.min_separation, "time": self.time, "drones": self.drones}
 
 
 def time_grid(land: float, rate: float) -> np.ndarray:
@@ -116,6 +124,7 @@ def make_compiled(folder: Path, *, n: int = 6, rate: float = 10.0, land: float =
         colors=colors,
         report=FakeReport(ok=True, min_separation=2.75),
         flight=SimpleNamespace(stats=dict(STATS)),
+        findings=(),
     )
 
 
@@ -243,35 +252,36 @@ def test_extraction_refuses_names_that_leave_the_folder(tmp_path, compiled, name
     assert not (tmp_path / "out").exists()
 
 
-class JsonOnlyReport:
-    """A report that, like showc.verify.Report, tells its minimum separation only in JSON."""
+def test_min_separation_comes_from_the_typed_report(tmp_path, compiled):
+    """The verdict and the closest pair in the metadata are the report's (verify's own
+    ``Report.closest_approach``), checked against a brute-force search over the frames'
+    straight segments (the pair and the distance at 1 mm)."""
+    from showc.verify import verify
 
-    def __init__(self, payload: dict) -> None:
-        self.ok = payload["ok"]
-        self._payload = payload
-
-    def to_json(self) -> str:
-        return json.dumps(self._payload)
-
-
-@pytest.mark.parametrize(
-    "payload",
-    [
-        {"ok": False, "closest_approach": {"distance": 0.9, "time": 2.5, "drones": [1, 4]}},
-        {
-            "ok": False,
-            "checks": [{"name": "min_separation", "value": 0.9, "time": 2.5, "drones": [1, 4]}],
-        },
-    ],
-)
-def test_min_separation_is_read_from_the_report_json(tmp_path, compiled, payload):
-    compiled.report = JsonOnlyReport(payload)
+    rep = verify(compiled.times, compiled.positions, limits=compiled.limits, plan=compiled.plan)
+    compiled.report = rep
     write_mcap(tmp_path / "a.mcap", compiled)
     md = read_mcap(tmp_path / "a.mcap").metadata
-    assert md["verdict"] == "fail"
-    assert json.loads(md["min_separation"]) == 0.9
-    assert json.loads(md["min_separation_time"]) == 2.5
-    assert json.loads(md["min_separation_drones"]) == [1, 4]
+    assert md["verdict"] == ("pass" if rep.ok else "fail")
+    p = compiled.positions.astype(np.float64)
+    s = np.linspace(0.0, 1.0, 2001)[None, :, None, None]
+    fine = (p[:-1, None] * (1 - s) + p[1:, None] * s).reshape(-1, p.shape[1], 3)
+    d = np.linalg.norm(fine[:, :, None] - fine[:, None], axis=-1)
+    d[:, np.arange(p.shape[1]), np.arange(p.shape[1])] = np.inf
+    k, i, j = np.unravel_index(np.argmin(d), d.shape)
+    assert json.loads(md["min_separation"]) == pytest.approx(d[k, i, j], abs=1e-3)
+    assert sorted(json.loads(md["min_separation_drones"])) == sorted([int(i), int(j)])
+    assert json.loads(md["min_separation_time"]) == rep.closest_approach["time"]
+
+
+def test_a_closest_pair_that_is_not_finite_is_written_as_null(tmp_path, compiled):
+    """A distance or time that is not a finite number is unknown: null, as in the JSON
+    report; drone ids that are not whole numbers are dropped."""
+    compiled.report = FakeReport(ok=True, min_separation=math.inf, time=math.nan, drones=[1.5])
+    write_mcap(tmp_path / "a.mcap", compiled)
+    md = read_mcap(tmp_path / "a.mcap").metadata
+    got = [md[f"min_separation{k}"] for k in ("", "_time", "_drones")]
+    assert got == ["null", "null", "null"]
 
 
 def test_metadata_is_strict_json_even_for_infinite_limits(tmp_path, compiled):
@@ -303,6 +313,7 @@ def test_failing_report_and_missing_show_are_recorded(tmp_path, compiled):
         times=compiled.times,
         positions=compiled.positions,
         colors=compiled.colors,
+        report=None,
     )
     write_mcap(tmp_path / "b.mcap", bare)
     rec = read_mcap(tmp_path / "b.mcap")
@@ -333,7 +344,13 @@ def test_any_float32_positions_and_colours_round_trip_exactly(tmp_path, data, t,
         labels=("home", "land"),
     )
     obj = SimpleNamespace(
-        name="h", limits=Limits(), plan=plan, times=times, positions=positions, colors=colors
+        name="h",
+        limits=Limits(),
+        plan=plan,
+        times=times,
+        positions=positions,
+        colors=colors,
+        report=None,
     )
     out = tmp_path / "h.mcap"
     write_mcap(out, obj)
@@ -405,7 +422,7 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
     out_dir.mkdir()
     out = out_dir / "show.mcap"
     out.write_bytes(b"previous export")
-    real = export._timestamp
+    real = mcap_write._timestamp
     calls = []
 
     def failing(ns):
@@ -414,7 +431,7 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
             raise error("simulated failure")
         return real(ns)
 
-    monkeypatch.setattr(export, "_timestamp", failing)
+    monkeypatch.setattr(mcap_write, "_timestamp", failing)
     with pytest.raises(error):
         write_mcap(out, compiled)
     assert len(calls) == 6
@@ -428,6 +445,141 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
     assert sorted(p.name for p in out_dir.iterdir()) == ["show.mcap"]
 
 
+_KILL_CHILD = """
+import os, sys, time
+from pathlib import Path
+sys.path[:0] = [sys.argv[1], sys.argv[2]]
+mode, folder = sys.argv[3], Path(sys.argv[4])
+
+
+def stall(*_):  # mid-write: say so, then wait for the signal
+    print("writing", flush=True)
+    time.sleep(60)
+
+
+if mode == "atomic":
+    from showc.io.atomic import atomic_path
+
+    with atomic_path(folder / "out.txt") as tmp:
+        tmp.write_bytes(b"half a file")
+        stall()
+elif mode == "mcap":
+    from test_export import make_compiled
+    from showc.export import write_mcap
+
+    compiled = make_compiled(folder / "show")
+    write_mcap(folder / "out.mcap", compiled, progress=lambda f: f > 0 and stall())
+else:
+    from test_export import make_compiled
+    from showc.io import csv as io_csv
+
+    compiled = make_compiled(folder / "show")
+    io_csv._CSV_BATCH_BYTES, real, calls = 1, io_csv._csv_rows, []
+
+    def rows(*args):
+        calls.append(1)
+        if len(calls) == 3:  # two drones' files are in the staging folder
+            stall()
+        return real(*args)
+
+    io_csv._csv_rows = rows
+    io_csv.write_csv(compiled, folder / "csv")
+"""
+
+
+@pytest.mark.parametrize(
+    ("mode", "sig"),
+    [("atomic", "SIGTERM"), ("atomic", "SIGHUP"), ("mcap", "SIGTERM"), ("csv", "SIGTERM")],
+)
+def test_a_kill_mid_write_leaves_no_temporary_file(tmp_path, mode, sig):
+    """SIGTERM (``kill``, a CI timeout) or SIGHUP (terminal closed) during a write used to end
+    the process without cleanup: the hidden temporary file (or CSV staging folder) stayed.
+    Now the cleanup runs, the old file is untouched and the process still dies by the
+    signal."""
+    signum = getattr(signal, sig)
+    (tmp_path / "out.txt").write_bytes(b"old")
+    (tmp_path / "out.mcap").write_bytes(b"old")
+    (tmp_path / "csv").mkdir()
+    (tmp_path / "csv" / "drone_0000.csv").write_bytes(b"old")
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if "show" not in p.parts)
+    args = [sys.executable, "-c", _KILL_CHILD, str(REPO), str(REPO / "tests"), mode, str(tmp_path)]
+    child = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline() == "writing\n"
+        hidden = [p for p in tmp_path.rglob(".*") if "show" not in p.parts]
+        assert hidden, "the write should be under way, its temporary file present"
+        child.send_signal(signum)
+        assert child.wait(timeout=30) == -signum  # the signal still ends the process
+    finally:
+        child.kill()
+        child.wait()
+    after = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if "show" not in p.parts)
+    assert after == before  # no temporary file or folder left, nothing new
+    for name in ("out.txt", "out.mcap", "csv/drone_0000.csv"):
+        assert (tmp_path / name).read_bytes() == b"old"
+
+
+def test_a_signal_while_the_temporary_file_is_created_is_delivered_after_cleanup(tmp_path):
+    """The temporary file's creation and the recording of its name are one step for the
+    signal: a SIGTERM in between is raised only after it, so the cleanup knows the file."""
+    script = (
+        "import os, signal, sys; sys.path[:0] = [sys.argv[1]]\n"
+        "from showc.io.atomic import Terminated, _Guard\n"
+        "g = _Guard(); g.install()\n"
+        "try:\n"
+        "    with g.hold():\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "        print('held', flush=True)\n"
+        "except Terminated:\n"
+        "    print('raised after', flush=True)\n"
+        "g.restore()\n"
+        "print('not reached', flush=True)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", script, str(REPO)], capture_output=True, text=True, timeout=60
+    )
+    assert proc.stdout == "held\nraised after\n"
+    assert proc.returncode == -signal.SIGTERM
+
+
+def test_signal_dispositions_are_restored_and_custom_ones_left_alone(tmp_path):
+    from showc.io.atomic import atomic_path, write_text
+
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    write_text(tmp_path / "a.txt", "x")
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    seen = []
+    old = signal.signal(signal.SIGTERM, lambda *a: seen.append(a[0]))
+    try:
+        with atomic_path(tmp_path / "b.txt") as tmp:
+            os.kill(os.getpid(), signal.SIGTERM)  # the caller's own handler runs as before
+            tmp.write_text("y")
+        assert seen == [signal.SIGTERM] and (tmp_path / "b.txt").read_text() == "y"
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def test_atomic_writes_work_outside_the_main_thread(tmp_path):
+    """Signal handlers can only be set in the main thread; a write from another thread
+    still works (cleaning up on exceptions only)."""
+    import threading
+
+    from showc.io.atomic import write_text
+
+    errors: list[BaseException] = []
+
+    def run():
+        try:
+            write_text(tmp_path / "t.txt", "from a thread")
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join()
+    assert not errors and (tmp_path / "t.txt").read_text() == "from a thread"
+
+
 def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, compiled):
     out = tmp_path / "show.mcap"
     out.write_bytes(b"old")
@@ -437,6 +589,17 @@ def test_successful_write_replaces_old_file_with_normal_permissions(tmp_path, co
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
     assert sorted(p.name for p in tmp_path.iterdir()) == ["show", "show.mcap"]
+
+
+@pytest.mark.parametrize("which", ["show file", "asset"])
+def test_writing_the_mcap_over_an_input_of_the_show_is_refused(compiled, which):
+    """From Python too (not only the CLI): the target is the show file or an asset."""
+    target = compiled.show.path if which == "show file" else compiled.show.assets[0]
+    before = target.read_bytes()
+    with pytest.raises(InputError, match=f"refusing to overwrite {target.name}, "):
+        write_mcap(target, compiled)
+    assert target.read_bytes() == before
+    assert not [p for p in target.parent.iterdir() if p.name.startswith(".")]
 
 
 def test_asset_gone_since_compile_is_an_input_error(tmp_path, compiled):
@@ -545,7 +708,7 @@ def test_any_damaged_byte_is_a_clear_error(good_file, tmp_path, where, mask):
 
 def test_file_from_a_newer_format_is_refused(tmp_path, compiled, monkeypatch):
     with monkeypatch.context() as m:
-        m.setattr(export, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
+        m.setattr(metadata, "FORMAT_VERSION", export.FORMAT_VERSION + 1)
         write_mcap(tmp_path / "new.mcap", compiled)
     with pytest.raises(InputError, match="newer showc"):
         read_mcap(tmp_path / "new.mcap")
@@ -595,8 +758,8 @@ def test_vectorised_decimal_text_matches_integer_formatting(values, decimals):
         head, tail = divmod(a, 10**decimals)
         return sign + str(head) + (f".{tail:0{decimals}d}" if decimals else "")
 
-    chars = export._decimal_chars(values, decimals).T  # (S, W)
-    got = [bytes(row[row != export._PAD]).decode() for row in chars]
+    chars = io_csv._decimal_chars(values, decimals).T  # (S, W)
+    got = [bytes(row[row != io_csv._PAD]).decode() for row in chars]
     assert got == [expected(int(v)) for v in values]
 
 
@@ -630,8 +793,8 @@ def test_interrupted_csv_export_leaves_the_folder_as_it_was(tmp_path, compiled, 
     folder = tmp_path / "csv"
     folder.mkdir()
     (folder / "drone_0000.csv").write_text("old")
-    monkeypatch.setattr(export, "_CSV_BATCH_BYTES", 1)  # one drone per batch
-    real, calls = export._csv_rows, []
+    monkeypatch.setattr(io_csv, "_CSV_BATCH_BYTES", 1)  # one drone per batch
+    real, calls = io_csv._csv_rows, []
 
     def failing(*args):
         calls.append(1)
@@ -639,7 +802,7 @@ def test_interrupted_csv_export_leaves_the_folder_as_it_was(tmp_path, compiled, 
             raise KeyboardInterrupt
         return real(*args)
 
-    monkeypatch.setattr(export, "_csv_rows", failing)
+    monkeypatch.setattr(io_csv, "_csv_rows", failing)
     with pytest.raises(KeyboardInterrupt):
         write_csv(compiled, folder)
     assert len(calls) == 3
