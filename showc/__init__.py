@@ -4,7 +4,7 @@ YAML show -> shapes -> optimal assignment -> simulated switched formation contro
 continuous-time verification -> MCAP export / browser preview.
 """
 
-from showc.show import (
+from showc.model import (
     ControllerParams,
     Finding,
     FlightPlan,

@@ -1,7 +1,7 @@
 """Choreography: the formations chained into a flight plan, and what planning finds.
 
 ``build_plan`` assigns drones home -> formation 1 -> ... -> home with optimal assignments
-and lays the keyframes out in time (:class:`~showc.show.FlightPlan`, one
+and lays the keyframes out in time (:class:`~showc.model.FlightPlan`, one
 :class:`Transition` per assignment). ``planning_findings`` looks at the plan before
 anything is flown: formations too crowded for ``min_separation`` (with the size at which
 they fly), targets underground or too close to it, and the shapes' own warnings. These
@@ -16,9 +16,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from showc.assign import Assignment, assign
+from showc.model import MAX_EXTENT, Finding, FlightPlan, Formation, Show
 from showc.model.spacing import nearest_neighbours
 from showc.shapes import Targets, sample_formation
-from showc.show import MAX_EXTENT, Finding, FlightPlan, Formation, Show
 
 STANDBY_RGBA = (48, 48, 48, 255)  # dim white on the ground, so parked drones stay visible
 

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 from showc import __version__
 from showc.io.outputs import Inputs, Output, refuse_overwriting_inputs
-from showc.show import InputError, ShowcError
+from showc.model import InputError, ShowcError
 
 if TYPE_CHECKING:
     from showc.model.frames import Frames

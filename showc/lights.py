@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from showc.show import FlightPlan
+from showc.model import FlightPlan
 
 
 def colors_at(plan: FlightPlan, times: np.ndarray) -> np.ndarray:

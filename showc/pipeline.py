@@ -27,9 +27,9 @@ from showc.choreography import (
 )
 from showc.fly.simulate import Flight, simulate
 from showc.lights import colors_at
+from showc.model import Finding, FlightPlan, InputError, Limits, Show
 from showc.parse import load_show
 from showc.shapes import Targets, sample_formation
-from showc.show import Finding, FlightPlan, InputError, Limits, Show
 from showc.verify import Report, verify
 
 # Planning moved to showc.choreography; these names stay importable from here.
@@ -87,7 +87,7 @@ class CompiledShow:
 def compile_show(source: str | Path | Show, *, progress: Progress | None = None) -> CompiledShow:
     """Compile a show file (or a parsed :class:`Show`) into verified trajectories.
 
-    Raises :class:`showc.show.InputError` for invalid input. Safety problems do not raise:
+    Raises :class:`showc.model.InputError` for invalid input. Safety problems do not raise:
     they are in ``result.report`` (``result.ok`` is False).
     """
     show = source if isinstance(source, Show) else load_show(source)

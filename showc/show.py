@@ -1,180 +1,36 @@
-"""Plain records that flow through the pipeline.
+"""Moved to :mod:`showc.model` (errors, show, limits, findings, plan); kept so every existing
+``from showc.show import ...`` works."""
 
-Everything here is a frozen dataclass with no behaviour beyond small derived
-properties: the parsed show (``Show`` and its parts), the flight plan that the
-assignment stage produces (``FlightPlan``) and the ``Finding`` records that any
-stage may report (``Location``/``InputError``, ``Limits``/``Geofence`` and ``Finding``
-now live in :mod:`showc.model` and are re-exported here). Units are SI throughout:
-metres, seconds, m/s, m/s^2. Axes: x east, y north, z up.
-"""
+from showc.model.errors import InputError, Location, ShowcError, escaped
+from showc.model.findings import Finding
+from showc.model.limits import Geofence, Limits
+from showc.model.plan import FlightPlan
+from showc.model.show import (
+    MAX_EXTENT,
+    RGB,
+    ControllerParams,
+    Formation,
+    HomeGrid,
+    ShapeSpec,
+    Show,
+    Vec3,
+)
 
-from __future__ import annotations
-
-import math
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
-
-import numpy as np
-
-# Moved to showc.model; imported here so every existing `from showc.show import ...` works.
-from showc.model.errors import InputError, Location, ShowcError, escaped  # noqa: F401
-from showc.model.findings import Finding  # noqa: F401
-from showc.model.limits import Geofence, Limits  # noqa: F401
-
-Vec3 = tuple[float, float, float]
-RGB = tuple[int, int, int]
-
-MAX_EXTENT = 100_000.0
-"""m: the largest length or coordinate a show may use (100 km). Anything larger is a typo,
-and squared distances of ~1e150 m would overflow the assignment and the simulator."""
-
-
-@dataclass(frozen=True)
-class ControllerParams:
-    """Gains of the switched consensus + avoidance controller (``controller:``).
-
-    ``k1``/``k2`` are None for ``auto`` (designed from the communication graph).
-    ``rho_min``/``d`` are None when the show leaves them to be derived: ``rho_min``
-    from ``Limits.min_separation``, ``d`` between ``rho_min`` and the formation spacing.
-    """
-
-    k1: float | None = 0.85
-    k2: float | None = 2.56
-    b: float = 10.0
-    rho_min: float | None = None
-    d: float | None = None
-    delta: float = 1.0
-
-
-@dataclass(frozen=True)
-class HomeGrid:
-    """The ground grid drones take off from and land on.
-
-    Rows and columns are derived from the fleet size: ``cols = ceil(sqrt(N))``.
-    ``origin`` is the centre of the grid (z is normally 0).
-    """
-
-    spacing: float = 3.0
-    origin: Vec3 = (0.0, 0.0, 0.0)
-
-    def positions(self, n: int) -> np.ndarray:
-        """Slot positions, shape (n, 3) float64 in metres, row-major from the south-west."""
-        cols = max(1, math.ceil(math.sqrt(n)))
-        rows = max(1, math.ceil(n / cols))
-        idx = np.arange(n)
-        r, c = np.divmod(idx, cols)
-        xy = np.stack([c - (cols - 1) / 2.0, r - (rows - 1) / 2.0], axis=1) * self.spacing
-        out = np.zeros((n, 3))
-        out[:, :2] = xy
-        out += np.asarray(self.origin, dtype=float)
-        return out
-
-
-@dataclass(frozen=True)
-class ShapeSpec:
-    """A formation's target shape as written in the show.
-
-    ``kind`` is the registry key (``circle``, ``sphere``, ``grid``, ``line``, ``box``,
-    ``text``, ``svg``, ``mesh``...). ``params`` holds the kind's own mapping (for
-    ``svg``/``mesh`` it has ``path`` already resolved to an absolute ``Path``), and the
-    keys that sit beside the kind: ``plane`` (``xy``/``xz``/``yz``), ``mode`` (svg:
-    ``outline``/``fill``) and ``fill`` (mesh: ``surface``/``volume``).
-    """
-
-    kind: str
-    params: dict[str, Any] = field(default_factory=dict)
-    plane: str = "xz"
-    mode: str = "outline"
-    fill: str = "surface"
-    where: Location | None = None  # the shape mapping in the show file
-    keys: dict[str, Location] = field(default_factory=dict)  # where each param key was written
-
-    def loc(self, key: str | None = None) -> Location | None:
-        """Location of param ``key`` (or of the shape itself) for error messages."""
-        if key is not None and key in self.keys:
-            return self.keys[key]
-        return self.where
-
-
-@dataclass(frozen=True)
-class Formation:
-    """One timed formation of the show."""
-
-    name: str
-    at: float  # s from show start when the formation must be reached
-    hold: float  # s it is held
-    shape: ShapeSpec
-    center: Vec3  # m, centre of the placed shape's bounding box
-    size: float | None = None  # m, largest extent of the placed bounding box
-    rotate: Vec3 = (0.0, 0.0, 0.0)  # degrees about x, then y, then z
-    color: RGB | None = None  # overrides the shape's own colours
-    where: Location | None = None  # the formation's entry in the show file
-
-    @property
-    def end(self) -> float:
-        """Time the hold ends, s."""
-        return self.at + self.hold
-
-
-@dataclass(frozen=True)
-class Show:
-    """A validated show file."""
-
-    name: str
-    drones: int
-    formations: tuple[Formation, ...]
-    land: float
-    seed: int = 0
-    timestep: float = 0.05
-    export_rate: float = 10.0
-    home: HomeGrid = HomeGrid()
-    limits: Limits = Limits()
-    controller: ControllerParams = ControllerParams()
-    path: Path | None = None  # the show file, if it came from one
-    assets: tuple[Path, ...] = ()  # every asset file the show uses (absolute)
-
-    @property
-    def base_dir(self) -> Path:
-        return self.path.parent if self.path else Path.cwd()
-
-    def rng(self, stream: int = 0) -> np.random.Generator:
-        """A generator derived from ``seed``; distinct ``stream`` ids give independent streams."""
-        return np.random.default_rng([self.seed, stream])
-
-
-@dataclass(frozen=True)
-class FlightPlan:
-    """Keyframes every drone must pass through, after assignment.
-
-    ``times`` (K,) s, strictly non-decreasing, first 0 and last the landing time.
-    ``positions`` (K, N, 3) float64 m: drone i must be at ``positions[k, i]`` at
-    ``times[k]``; consecutive equal rows are holds. ``colors`` (K, N, 4) uint8 RGBA at
-    each keyframe. ``labels`` (K,) names each keyframe ("home", a formation name,
-    or "land"). Segment k runs from keyframe k to k + 1.
-    """
-
-    times: np.ndarray
-    positions: np.ndarray
-    colors: np.ndarray
-    labels: tuple[str, ...]
-
-    @property
-    def n_drones(self) -> int:
-        return int(self.positions.shape[1])
-
-    def segment_label(self, k: int) -> str:
-        """Name of segment k (keyframe k to k + 1): ``"a -> b"``, or ``"a"`` when both
-        keyframes carry the same label (a hold)."""
-        a, b = self.labels[k], self.labels[k + 1]
-        return a if a == b else f"{a} -> {b}"
-
-    def segments(self) -> list[tuple[int, float, float, bool]]:
-        """(k, t0, t1, is_hold) for every segment k with t1 > t0."""
-        out = []
-        for k in range(len(self.times) - 1):
-            t0, t1 = float(self.times[k]), float(self.times[k + 1])
-            if t1 > t0:
-                hold = bool(np.array_equal(self.positions[k], self.positions[k + 1]))
-                out.append((k, t0, t1, hold))
-        return out
+__all__ = [
+    "MAX_EXTENT",
+    "RGB",
+    "ControllerParams",
+    "Finding",
+    "FlightPlan",
+    "Formation",
+    "Geofence",
+    "HomeGrid",
+    "InputError",
+    "Limits",
+    "Location",
+    "ShapeSpec",
+    "Show",
+    "ShowcError",
+    "Vec3",
+    "escaped",
+]

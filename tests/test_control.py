@@ -195,4 +195,6 @@ def test_controller_defaults_have_one_source():
     # No second copy of the numbers: Gains' k1, k2, b, delta and the schema's k1, k2.
     assert not _literal_defaults(root / "fly" / "gains.py", "Gains") & set(paper)
     assert not _literal_defaults(root / "parse" / "schema.py", "_Controller") & set(paper)
-    assert {"k1", "k2", "b", "delta"} <= _literal_defaults(root / "show.py", "ControllerParams")
+    assert {"k1", "k2", "b", "delta"} <= _literal_defaults(
+        root / "model" / "show.py", "ControllerParams"
+    )

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from showc.show import InputError
+from showc.model import InputError
 
 #: float64 machine epsilon: the unit of every rounding allowance.
 EPS = np.finfo(np.float64).eps

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from showc.show import Finding, FlightPlan
+from showc.model import Finding, FlightPlan
 
 Crossing = tuple[float, np.ndarray, np.ndarray, np.ndarray]
 """(time s, drones i (M,), drones j (M,), their distances (M,) m) after a step."""

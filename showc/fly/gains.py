@@ -26,8 +26,8 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from showc.fly.settings import SimSettings
+from showc.model import ControllerParams, Finding, FlightPlan, Limits
 from showc.model.spacing import min_spacing
-from showc.show import ControllerParams, Finding, FlightPlan, Limits
 
 A_DI = np.array([[0.0, 1.0], [0.0, 0.0]])
 B_DI = np.array([[0.0], [1.0]])

@@ -26,7 +26,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from showc.show import Limits
+from showc.model import Limits
 
 # Peak |s'| and |s''| of the quintic 10t^3 - 15t^4 + 6t^5 on t in [0, 1].
 QUINTIC_PEAK_RATE = 1.875

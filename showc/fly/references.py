@@ -26,7 +26,7 @@ from showc.fly.profiles import (
     shortest_duration,
 )
 from showc.fly.settings import ReferenceSettings
-from showc.show import Finding, FlightPlan, Limits
+from showc.model import Finding, FlightPlan, Limits
 
 
 @dataclass(frozen=True)

@@ -29,8 +29,8 @@ from showc.fly.profiles import QUINTIC_PEAK_ACCEL
 from showc.fly.references import PlanReference, TransitionReference, plan_references
 from showc.fly.settings import SimSettings
 from showc.fly.stepper import Stepper
+from showc.model import ControllerParams, Finding, FlightPlan, InputError, Limits
 from showc.model.budget import check_size
-from showc.show import ControllerParams, Finding, FlightPlan, InputError, Limits
 
 __all__ = ["Flight", "SimSettings", "export_times", "simulate", "step_grid"]
 

@@ -20,8 +20,8 @@ from pathlib import Path, PurePosixPath
 
 from showc.io.contract import PLAN_ATTACHMENT
 from showc.io.recording import Recording
+from showc.model import Show
 from showc.model.errors import InputError
-from showc.show import Show
 
 MEDIA_TYPES = {
     ".yaml": "application/yaml",

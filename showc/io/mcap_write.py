@@ -36,9 +36,9 @@ from showc.io.contract import (
 )
 from showc.io.npz import plan_npz
 from showc.io.outputs import Output, refuse_overwriting_inputs, show_inputs
+from showc.model import FlightPlan, Show
 from showc.model.errors import InputError
 from showc.model.frames import FrameError, Frames, check_frames
-from showc.show import FlightPlan, Show
 
 if TYPE_CHECKING:
     from foxglove.messages import PackedElementField, SceneUpdate, Timestamp

@@ -31,11 +31,11 @@ import numpy as np
 import showc
 from showc.io.contract import FORMAT, FORMAT_VERSION, TOPIC
 from showc.io.recording import Recording
+from showc.model import Show
 from showc.model.errors import InputError
 from showc.model.findings import Finding, finding_from_dict, finding_to_dict
 from showc.model.frames import Frames, Verdict
 from showc.model.limits import LIMIT_NAMES, Limits, limits_from_dict, limits_to_dict
-from showc.show import Show
 
 T = TypeVar("T")
 GAINS = ("k1", "k2", "b", "rho_min", "d", "delta")  # controller.<name>

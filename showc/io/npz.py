@@ -21,9 +21,9 @@ from typing import BinaryIO
 import numpy as np
 
 from showc.io.atomic import atomic_path
+from showc.model import FlightPlan
 from showc.model.errors import InputError
 from showc.model.frames import Frames, check_frames
-from showc.show import FlightPlan
 
 _NPZ_DATE = (1980, 1, 1, 0, 0, 0)  # fixed zip member date: deterministic NPZ files
 _NPY_HEADER = 1024  # bytes a .npy header may take

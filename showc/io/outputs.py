@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from showc.model import Show
 from showc.model.errors import InputError
-from showc.show import Show
 
 Inputs = Sequence[tuple[Path, str]]
 """The files a command reads, each with what it is ("the show file", "an asset of the

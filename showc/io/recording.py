@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from showc.model import FlightPlan
 from showc.model.findings import Finding
 from showc.model.frames import Verdict
 from showc.model.limits import Limits
-from showc.show import FlightPlan
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
-from showc.show import InputError
+from showc.model.errors import InputError
 
 STEP_COST_DRONES = 500
 """A control step costs about as much as this many drones of work besides the drones

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from showc.show import Finding
+from showc.model.findings import Finding
 
 TIMING = frozenset({"max_speed_xy", "max_speed_up", "max_speed_down", "max_acceleration"})
 

@@ -18,7 +18,7 @@ from showc.model.errors import InputError
 from showc.model.limits import Limits
 
 if TYPE_CHECKING:
-    from showc.show import FlightPlan
+    from showc.model.plan import FlightPlan
 
 
 class Verdict(Protocol):

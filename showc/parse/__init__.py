@@ -1,4 +1,4 @@
-"""Parse a YAML show file into a validated :class:`showc.show.Show`.
+"""Parse a YAML show file into a validated :class:`showc.model.Show`.
 
 One idea per module, in the order a file goes through them:
 
@@ -13,7 +13,7 @@ One idea per module, in the order a file goes through them:
 - :mod:`~showc.parse.build`: the rules that span several keys, and :func:`parse_show` /
   :func:`load_show`.
 
-Every error is an :class:`~showc.show.InputError` that reads
+Every error is an :class:`~showc.model.InputError` that reads
 ``FILE:LINE:COL: key.path: message``.
 """
 

@@ -1,11 +1,11 @@
-"""Show-file text -> a validated :class:`~showc.show.Show`.
+"""Show-file text -> a validated :class:`~showc.model.Show`.
 
 The YAML document (:mod:`showc.parse.yaml`) is validated by the pydantic schema
 (:mod:`showc.parse.schema`, unknown keys, types and ranges); the rules that span several
 keys are checked here, in this order: the plan's size (formations x drones), formation
 names and time order, shapes and their assets, ``size`` against a primitive's own
 dimensions, colours, the landing time, the controller, the geofence, and the
-simulation's cost. Every error is an :class:`~showc.show.InputError` that reads
+simulation's cost. Every error is an :class:`~showc.model.InputError` that reads
 ``FILE:LINE:COL: key.path: message``.
 """
 
@@ -19,13 +19,7 @@ from typing import Any
 from pydantic import ValidationError
 from ruamel.yaml.comments import CommentedMap
 
-from showc.model.budget import check_size
-from showc.parse.colors import parse_color
-from showc.parse.errors import validation_error
-from showc.parse.schema import _Controller, _Limits, _Show
-from showc.parse.shape import SIZED_KINDS, shape_spec
-from showc.parse.yaml import Positions, load_yaml, plain, read_text
-from showc.show import (
+from showc.model import (
     ControllerParams,
     Formation,
     Geofence,
@@ -34,6 +28,12 @@ from showc.show import (
     Limits,
     Show,
 )
+from showc.model.budget import check_size
+from showc.parse.colors import parse_color
+from showc.parse.errors import validation_error
+from showc.parse.schema import _Controller, _Limits, _Show
+from showc.parse.shape import SIZED_KINDS, shape_spec
+from showc.parse.yaml import Positions, load_yaml, plain, read_text
 
 MAX_FORMATION_DRONES = 2_000_000  # formations x drones: shapes, assignments and keyframes
 

@@ -1,7 +1,7 @@
 """Error messages for a show designer: pydantic's first error positioned and reworded,
 unknown keys with a close suggestion (or where the key belongs) and the valid keys.
 
-Every message is an :class:`~showc.show.InputError` that reads
+Every message is an :class:`~showc.model.InputError` that reads
 ``FILE:LINE:COL: key.path: message``; values shown in it are bounded in length and never
 carry raw control characters.
 """
@@ -12,9 +12,9 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from showc.model import InputError, Location
 from showc.parse.schema import PLACES, model_at
 from showc.parse.yaml import Positions, keypath
-from showc.show import InputError, Location
 
 # Spelling variants too far apart to be suggested as typos.
 _SYNONYMS = {"colour": "color", "centre": "center", "rotation": "rotate"}

@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict
 
-from showc.show import MAX_EXTENT, ControllerParams, Geofence, HomeGrid, Limits
+from showc.model import MAX_EXTENT, ControllerParams, Geofence, HomeGrid, Limits
 
 MAX_DRONES = 50_000
 MAX_SEED = 2**64 - 1

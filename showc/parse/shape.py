@@ -1,4 +1,4 @@
-"""A formation's ``shape:`` mapping -> :class:`~showc.show.ShapeSpec`, and asset paths.
+"""A formation's ``shape:`` mapping -> :class:`~showc.model.ShapeSpec`, and asset paths.
 
 The mapping holds exactly one shape kind (``circle: {radius: 20}``, ``svg: logo.svg``...)
 beside the side keys ``plane``, ``mode`` and ``fill``; every parameter keeps its location
@@ -12,9 +12,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from showc.model import InputError, Location, ShapeSpec, escaped
 from showc.parse.errors import close_match
 from showc.parse.yaml import SURROGATE, Positions, keypath
-from showc.show import InputError, Location, ShapeSpec, escaped
 
 ASSET_KINDS = {"svg", "mesh"}  # shape kinds whose value is a file path
 SHAPE_SIDE_KEYS = {"plane", "mode", "fill"}

@@ -18,7 +18,7 @@ from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
-from showc.show import InputError, Location, escaped
+from showc.model import InputError, Location, escaped
 
 MAX_SHOW_BYTES = 1 << 20  # a show file is text written by a person; 1 MiB is generous
 MAX_NUMBER_CHARS = 100  # a number written with more characters is a typo (or an attack)

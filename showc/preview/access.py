@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
-from showc.show import ShowcError
+from showc.model import ShowcError
 
 __all__ = ["Headers", "ServeAddress", "check_address", "guarded_websockets", "request_refusal"]
 

@@ -13,6 +13,7 @@ import threading
 import numpy as np
 import viser
 
+from showc.model import FlightPlan
 from showc.preview.camera import Camera, default_drone_size, formation_spacing, show_bounds
 from showc.preview.findings import ordered_findings
 from showc.preview.frames import Frames, check_frames
@@ -29,7 +30,6 @@ from showc.preview.timeline import (
     frame_at,
     trail_times,
 )
-from showc.show import FlightPlan
 
 __all__ = ["Preview"]
 

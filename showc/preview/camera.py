@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from showc.model import FlightPlan
 from showc.model.spacing import nearest_spacing
-from showc.show import FlightPlan
 
 if TYPE_CHECKING:
     import viser

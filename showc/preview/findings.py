@@ -10,9 +10,9 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
+from showc.model import Finding
 from showc.model.causes import group_by_cause, printable
 from showc.preview.frames import ReportLike
-from showc.show import Finding
 from showc.verify import cause_groups
 
 __all__ = [

@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from showc.show import Finding, FlightPlan, InputError, Limits
+from showc.model import Finding, FlightPlan, InputError, Limits
 
 __all__ = ["Frames", "ReportLike", "check_frames"]
 

@@ -16,11 +16,11 @@ from typing import Any, Protocol
 
 import viser
 
+from showc.model import Finding
 from showc.preview.findings import check_filters, finding_entries, safety_text
 from showc.preview.frames import ReportLike
 from showc.preview.nearmiss import NearMisses
 from showc.preview.playback import SPEEDS
-from showc.show import Finding
 
 __all__ = ["STEP_OPTIONS", "Controls", "Panel", "speed_text"]
 

@@ -14,11 +14,11 @@ from collections.abc import Callable
 
 import viser
 
+from showc.model import ShowcError
 from showc.preview.access import Headers, check_address, guarded_websockets, request_refusal
 from showc.preview.app import Preview
 from showc.preview.frames import Frames
 from showc.preview.settings import DEFAULT_SETTINGS, PreviewSettings
-from showc.show import ShowcError
 
 __all__ = ["serve"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from showc.show import Finding, FlightPlan
+from showc.model import Finding, FlightPlan
 
 __all__ = [
     "finding_time",

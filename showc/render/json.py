@@ -6,8 +6,8 @@ import json
 import math
 from typing import Any
 
+from showc.model import Finding, Limits
 from showc.model.causes import by_check, group_by_cause
-from showc.show import Finding, Limits
 from showc.verify.explain import _sense, _unique, _worst_finding
 from showc.verify.records import SCHEMA, SCHEMA_VERSION, Report
 

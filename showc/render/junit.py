@@ -5,8 +5,8 @@ from __future__ import annotations
 import re
 import xml.etree.ElementTree as ET
 
+from showc.model import Finding
 from showc.model.causes import group_by_cause
-from showc.show import Finding
 from showc.verify.explain import _caused_lines, _finding_text, _unique, _worst_finding
 from showc.verify.records import _WINDOWED, Report, Window, _in_window, _span
 

@@ -10,9 +10,9 @@ import io
 import os
 from pathlib import Path
 
+from showc.model import InputError
 from showc.model.causes import printable
 from showc.render.html import html
-from showc.show import InputError
 from showc.verify.records import Report
 
 

@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from showc.model import MAX_EXTENT, Formation, InputError, Limits, ShapeSpec
 from showc.shapes import place
 from showc.shapes.base import WHITE, Local, Param, ShapeKind, Targets
 from showc.shapes.quality import evenness, min_spacing, nn_distances
-from showc.show import MAX_EXTENT, Formation, InputError, Limits, ShapeSpec
 
 
 def _registry() -> dict[str, ShapeKind]:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from showc.show import ShapeSpec
+from showc.model import ShapeSpec
 
 WHITE = np.array([255, 255, 255, 255], dtype=np.uint8)
 

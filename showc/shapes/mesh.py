@@ -19,11 +19,11 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from showc.model import InputError, ShapeSpec, escaped
 from showc.shapes import mesh_guard
 from showc.shapes.base import Local, Param, ShapeKind
 from showc.shapes.lattice import fcc_lattice, lattice_fit
 from showc.shapes.relax import relax
-from showc.show import InputError, ShapeSpec, escaped
 
 MAX_BYTES = mesh_guard.MAX_BYTES  # refuse larger mesh files (and more unzipped 3MF content)
 MAX_FACES = mesh_guard.MAX_FACES

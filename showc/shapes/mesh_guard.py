@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 from xml.sax.handler import ContentHandler
 
-from showc.show import InputError
+from showc.model import InputError
 
 MAX_BYTES = 256 * 1024 * 1024  # a mesh file, the files it refers to, a 3MF unzipped
 MAX_FACES = 5_000_000  # every instance counted: ~1 GB to concatenate and sample

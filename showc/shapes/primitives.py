@@ -14,11 +14,11 @@ from typing import Any
 import numpy as np
 import shapely
 
+from showc.model import ShapeSpec
 from showc.shapes import planar
 from showc.shapes.base import Local, Param, ShapeKind
 from showc.shapes.lattice import fcc_lattice, lattice_fit
 from showc.shapes.relax import relax
-from showc.show import ShapeSpec
 
 
 def _pad(p2: np.ndarray) -> np.ndarray:

@@ -19,10 +19,10 @@ from xml.etree import ElementTree
 
 import numpy as np
 
+from showc.model import InputError, ShapeSpec, escaped
 from showc.shapes import drawing, svg_guard
 from showc.shapes.base import Local, Param, ShapeKind
 from showc.shapes.svg_guard import XLINK, local_name, path_cost, read_svg
-from showc.show import InputError, ShapeSpec, escaped
 
 __all__ = ["KIND", "load_drawing", "load_items", "not_drawn", "path_cost", "read_svg"]
 

@@ -20,7 +20,7 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from showc.show import InputError
+from showc.model import InputError
 
 MAX_BYTES = 16 * 1024 * 1024
 MAX_ELEMENTS = 200_000  # after <use> expansion

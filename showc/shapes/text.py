@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from showc.model import InputError, ShapeSpec
 from showc.shapes import drawing
 from showc.shapes.base import Local, Param, ShapeKind
-from showc.show import InputError, ShapeSpec
 
 HEIGHT = 10.0  # m, font size when the formation gives no size
 MAX_TEXT_CHARS = 500  # far more than a sky can show; fill time grows with the glyph count

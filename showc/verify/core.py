@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from showc.show import Finding, FlightPlan, InputError, Limits
+from showc.model import Finding, FlightPlan, InputError, Limits
 from showc.verify.explain import _finding_key
 from showc.verify.geofence import _geofence
 from showc.verify.kinematics import _kinematics

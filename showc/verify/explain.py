@@ -7,8 +7,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from showc.model import Finding
 from showc.model.causes import by_check, windows_of
-from showc.show import Finding
 from showc.verify.records import _CHECKS, _STAGE_CHECKS, Check, Report, _fmt
 
 

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from showc.show import Finding, Geofence
+from showc.model import Finding, Geofence
 from showc.verify import polygon as fence
 from showc.verify.records import GEOFENCE_TOLERANCE, Check, VerifyOptions
 from showc.verify.runs import _Tracker

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from showc.show import Finding, Limits
+from showc.model import Finding, Limits
 from showc.verify.records import GROUND_TOLERANCE, Check, VerifyOptions
 from showc.verify.runs import _Tracker
 

@@ -8,7 +8,7 @@ import dataclasses
 
 import numpy as np
 
-from showc.show import FlightPlan, InputError, Limits
+from showc.model import FlightPlan, InputError, Limits
 
 
 def check_plan(plan: FlightPlan, times: np.ndarray) -> None:

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from showc.model import Finding, Limits
 from showc.model.causes import Cause, group_by_cause
-from showc.show import Finding, Limits
 
 SCHEMA = "showc.verify.report"
 _WINDOWED = {

@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from showc.show import Finding
+from showc.model import Finding
 from showc.verify.records import Check
 
 

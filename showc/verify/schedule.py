@@ -9,7 +9,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
-from showc.show import Finding, FlightPlan
+from showc.model import Finding, FlightPlan
 from showc.verify.records import Check, Window
 
 

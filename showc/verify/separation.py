@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from showc.show import Finding
+from showc.model import Finding
 from showc.verify.broadphase import _candidates, _epoch
 from showc.verify.closest import _SCREEN_SLACK, _below_interval, _closest, _closest2
 from showc.verify.records import Check, VerifyOptions
