@@ -132,5 +132,6 @@ def test_old_import_paths_still_work():
     assert (GROUND_TOLERANCE, GEOFENCE_TOLERANCE, NEAR_LIMIT) == (0.01, 0.01, 0.01)
     assert Check.__module__ == Series.__module__ == Window.__module__ == Report.__module__
     assert VerifyOptions().max_findings == 1000
-    for f in (cause_groups, check_plan, closest_approach, verify):
+    for f in (cause_groups, closest_approach, verify):
         assert f.__module__.startswith("showc.verify.")
+    assert check_plan.__module__ == "showc.model.frames"  # the one plan validator

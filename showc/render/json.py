@@ -8,6 +8,7 @@ from typing import Any
 
 from showc.model import Finding, Limits
 from showc.model.causes import by_check, group_by_cause
+from showc.model.limits import limits_to_dict
 from showc.verify.explain import _sense, _unique, _worst_finding
 from showc.verify.records import SCHEMA, SCHEMA_VERSION, Report
 
@@ -36,29 +37,7 @@ def _finding_dict(f: Finding, cause: int | None = None) -> dict[str, Any]:
 
 
 def _limits_dict(lim: Limits) -> dict[str, Any]:
-    g = lim.geofence
-    gd = None
-    if g is not None:
-        gd = {
-            "floor": _num(g.floor),
-            "ceiling": _num(g.ceiling),
-            "xmin": _num(g.xmin),
-            "xmax": _num(g.xmax),
-            "ymin": _num(g.ymin),
-            "ymax": _num(g.ymax),
-            "polygon": [list(map(float, p)) for p in g.polygon] if g.polygon else None,
-        }
-    return {
-        "min_separation": _num(lim.min_separation),
-        "max_speed_xy": _num(lim.max_speed_xy),
-        "max_speed_up": _num(lim.max_speed_up),
-        "max_speed_down": _num(lim.max_speed_down),
-        "max_acceleration": _num(lim.max_acceleration),
-        "max_altitude": _num(lim.max_altitude),
-        "arrival_tolerance": _num(lim.arrival_tolerance),
-        "max_flight_time": _num(lim.max_flight_time),
-        "geofence": gd,
-    }
+    return limits_to_dict(lim)  # the one limits codec; infinite or NaN values as null
 
 
 def to_dict(report: Report) -> dict[str, Any]:

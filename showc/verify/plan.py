@@ -4,39 +4,13 @@ uniform time grid, a NaN / zero / negative limit.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
-from showc.model import FlightPlan, InputError, Limits
+from showc.model import InputError, Limits
+from showc.model.frames import check_plan
+from showc.model.limits import validate_limits
 
-
-def check_plan(plan: FlightPlan, times: np.ndarray) -> None:
-    """InputError unless ``plan`` is a well-formed schedule for the trajectory at ``times``:
-    K >= 2 keyframes, finite, times never decreasing from the first frame to the last (the
-    home grid at the start, ``land`` at the last frame), so no check can be skipped by a
-    plan that stops early (e.g. a tampered MCAP)."""
-    kt = np.asarray(plan.times, dtype=np.float64)
-    kp = np.asarray(plan.positions)
-    if kt.ndim != 1 or kt.size < 2 or kp.ndim != 3 or kp.shape[0] != kt.size or kp.shape[2] != 3:
-        raise InputError(
-            None,
-            f"flight plan needs times (K >= 2,) and positions (K, N, 3), got {kt.shape}, "
-            f"{kp.shape}",
-        )
-    if len(plan.labels) != kt.size:
-        raise InputError(None, f"flight plan has {len(plan.labels)} labels for {kt.size} keyframes")
-    if not (np.all(np.isfinite(kt)) and np.all(np.isfinite(kp))):
-        raise InputError(None, "flight plan times and positions must be finite")
-    if np.any(np.diff(kt) < 0):
-        raise InputError(None, "flight plan times must never decrease")
-    eps = 1e-6 * max(1.0, abs(float(times[-1])))
-    if abs(kt[0] - times[0]) > eps or abs(kt[-1] - times[-1]) > eps:
-        raise InputError(
-            None,
-            f"flight plan spans {kt[0]:g}-{kt[-1]:g} s but the trajectory {times[0]:g}-"
-            f"{times[-1]:g} s: the plan must run from take-off to land",
-        )
+__all__ = ["_check_grid", "_check_limits", "check_plan"]
 
 
 def _check_grid(times: np.ndarray) -> None:
@@ -73,10 +47,5 @@ def _check_grid(times: np.ndarray) -> None:
 
 def _check_limits(limits: Limits) -> None:
     """InputError for a NaN, zero or negative limit: a comparison with NaN is never a violation,
-    so such a limit would silently switch its check off."""
-    for f in dataclasses.fields(Limits):
-        v = getattr(limits, f.name)
-        if f.name == "geofence" or (f.name == "max_flight_time" and v is None):
-            continue
-        if not (isinstance(v, int | float) and not isinstance(v, bool) and v > 0):
-            raise InputError(None, f"limits.{f.name} must be a number > 0, got {v!r}")
+    so such a limit would silently switch its check off (the one validator, showc.model.limits)."""
+    validate_limits(limits)
