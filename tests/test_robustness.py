@@ -435,6 +435,15 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed():
     and compiled on (seen: exit 0 and the old output replaced after Ctrl-C)."""
     from showc.references import _interrupts_kept
 
+    # As in a terminal: a background job (CI, `cmd &`) may start with SIGINT ignored.
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _ipopt_interrupt(_interrupts_kept)
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def _ipopt_interrupt(_interrupts_kept) -> None:
     with pytest.raises(KeyboardInterrupt), _interrupts_kept():
         try:  # what CasADi does with the interrupt
             os.kill(os.getpid(), signal.SIGINT)
