@@ -1,10 +1,9 @@
 """What the preview reads from a compiled show or a recording (no viser).
 
-``Frames`` is the typed contract that replaces ``Any`` and attribute probing: a
-``showc.pipeline.CompiledShow`` and a ``showc.export.Recording`` both satisfy it, as does
-any object with these attributes. It is local to the preview until the shared
-``showc.model.frames.Frames`` lands; the attributes are the same, so that one can
-replace it. ``check_frames`` refuses arrays the preview cannot show with one clear line.
+``Frames`` is the shared contract (:class:`showc.model.frames.Frames`): a
+``showc.pipeline.CompiledShow`` and a ``showc.io.Recording`` both satisfy it. The preview
+also shows plain RGB colours, so ``check_frames`` here accepts (T, N, 3) or (T, N, 4) and
+refuses what it cannot show with one clear line.
 """
 
 from __future__ import annotations
@@ -14,7 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
-from showc.model import Finding, FlightPlan, InputError, Limits
+from showc.model import Finding, InputError
+from showc.model.frames import Frames
 
 __all__ = ["Frames", "ReportLike", "check_frames"]
 
@@ -36,38 +36,6 @@ class ReportLike(Protocol):
     def warnings(self) -> Sequence[Finding]:
         """What passes but deserves a look (listed after the errors)."""
         ...
-
-
-class Frames(Protocol):
-    """A show to preview.
-
-    ``name`` the show's name; ``limits`` (``min_separation`` m colours the overlay);
-    ``plan`` the keyframes with their labels (None: no formations to jump to); ``times``
-    (T,) s strictly increasing; ``positions`` (T, N, 3) float32 m; ``colors`` (T, N, 4)
-    RGBA or (T, N, 3) RGB uint8; ``report`` the verifier's report (None: not verified).
-    Arrays are used in place, not copied.
-    """
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def limits(self) -> Limits: ...
-
-    @property
-    def plan(self) -> FlightPlan | None: ...
-
-    @property
-    def times(self) -> np.ndarray: ...
-
-    @property
-    def positions(self) -> np.ndarray: ...
-
-    @property
-    def colors(self) -> np.ndarray: ...
-
-    @property
-    def report(self) -> ReportLike | None: ...
 
 
 def check_frames(
