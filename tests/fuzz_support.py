@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 MEM_LIMIT = int(os.environ.get("SHOWC_FUZZ_MEM_MB", "2048")) << 20
 MEM_HEADROOM = MEM_LIMIT - (352 << 20)
 RSS_BOUND = int(os.environ.get("SHOWC_FUZZ_RSS_MB", "1536")) << 20  # peak RSS, bytes
-TIMEOUT = float(os.environ.get("SHOWC_FUZZ_TIMEOUT", "30"))  # wall seconds, then SIGKILL
+TIMEOUT = float(os.environ.get("SHOWC_FUZZ_TIMEOUT", "20"))  # wall seconds, then SIGKILL
 EXEC = os.environ.get("SHOWC_FUZZ_EXEC", "") not in ("", "0")
 
 _PRELOAD = (
@@ -106,14 +106,16 @@ def list_files(folder: Path) -> frozenset[str]:
 # --------------------------------------------------------------------------- the child
 
 
-def _child_main(argv: list[str], stats_path: str, timeout: float) -> int:
+def _child_main(argv: list[str], stats_path: str, timeout: float, dump_every: float = 0) -> int:
     """What ``python -m showc.cli ARGV`` does, in this (forked) process."""
     import faulthandler
     import traceback
 
     faulthandler.enable(file=sys.stderr, all_threads=True)
     # Just before the parent's SIGKILL, show where the time went.
-    faulthandler.dump_traceback_later(max(0.5, timeout - 1.0), exit=False, file=sys.stderr)
+    # (every ``dump_every`` s when set, so that merely slow runs show where they spend it).
+    every = dump_every if 0 < dump_every < timeout else max(0.5, timeout - 1.0)
+    faulthandler.dump_traceback_later(every, repeat=every == dump_every, file=sys.stderr)
     rc = 1
     try:
         from showc.cli import main
@@ -223,7 +225,7 @@ def _fork_run(req: dict, close: tuple[int, ...] = ()) -> dict:
             os.dup2(fd_err, 2)
             for fd in (fd_in, fd_out, fd_err):
                 os.close(fd)
-            rc = _child_main(req["argv"], stats_p, req["timeout"])
+            rc = _child_main(req["argv"], stats_p, req["timeout"], req.get("dump_every", 0))
         except BaseException:  # noqa: BLE001
             try:
                 import traceback
@@ -333,6 +335,7 @@ class Runner:
         *,
         timeout: float = TIMEOUT,
         mem: int = MEM_LIMIT,
+        dump_every: float = 0,
     ) -> Run:
         cwd = Path(cwd)
         io_dir = Path(str(cwd) + ".io")
@@ -345,6 +348,7 @@ class Runner:
             "io": str(io_dir),
             "mem": mem,
             "timeout": timeout,
+            "dump_every": dump_every,
         }
         if self.exec_mode:
             res = self._exec(req)
@@ -441,29 +445,29 @@ def problems(
     out: list[str] = []
     text = run.stdout + "\n" + run.stderr
     if run.timed_out:
-        out.append(f"timeout: still running after {run.wall:.1f} s")
+        out.append(f"timeout: still running after {run.wall:.1f} s (killed)")
     elif time_bound is not None and run.wall > time_bound:
         out.append(f"slow: {run.wall:.1f} s > {time_bound:g} s")
     if run.signal is not None and not run.timed_out:
-        out.append(f"killed by signal {signal.Signals(run.signal).name}")
+        out.append(f"signal: killed by {signal.Signals(run.signal).name}")
     if run.rc is not None and run.rc not in (0, 1, 2):
-        out.append(f"exit code {run.rc} (allowed 0, 1, 2)")
+        out.append(f"exit-code: {run.rc} (allowed 0, 1, 2)")
     if "Traceback (most recent call last)" in text and not run.timed_out:
-        out.append("traceback")
+        out.append("traceback: an uncaught exception")
     if "Fatal Python error" in text and not run.timed_out:
-        out.append("fatal Python error")
+        out.append("fatal: Fatal Python error")
     if "MemoryError" in text or "Unable to allocate" in text or "std::bad_alloc" in text:
-        out.append("out of memory")
+        out.append("oom: ran out of memory (MemoryError or a failed allocation)")
     if run.vmpeak and run.vmlimit and run.vmpeak >= run.vmlimit - (64 << 20):
-        out.append(f"reached the address-space limit (VmPeak {run.vmpeak >> 20} MB)")
+        out.append(f"vm-limit: reached the address-space limit (VmPeak {run.vmpeak >> 20} MB)")
     if run.maxrss > rss_bound:
-        out.append(f"peak RSS {run.maxrss >> 20} MB > {rss_bound >> 20} MB")
+        out.append(f"rss: peak RSS {run.maxrss >> 20} MB > {rss_bound >> 20} MB")
     new = run.new_files
     temps = sorted(f for f in new if _is_temp(f))
     if temps:
-        out.append(f"temporary files left behind: {temps[:5]}")
+        out.append(f"temp-files: left behind {temps[:5]}")
     if run.rc == 2 and new:
-        out.append(f"exit 2 but new files were written: {sorted(new)[:5]}")
+        out.append(f"partial-output: exit 2 but new files were written: {sorted(new)[:5]}")
     elif run.rc in (0, 1):
 
         def ok(f: str) -> bool:
@@ -473,7 +477,7 @@ def problems(
 
         extra = sorted(f for f in new if not ok(f) and not _is_temp(f))
         if extra:
-            out.append(f"unexpected files written: {extra[:5]}")
+            out.append(f"unexpected-output: {extra[:5]}")
     return out
 
 
@@ -482,11 +486,13 @@ _FRAME = re.compile(r'File "([^"]+)", line (\d+),? in (\S+)')
 
 def signature(run: Run, probs: list[str]) -> str:
     """A short key that groups runs failing the same way at the same place."""
-    kinds = sorted({p.split(":")[0].split(" ")[0] for p in probs})
+    kinds = sorted({p.split(":")[0] for p in probs})
     text = run.stderr
-    frames = _FRAME.findall(text)
-    if "most recent call first" in text:  # a faulthandler dump (timeout): innermost first
-        frames = frames[::-1]
+    if "most recent call first" in text:  # faulthandler dumps (slow, timeout): use the last
+        dump = text.rsplit("most recent call first", 1)[1]
+        frames = _FRAME.findall(dump)[::-1]  # innermost first there
+    else:
+        frames = _FRAME.findall(text)
     showc_frames = [f for f in frames if "/showc/" in f[0]]
     where = ""
     if showc_frames:

@@ -58,8 +58,9 @@ EXAMPLES = int(os.environ.get("SHOWC_FUZZ_EXAMPLES", "0") or 0)
 COLLECT = os.environ.get("SHOWC_FUZZ_COLLECT", "")
 SEED = os.environ.get("SHOWC_FUZZ_SEED", "")
 MAX_DRONES = 12  # valid shows stay small: each compiles in about a second
+SLOW = float(os.environ.get("SHOWC_FUZZ_SLOW", "8"))  # s: collected as "slow" in a campaign
 
-pytestmark = pytest.mark.timeout(900)
+pytestmark = pytest.mark.timeout(0 if (EXAMPLES or COLLECT) else 900)  # 0: no limit
 
 
 def fuzz_settings(ci_examples: int):
@@ -163,7 +164,7 @@ def extract_problems(run: Run, folder: str) -> list[str]:
         if f.startswith(folder + "/")
         and any(part.startswith(".") for part in f[len(folder) + 1 :].split("/"))
     ]
-    return [f"extracted a hidden or dot-folder path: {sorted(bad)[:3]}"] if bad else []
+    return [f"extract-hidden: wrote a dot-file or dot-folder path {sorted(bad)[:3]}"] if bad else []
 
 
 def run_case(
@@ -182,10 +183,14 @@ def run_case(
             p = d / name
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
-        run = runner.run(argv, d)
-        probs = problems(run, allowed_outputs=allowed, time_bound=8.0 if COLLECT else None)
+        run = runner.run(argv, d, dump_every=SLOW if COLLECT else 0)
+        probs = problems(run, allowed_outputs=allowed, time_bound=SLOW if COLLECT else None)
         if extract_dir and run.rc == 0:
             probs += extract_problems(run, extract_dir)
+        if COLLECT:
+            Path(COLLECT).mkdir(parents=True, exist_ok=True)
+            with open(Path(COLLECT) / "progress.log", "a") as f:
+                f.write(f"{family} rc={run.rc} {run.wall:.2f}s {run.maxrss >> 20}MB {len(probs)}\n")
         if not probs:
             return run
         sig = f"{family}|{signature(run, probs)}"
@@ -1373,8 +1378,14 @@ def mutate_mcap_model(draw, model: dict) -> dict:
          "schema", "encoding", "extra_channel"]))  # fmt: skip
     meta = next((m for m in model["metadata"] if m[0] == METADATA_NAME), None)
     msgs = model["messages"]
-    drone_ch = next(i for i, c in model["channels"].items() if c[0] == "/drones")
+    drone_ch = next((i for i, c in model["channels"].items() if c[0] == "/drones"), None)
+    if drone_ch is None:  # renamed by an earlier mutation
+        drone_ch = min(model["channels"])
     frames = [m for m in msgs if m[0] == drone_ch]
+    if op.startswith(("frame_value", "frame_len", "frame_layout")) and not _decoded_frames(
+        model, frames
+    ):
+        op = "frame_drop"
     if op == "meta" and meta:
         key = draw(st.sampled_from(sorted(meta[1])))
         meta[1][key] = draw(st.sampled_from(META_VALUES) | st.text(max_size=20))
@@ -1480,6 +1491,19 @@ def mutate_mcap_model(draw, model: dict) -> dict:
             msgs.append([new, f0[1], f0[2], 0, f0[4]])
     msgs.sort(key=lambda m: m[1])
     return model
+
+
+def _decoded_frames(model: dict, frames: list) -> bool:
+    """Whether the chosen frames still hold PointClouds (an earlier mutation may differ)."""
+    from google.protobuf.message import DecodeError
+
+    cls = _pointcloud_class()
+    try:
+        for m in frames[:1]:
+            cls.FromString(m[4])
+    except DecodeError:
+        return False
+    return True
 
 
 @st.composite
@@ -1593,19 +1617,18 @@ def test_runner_catches_what_it_must(runner, tmp_path):
     fine = runner.run(["check", "show.yaml", "-q"], tmp_path)
     assert fine.rc == 0 and problems(fine) == [], fine.describe()
     slow = runner.run(["compile", "show.yaml", "-o", "o.mcap"], tmp_path, timeout=0.05)
-    assert slow.timed_out and "timeout" in problems(slow)[0], slow.describe()
+    assert slow.timed_out and problems(slow)[0].startswith("timeout:"), slow.describe()
     starved = runner.run(["__alloc__", str(MEM_HEADROOM + (64 << 20))], tmp_path)
-    assert starved.rc == 1 and "out of memory" in problems(starved), starved.describe()
+    assert starved.rc == 1 and any(p.startswith("oom:") for p in problems(starved)), (
+        starved.describe()
+    )
     fed = runner.run(["__alloc__", str(MEM_HEADROOM // 2)], tmp_path)
     assert fed.rc == 0 and fed.maxrss > MEM_HEADROOM // 2, fed.describe()
     crash = Run(("check",), "/", 1, None, False, 0.1, 1 << 20, None, None, "", 'Traceback (most recent call last):\n  File "/a/showc/x.py", line 1, in f\nValueError: v\n')  # fmt: skip
-    assert problems(crash) == ["traceback"]
+    assert [p.split(":")[0] for p in problems(crash)] == ["traceback"]
     assert signature(crash, problems(crash)) == "check|traceback|ValueError|x.py:f"
     left = Run(("check",), "/", 2, None, False, 0.1, 1 << 20, None, None, "", "", frozenset(), frozenset({".o.mcap.1234.tmp"}))  # fmt: skip
-    assert [p.split(":")[0] for p in problems(left)] == [
-        "temporary files left behind",
-        "exit 2 but new files were written",
-    ]
+    assert [p.split(":")[0] for p in problems(left)] == ["temp-files", "partial-output"]
 
 
 def test_exec_mode_matches_fork_mode(runner, tmp_path):
