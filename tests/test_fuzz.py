@@ -42,6 +42,7 @@ from hypothesis import strategies as st
 
 from tests.fuzz_support import (
     ROOT,
+    TIMEOUT,
     Raw,
     Run,
     Runner,
@@ -59,6 +60,7 @@ COLLECT = os.environ.get("SHOWC_FUZZ_COLLECT", "")
 SEED = os.environ.get("SHOWC_FUZZ_SEED", "")
 MAX_DRONES = 12  # valid shows stay small: each compiles in about a second
 SLOW = float(os.environ.get("SHOWC_FUZZ_SLOW", "8"))  # s: collected as "slow" in a campaign
+DEEP = int(os.environ.get("SHOWC_FUZZ_DEEP", "3000"))  # nesting depth of the deepest values
 
 pytestmark = pytest.mark.timeout(0 if (EXAMPLES or COLLECT) else 900)  # 0: no limit
 
@@ -194,7 +196,7 @@ def run_case(
         if not probs:
             return run
         sig = f"{family}|{signature(run, probs)}"
-        if sig in _TOLERATED:
+        if _tolerated(sig):
             _SEEN[sig] = _SEEN.get(sig, 0) + 1
             return run
         if COLLECT:
@@ -313,8 +315,8 @@ HOSTILE_YAML = [
     Raw('"\\U0010FFFF"'),
     Raw('"\\0"'),
     Raw('"\\e[2J"'),
-    Raw("[" * 3000 + "]" * 3000),
-    Raw("{a: " * 2000 + "1" + "}" * 2000),
+    Raw("[" * DEEP + "]" * DEEP),
+    Raw("{a: " * (DEEP * 2 // 3) + "1" + "}" * (DEEP * 2 // 3)),
     Raw("[" * 60 + "1" + "]" * 60),
     [],
     {},
@@ -421,7 +423,7 @@ def mutate_tree(draw, doc):
     if op == "wrap_dict":
         return _set(doc, path, {draw(odd_key): node})
     if op == "nest":
-        depth = draw(st.sampled_from([10, 100, 300, 1200]))
+        depth = draw(st.sampled_from([10, 100, 300, min(DEEP, 1200)]))
         return _set(doc, path, Raw("[" * depth + "]" * depth))
     if op == "duplicate" and isinstance(node, list) and node:
         k = draw(st.integers(1, 8))
@@ -1563,7 +1565,13 @@ def _load_case(folder: Path) -> tuple[dict, dict[str, bytes]]:
     return case, files
 
 
+_KNOWN_RUNS: dict[str, tuple[Run, list[str], dict]] = {}
+
+
 def _run_known(runner: Runner, folder: Path) -> tuple[Run, list[str], dict]:
+    """Run one saved case (once per session: the campaign and its test share the result)."""
+    if folder.name in _KNOWN_RUNS:
+        return _KNOWN_RUNS[folder.name]
     case, files = _load_case(folder)
     d = _work_dir()
     try:
@@ -1571,27 +1579,38 @@ def _run_known(runner: Runner, folder: Path) -> tuple[Run, list[str], dict]:
             p = d / name
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
-        run = runner.run(case["argv"], d)
+        run = runner.run(case["argv"], d, timeout=float(case.get("timeout", TIMEOUT)))
         probs = problems(run, allowed_outputs=set(case.get("allowed", [])))
         if case.get("extract_dir") and run.rc == 0:
             probs += extract_problems(run, case["extract_dir"])
+        _KNOWN_RUNS[folder.name] = (run, probs, case)
         return run, probs, case
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
 
+def _tolerated(sig: str) -> bool:
+    return sig in _TOLERATED or any(re.search(p, sig) for p in _TOLERATED_PATTERNS)
+
+
+_TOLERATED_PATTERNS: list[str] = []
+
+
 @pytest.fixture(scope="module")
 def known_live(runner):
-    """Run every known reproducer once; while one still fails, tolerate its exact signature."""
+    """Run every known reproducer once; while one still fails, tolerate its exact signature
+    (and the patterns its case.json lists for failures that move, such as timeouts)."""
     live = {}
     for folder in known_cases():
         run, probs, case = _run_known(runner, folder)
         if probs and case.get("known"):
             sig = f"{case['family']}|{signature(run, probs)}"
             live[sig] = folder.name
+            _TOLERATED_PATTERNS.extend(case.get("tolerate", []))
     _TOLERATED.update(live)
     yield live
     _TOLERATED.clear()
+    _TOLERATED_PATTERNS.clear()
 
 
 def _known_param(folder: Path):

@@ -1,0 +1,248 @@
+"""Write the fuzz reproducers in this folder: one sub-folder per case.
+
+Each case holds ``in/`` (the files, exactly as the campaign wrote them, minimised by hand)
+and ``case.json``: the ``argv`` after ``showc``, the ``family`` (show, svg, mesh, mcap), the
+outputs the command may leave (``allowed``), an optional ``timeout`` in seconds, and
+``known``: why it fails today and who fixes it. tests/test_fuzz.py runs every case under
+the campaign's limits; a case with ``known`` is ``xfail(strict=True)`` and, while it still
+fails, the campaign tolerates failures with its signature or a ``tolerate`` pattern.
+
+    python tests/data/fuzz/make_cases.py      # rewrite every case folder (from the repo root)
+
+When a fix lands, the case XPASSes: delete its ``known`` (it then guards the fix).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+import struct
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[2]
+sys.path.insert(0, str(ROOT))
+
+ISSUE = "ISSUE12 (known, being fixed): "
+NEW = "found by fuzzing (new): "
+
+COMPILE = ["compile", "show.yaml", "-o", "out.mcap", "-q"]
+CHECK = ["check", "show.yaml", "-q"]
+YAML_PARSE = r"^show\|[^|]+\|(slow|timeout)\|(parse\.py:_\w+|scanner\.py:\w+|parser\.py:\w+|composer\.py:\w+|reader\.py:\w+)$"
+
+
+def show_cases() -> list[dict]:
+    def show(body: str) -> dict[str, bytes]:
+        return {"show.yaml": body.encode("utf-8", "surrogatepass")}
+
+    tiny = (
+        "show: x\ndrones: 4\ntimestep: 0.1\nformations:\n  - name: a\n    at: 10.0\n"
+        "    shape: {SHAPE}\n    center: [0, 0, 10]\nland: 20.0\n"
+    )
+    return [
+        dict(
+            id="show-yaml-int-over-4300-digits",
+            argv=CHECK,
+            files=show("show: x\ndrones: " + "9" * 4400 + "\n"),
+            known=ISSUE + "YAML integers over 4,300 digits: ValueError from ruamel's int "
+            "constructor escapes parse._load_yaml (traceback, exit 1)",
+        ),
+        dict(
+            id="show-yaml-impossible-date",
+            argv=CHECK,
+            files=show("show: x\ndrones: 2001-13-99\n"),
+            known=NEW + "a plain scalar that looks like a date (2001-13-99, 2001-02-30) "
+            "makes ruamel's timestamp constructor raise ValueError; parse._load_yaml only "
+            "catches YAMLError (traceback, exit 1). Same root cause as the 4,300-digit case: "
+            "catch constructor errors (ValueError, KeyError, IndexError, TypeError) there",
+        ),
+        dict(
+            id="show-yaml-bool-tag",
+            argv=CHECK,
+            files=show("show: !!bool x\n"),
+            known=NEW + "explicit tag '!!bool x': KeyError in ruamel construct_yaml_bool "
+            "escapes parse._load_yaml ('!!int x' / '!!float x' ValueError, '!!int 0x' "
+            "IndexError likewise)",
+        ),
+        dict(
+            id="show-yaml-int-tag-empty-hex",
+            argv=CHECK,
+            files=show("show: x\ndrones: !!int 0x\n"),
+            known=NEW + "'!!int 0x': IndexError in ruamel construct_yaml_int escapes "
+            "parse._load_yaml",
+        ),
+        dict(
+            id="show-yaml-tagged-root",
+            argv=CHECK,
+            files=show("!custom 1\n"),
+            known=NEW + "a document that is one tagged scalar ('!custom 1', '!!str 5', "
+            "'!!omap [a: 1]') : parse._Positions.loc reads node.lc.line, which is None for "
+            "it -> TypeError (traceback) instead of 'a show file must be a mapping'",
+        ),
+        dict(
+            id="show-yaml-deep-flow-nesting",
+            argv=CHECK,
+            files=show("show: x\ndrones: " + "[" * 1500 + "]" * 1500 + "\n"),
+            timeout=10,
+            tolerate=[YAML_PARSE],
+            known=NEW + "cost: a 3 kB show of 1,500 nested '[' takes ~20 s (1,000: 10 s, "
+            "4,000: 61 s) in ruamel's scanner/composer before parse._load_yaml reports 'YAML "
+            "nested too deeply' (RecursionError); bound the nesting depth before parsing",
+        ),
+        dict(
+            id="show-text-surrogate-pair-escape",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files=show(tiny.replace("{SHAPE}", '{text: "\\ud83d\\ude00"}')),
+            known=ISSUE + "text with a lone surrogate (YAML decodes the escaped pair "
+            "separately): TypeError from matplotlib's layout in shapes/text.text_items",
+        ),
+        dict(
+            id="show-box-volume-sliver",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files=show(
+                tiny.replace(
+                    "{SHAPE}",
+                    "{box: {width: 25, height: 1.0e-9, depth: 1.0e-9}, fill: volume}",
+                )
+            ),
+            known=NEW + "cost: a box volume of 25 m x 1 nm x 1 nm for 4 drones asks "
+            "shapes/sampling.fcc_lattice (via lattice_fit in primitives.box) for a 1.7 GiB "
+            "lattice: MemoryError traceback under 2 GB; bound the lattice size by n first",
+        ),
+        dict(
+            id="show-asset-path-nul",
+            argv=CHECK,
+            files=show(
+                tiny.replace("{SHAPE}", '{svg: "a\\0b"}').replace("center", "size: 10\n    center")
+            ),
+            known=ISSUE + "asset path with NUL: ValueError (embedded null byte) from "
+            "Path.resolve in parse._resolve_asset",
+        ),
+        dict(
+            id="show-asset-path-surrogate",
+            argv=CHECK,
+            files=show(
+                tiny.replace("{SHAPE}", '{svg: "\\ud800.svg"}').replace(
+                    "center", "size: 10\n    center"
+                )
+            ),
+            known=ISSUE + "asset path with a lone surrogate: UnicodeEncodeError from "
+            "Path.resolve in parse._resolve_asset",
+        ),
+    ]
+
+
+def mcap_cases() -> list[dict]:
+    from tests import test_fuzz as T
+
+    base = T.base_mcap()
+
+    def model():
+        return copy.deepcopy({k: v for k, v in base.items() if k != "data"})
+
+    def frame_values(changes: list[tuple[int, int, float]], frame: int = 100) -> bytes:
+        m = model()
+        cls = T._pointcloud_class()
+        msg = [x for x in m["messages"] if m["channels"][x[0]][0] == "/drones"][frame]
+        pc = cls.FromString(msg[4])
+        arr = bytearray(pc.data)
+        for drone, axis, value in changes:
+            struct.pack_into("<f", arr, drone * 16 + axis * 4, value)
+        pc.data = bytes(arr)
+        msg[4] = pc.SerializeToString()
+        return T.write_records(m)
+
+    def attachment_named(name: str) -> bytes:
+        m = model()
+        att = next(a for a in m["attachments"] if a[0] == "logo.svg")
+        att[0] = name
+        return T.write_records(m)
+
+    def plan_keyframes(k: int) -> bytes:
+        import numpy as np
+
+        m = model()
+        arrays = T._plan_arrays()
+        arrays["times"] = np.linspace(0.0, float(arrays["times"][-1]), k)
+        arrays["positions"] = np.repeat(arrays["positions"][:1], k, axis=0)
+        arrays["colors"] = np.repeat(arrays["colors"][:1], k, axis=0)
+        arrays["labels"] = np.array(["home"] * k)
+        for a in m["attachments"]:
+            if a[0] == "showc/flightplan.npz":
+                a[4] = T._npz(arrays)
+        return T.write_records(m)
+
+    extract = ["export", "x.mcap", "--extract", "ex"]
+    check = ["check", "x.mcap", "-q"]
+    return [
+        dict(
+            id="mcap-frame-coordinate-3e38",
+            argv=check,
+            files={"x.mcap": frame_values([(0, 1, 3e38)])},
+            timeout=15,
+            known=NEW + "cost: one finite but huge float32 coordinate (y = 3e38 for drone 0 "
+            "in one frame of a 4-drone, 132-frame MCAP) makes `check` run for minutes in "
+            "verify._separation/_epoch (killed at 40 s); the 'finite' check passes it on",
+        ),
+        dict(
+            id="mcap-frame-coordinates-pm3e38",
+            argv=check,
+            files={"x.mcap": frame_values([(0, 1, 3e38), (1, 1, -3e38)])},
+            timeout=15,
+            known=NEW + "two drones at y = +3e38 and -3e38 in one frame: numpy LinAlgError "
+            "'SVD did not converge' from verify._epoch (traceback, exit 1)",
+        ),
+        dict(
+            id="mcap-extract-dot-git",
+            argv=extract,
+            allowed=["ex/"],
+            extract_dir="ex",
+            files={"x.mcap": attachment_named(".git/config")},
+            known=ISSUE + "export --extract writes an attachment named .git/config into "
+            "DIR (export.extract_attachments)",
+        ),
+        dict(
+            id="mcap-extract-nul-name",
+            argv=extract,
+            allowed=["ex/"],
+            extract_dir="ex",
+            files={"x.mcap": attachment_named("a\x00b.svg")},
+            known=ISSUE + "export --extract of an attachment named with a NUL: ValueError "
+            "(embedded null byte) from export._atomic_path",
+        ),
+        dict(
+            id="mcap-plan-30k-keyframes",
+            argv=check,
+            files={"x.mcap": plan_keyframes(30_000)},
+            timeout=10,
+            tolerate=[r"^mcap\|check\|(slow|timeout|rss|oom)\|.*verify\.py:\w+$"],
+            known=ISSUE + "a flight-plan attachment with many keyframes: 30k keyframes "
+            "(0.2 MB MCAP, 4 drones, 132 frames) take 15.6 s in check (verify._schedule, "
+            "~0.5 ms per keyframe, not bounded by the frames); 100k take minutes",
+        ),
+    ]
+
+
+def write(case: dict) -> None:
+    folder = HERE / case["id"]
+    shutil.rmtree(folder, ignore_errors=True)
+    (folder / "in").mkdir(parents=True)
+    for name, data in case.pop("files").items():
+        (folder / "in" / name).write_bytes(data)
+    family = case["id"].split("-", 1)[0]
+    meta = {"family": family, **{k: v for k, v in case.items() if k != "id"}}
+    (folder / "case.json").write_text(json.dumps(meta, indent=1, ensure_ascii=True) + "\n")
+
+
+def main() -> None:
+    for case in show_cases() + mcap_cases():
+        write(case)
+        print(case["id"])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,10 @@
+show: x
+drones: 4
+timestep: 0.1
+formations:
+  - name: a
+    at: 10.0
+    shape: {svg: "\ud800.svg"}
+    size: 10
+    center: [0, 0, 10]
+land: 20.0

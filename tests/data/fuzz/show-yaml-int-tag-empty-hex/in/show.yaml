@@ -1,0 +1,2 @@
+show: x
+drones: !!int 0x
