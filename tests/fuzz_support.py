@@ -73,6 +73,7 @@ class Run:
     stderr: str
     files_before: frozenset[str] = field(default=frozenset())
     files_after: frozenset[str] = field(default=frozenset())
+    changed: frozenset[str] = field(default=frozenset())  # files that existed and changed
 
     @property
     def new_files(self) -> set[str]:
@@ -92,6 +93,16 @@ class Run:
 
 
 # --------------------------------------------------------------------------- file listing
+
+
+def _digests(folder: Path, names: frozenset[str]) -> dict[str, str]:
+    out = {}
+    for n in names:
+        try:
+            out[n] = hashlib.sha1((folder / n).read_bytes()).hexdigest()
+        except OSError:
+            out[n] = ""
+    return out
 
 
 def list_files(folder: Path) -> frozenset[str]:
@@ -341,6 +352,7 @@ class Runner:
         io_dir = Path(str(cwd) + ".io")
         io_dir.mkdir(exist_ok=True)
         before = list_files(cwd)
+        digests = _digests(cwd, before)
         argv = [str(a) for a in argv]
         req = {
             "argv": argv,
@@ -379,7 +391,11 @@ class Runner:
             stdout=out,
             stderr=err,
             files_before=before,
-            files_after=list_files(cwd),
+            files_after=(after := list_files(cwd)),
+            changed=frozenset(
+                n for n, h in _digests(cwd, before & after).items() if digests[n] != h
+            )
+            | (before - after),
         )
 
     def _exec(self, req: dict) -> dict:
@@ -433,6 +449,7 @@ def problems(
     run: Run,
     *,
     allowed_outputs: set[str] = frozenset(),
+    inputs: set[str] | None = None,
     rss_bound: int = RSS_BOUND,
     time_bound: float | None = None,
 ) -> list[str]:
@@ -440,7 +457,8 @@ def problems(
 
     ``allowed_outputs``: new files the command may leave (relative to its folder) when it
     exits 0 or 1; a name ending in ``/`` allows everything under that folder. Exit 2 must
-    leave no new file at all (no half-written output).
+    leave no new file at all (no half-written output). ``inputs``: files the command reads
+    (default: every file that was there before), which must come out unchanged.
     """
     out: list[str] = []
     text = run.stdout + "\n" + run.stderr
@@ -462,6 +480,9 @@ def problems(
         out.append(f"vm-limit: reached the address-space limit (VmPeak {run.vmpeak >> 20} MB)")
     if run.maxrss > rss_bound:
         out.append(f"rss: peak RSS {run.maxrss >> 20} MB > {rss_bound >> 20} MB")
+    touched = run.changed if inputs is None else run.changed & set(inputs)
+    if touched:
+        out.append(f"input-modified: {sorted(touched)[:5]} changed or vanished")
     new = run.new_files
     temps = sorted(f for f in new if _is_temp(f))
     if temps:
@@ -471,8 +492,10 @@ def problems(
     elif run.rc in (0, 1):
 
         def ok(f: str) -> bool:
-            return f in allowed_outputs or any(
-                a.endswith("/") and f.startswith(a) for a in allowed_outputs
+            return (
+                "*" in allowed_outputs
+                or f in allowed_outputs
+                or any(a.endswith("/") and f.startswith(a) for a in allowed_outputs)
             )
 
         extra = sorted(f for f in new if not ok(f) and not _is_temp(f))

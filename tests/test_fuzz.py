@@ -177,6 +177,7 @@ def run_case(
     allowed: set[str],
     *,
     extract_dir: str | None = None,
+    inputs: set[str] | None = None,
 ) -> Run:
     """Write ``files``, run ``showc ARGV`` there and fail (or collect) on any problem."""
     d = _work_dir()
@@ -186,7 +187,9 @@ def run_case(
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
         run = runner.run(argv, d, dump_every=SLOW if COLLECT else 0)
-        probs = problems(run, allowed_outputs=allowed, time_bound=SLOW if COLLECT else None)
+        probs = problems(
+            run, allowed_outputs=allowed, inputs=inputs, time_bound=SLOW if COLLECT else None
+        )
         if extract_dir and run.rc == 0:
             probs += extract_problems(run, extract_dir)
         if COLLECT:
@@ -847,21 +850,11 @@ def mutate_svg(draw, root):
                 break
     elif op == "wrap" and el is not root:
         depth = draw(st.sampled_from([2, 50, 250, 2000]))
+        transform = draw(st.sampled_from(["scale(10)", "rotate(1)", "translate(1 1)", ""]))
         for parent in els:
             if el in parent[2]:
                 i = parent[2].index(el)
-                inner = el
-                for _ in range(depth):
-                    inner = _el(
-                        "g",
-                        {
-                            "transform": draw(
-                                st.sampled_from(["scale(10)", "rotate(1)", "translate(1 1)"])
-                            )
-                        },
-                        [inner],
-                    )
-                parent[2][i] = inner
+                parent[2][i] = _el("__wrap__", {"depth": str(depth), "transform": transform}, [el])
                 break
     elif op == "dup" and el is not root:
         for parent in els:
@@ -897,6 +890,11 @@ def _xml_escape(s: str) -> str:
 
 def svg_text(el, *, raw: bool = False, ns: bool = True) -> str:
     tag, attrs, children, text = el
+    if tag == "__wrap__":  # ``depth`` nested groups, written without recursion
+        t = f' transform="{attrs["transform"]}"' if attrs["transform"] else ""
+        d = int(attrs["depth"])
+        inner = "".join(svg_text(c, raw=raw, ns=False) for c in children)
+        return f"<g{t}>" * d + inner + "</g>" * d
     a = "".join(f' {k}="{v if raw else _xml_escape(v)}"' for k, v in attrs.items())
     if ns:
         a = " " + SVG_NS + a
@@ -1547,6 +1545,84 @@ MCAP_CMDS = ["check", "check", "json", "junit", "export", "extract", "extract", 
 def test_fuzz_mcap(runner, known_live, files, cmd):
     argv, allowed, extract = MCAP_COMMANDS[cmd]
     run_case(runner, "mcap", files, argv, allowed, extract_dir=extract)
+
+
+# --------------------------------------------------------------------------- arguments
+
+ARG_TARGETS = [
+    "show.yaml", "logo.svg", "x.mcap", "out.mcap", "r.xml", "p.png", "p.html", "p.svg",
+    "o.npz", "csv", ".", "..", "/dev/null", "sub/dir/o.mcap", "", "-", ".hidden", "ex",
+    "show.yaml/", "x.mcap.tmp", "con", "a\x1bb", "nope/",
+]  # fmt: skip
+ARG_INPUTS = ["show.yaml", "x.mcap", "logo.svg", "missing.yaml", ".", "", "csv"]
+
+
+@st.composite
+def cli_args(draw) -> tuple[list[str], set[str], set[str]]:
+    """(argv, outputs it may write, inputs it reads) for compile / check / export."""
+    cmd = draw(st.sampled_from(["compile", "check", "export"]))
+    target = st.sampled_from(ARG_TARGETS)
+    if cmd == "compile":
+        src = draw(st.sampled_from(["show.yaml", *ARG_INPUTS]))
+        argv, outs = ["compile", src, "-q"], set()
+        if draw(st.booleans()):
+            t = draw(target)
+            argv += ["-o", t]
+            outs.add(t)
+        else:
+            try:
+                outs.add(str(Path(src).with_suffix(".mcap")))
+            except ValueError:  # "" or "."
+                pass
+        srcs = [src]
+    elif cmd == "check":
+        srcs = draw(st.lists(st.sampled_from(ARG_INPUTS), min_size=1, max_size=3))
+        argv, outs = ["check", *srcs, "-q"], set()
+        for flag in draw(
+            st.lists(st.sampled_from(["--json", "--junit", "--plot"]), max_size=2, unique=True)
+        ):
+            if flag == "--json":
+                argv.append(flag)
+            else:
+                t = draw(target)
+                argv += [flag, t]
+                outs.add(t)
+    else:
+        src = draw(st.sampled_from(["x.mcap", "show.yaml", *ARG_INPUTS]))
+        argv, outs, srcs = ["export", src], set(), [src]
+        for flag in draw(
+            st.lists(
+                st.sampled_from(["--csv", "--npz", "--extract"]),
+                min_size=1,
+                max_size=2,
+                unique=True,
+            )
+        ):
+            t = draw(target)
+            argv += [flag, t]
+            outs.add(t.rstrip("/") + "/" if flag in ("--csv", "--extract") else t)
+    inputs = {f for f in srcs if f in ("show.yaml", "x.mcap")}
+    if "show.yaml" in inputs:
+        inputs.add("logo.svg")
+    return argv, outs, inputs
+
+
+@fuzz_settings(25)
+@given(args=cli_args())
+def test_fuzz_cli_arguments(runner, known_live, args):
+    """Output paths onto inputs, folders, devices, odd names: never destroy an input."""
+    argv, outs, inputs = args
+    files = Files(
+        {"show.yaml": MCAP_SHOW.encode(), "logo.svg": SHOW_ASSETS["logo.svg"], "x.mcap": base_mcap()["data"]},
+        (),
+    )  # fmt: skip
+    allowed = {os.path.normpath(o) for o in outs if o} | {
+        os.path.normpath(o) + "/" for o in outs if o
+    }
+    if "./" in allowed or "../" in allowed:
+        allowed.add("*")  # a folder output that is the example's own folder
+    allowed |= {"show.mcap"} if "compile" in argv and "-o" not in argv else set()
+    run_case(runner, "cli", files, argv, allowed, inputs=inputs)
 
 
 # --------------------------------------------------------------------------- known cases

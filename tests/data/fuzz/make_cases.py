@@ -136,6 +136,65 @@ def show_cases() -> list[dict]:
     ]
 
 
+def far_show(n: int) -> str:
+    """n formations 90 km apart, 2 s each, one drone: every transition is hopeless."""
+    lines = ["show: far", "drones: 1", "timestep: 0.1", "formations:"]
+    for i in range(n):
+        lines += [
+            f"  - name: f{i}",
+            f"    at: {1 + 2 * i}.0",
+            "    shape: {circle: {radius: 1}}",
+            f"    center: [{(i % 2) * 90000}, 0, 10]",
+        ]
+    return "\n".join([*lines, f"land: {2 + 2 * n}.0"]) + "\n"
+
+
+def cost_cases() -> list[dict]:
+    return [
+        dict(
+            id="show-hopeless-transitions",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={"show.yaml": far_show(8).encode()},
+            timeout=10,
+            tolerate=[
+                r"^show\|compile\|(slow|timeout)\|.*(references|simulate|verify|control)\.py:\w+$"
+            ],
+            known=NEW + "cost: transitions that cannot be flown (90 km in 1 s) cost ~2 s "
+            "each in references.shortest_duration (casadi NLP bisection, ~0.5 s per solve) "
+            "plus simulate/verify of the hopeless flight: 1 drone and 8 such formations take "
+            "20 s, 32 take 66 s (a 2.7 kB file, 661 frames); the same 32 formations 3 m apart "
+            "take 9.7 s. Bound the search (or report the distance / max speed) first",
+        ),
+    ]
+
+
+def cli_cases() -> list[dict]:
+    from tests.test_fuzz import MCAP_SHOW
+
+    show = {"show.yaml": MCAP_SHOW.encode(), "logo.svg": (ROOT / "shows" / "logo.svg").read_bytes()}
+    why = (
+        NEW + "export --npz writes over {what} (cli.cmd_export / export.write_npz do "
+        "not refuse inputs, unlike check --junit/--plot and compile -o)"
+    )
+    return [
+        dict(
+            id="cli-export-npz-onto-show-file",
+            argv=["export", "show.yaml", "--npz", "show.yaml"],
+            allowed=[],
+            files=dict(show),
+            known=why.format(what="the show file it compiles"),
+        ),
+        dict(
+            id="cli-export-npz-onto-asset",
+            argv=["export", "show.yaml", "--npz", "logo.svg"],
+            allowed=[],
+            files=dict(show),
+            known=why.format(what="an asset of the show (logo.svg)"),
+        ),
+    ]
+
+
 def mcap_cases() -> list[dict]:
     from tests import test_fuzz as T
 
@@ -239,7 +298,7 @@ def write(case: dict) -> None:
 
 
 def main() -> None:
-    for case in show_cases() + mcap_cases():
+    for case in show_cases() + cost_cases() + cli_cases() + mcap_cases():
         write(case)
         print(case["id"])
 
