@@ -808,6 +808,42 @@ SVG_VALUES = [
 ]  # fmt: skip
 
 
+_NUMS = ["1e300", "-1e300", "1e999", "-1", "0", "", "1e-320", "nan", "inf", "1e9", "1e12", "1e38"]
+SVG_BY_ATTR = {
+    "transform": [
+        "scale(1e200)", "scale(1e-200)", "scale(0)", "scale(-1 1)", "matrix(0 0 0 0 0 0)",
+        "matrix(1e308 0 0 1e308 0 0)", "rotate(nan)", "rotate(1e308)", "translate(1e308,1e308)",
+        "skewX(90)", "skewY(89.99999999)", "scale(1e200) scale(1e200)", "translate(nan)",
+        "scale(1e20)", "scale(1e-20)", "matrix(1 1 1 1 0 0)", "scale(1e154)", "rotate(45) " * 500,
+    ],
+    "length": ["1e300in", "1e300", "1e300cm", "1e-300mm", "0in", "-5pt", "100%", "50vh", "1em",
+               "1e999", "1e38px", *_NUMS],
+    "viewBox": ["0 0 0 0", "0 0 -10 10", "0 0 1e308 1e308", "0 0 1e-300 1e-300", "nan 0 1 1",
+                "0 0 1e-12 1e12", "0,0,100", "1e308 1e308 1 1"],
+    "d": ["M0 0 A1e308 1e308 0 1 1 1 1", "M0 0 A0 0 0 1 1 10 10", "M 1e308 1e308 L -1e308 -1e308",
+          "M0 0 Q", "M0,0 c junk", "M0 0 L" + " 1 1" * 3000, "M0 0" + " l1 1" * 20000,
+          "M0 0 C" + " 1 2 3 4 5 6" * 5000, "M0 0 A1e-300 1e-300 0 1 1 1e-300 0 Z",
+          "M0 0 L1e-300 0 L0 1e-300 Z", "M0 0 L10 0 L10 10 Z" * 3000, "M0 0 h1e300 v1e300 z",
+          "M0 0 L10 10 L0 10 Z M0 0 L10 10 L0 10 Z", "m0 0" * 5000, "M0 0 Z" * 5000],
+    "points": ["0,0 1", "0,0 " * 10000, "0 0 1e308 0 0 1e308", "nan,nan 1,1 2,2", "0,0 10,0 10,10"],
+    "paint": ["url(#nope)", "url(#g)", "#zzzzzz", "rgb(300,-1,nan)", "hsl(1e308, 50%, 50%)",
+              "none", "currentColor", "inherit", "transparent", "rgba(0,0,0,0)", "#f00"],
+    "style": ["fill:url(#x);stroke-width:1e999", "fill:#f00;" * 2000, "stroke-width:1e300",
+              "fill:#f00;stroke:#0f0;stroke-width:1e999", "display:none", "visibility:hidden",
+              "transform:scale(1e200)", "font-size:1e300px"],
+    "href": ["#p", "#self", "#", "http://example.com/x.svg#a", "file:///etc/passwd", "#u0",
+             "data:image/svg+xml;base64,PHN2Zy8+", "../../etc/passwd"],
+}  # fmt: skip
+_ATTR_GROUP = {
+    "transform": "transform", "width": "length", "height": "length", "x": "length",
+    "y": "length", "r": "length", "rx": "length", "ry": "length", "cx": "length",
+    "cy": "length", "x1": "length", "y1": "length", "x2": "length", "y2": "length",
+    "stroke-width": "length", "font-size": "length", "viewBox": "viewBox", "d": "d",
+    "points": "points", "fill": "paint", "stroke": "paint", "style": "style", "href": "href",
+    "xlink:href": "href",
+}  # fmt: skip
+
+
 def _all_els(el, out=None):
     out = [] if out is None else out
     out.append(el)
@@ -826,7 +862,10 @@ def mutate_svg(draw, root):
     )  # fmt: skip
     if op == "attr":
         name = draw(st.sampled_from(SVG_ATTRS))
-        el[1][name] = draw(st.sampled_from(SVG_VALUES) | st.text(max_size=20))
+        group = SVG_BY_ATTR.get(_ATTR_GROUP.get(name, ""), SVG_VALUES)
+        el[1][name] = draw(
+            st.sampled_from(group) | st.sampled_from(SVG_VALUES) | st.text(max_size=20)
+        )
     elif op == "del_attr" and el[1]:
         del el[1][draw(st.sampled_from(sorted(el[1])))]
     elif op == "child":
@@ -939,7 +978,7 @@ def svg_files(draw):
         "drones": draw(st.integers(1, MAX_DRONES)),
         "timestep": 0.1,
         "formations": [
-            {"name": "s", "at": 10.0, "hold": 1.0, "size": draw(st.sampled_from([10, 30, 1e-3, 1e5])),
+            {"name": "s", "at": 10.0, "hold": 1.0, "size": draw(st.sampled_from([10, 30, 30, 1e-3, 3000])),
              "shape": {"svg": "d.svg", "mode": mode}, "center": [0, 0, 20]}
         ],
         "land": 22.0,

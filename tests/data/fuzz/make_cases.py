@@ -169,6 +169,50 @@ def cost_cases() -> list[dict]:
     ]
 
 
+def mesh_show(name: str, fill: str = "surface") -> bytes:
+    return (
+        "show: mesh\ndrones: 9\ntimestep: 0.1\nformations:\n  - name: m\n    at: 10.0\n"
+        f"    size: 10\n    shape: {{mesh: {name}, fill: {fill}}}\n    center: [0, 0, 20]\n"
+        "land: 22.0\n"
+    ).encode()
+
+
+def mesh_cases() -> list[dict]:
+    stl = (
+        "solid \nfacet normal 0.0 -0.0 10}\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+        "vertex 0 1 0\nendloop\nendfacet\nendsolid\n"
+    )
+    return [
+        dict(
+            id="mesh-obj-2d-vertices",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={"show.yaml": mesh_show("m.obj"), "m.obj": b"v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n"},
+            known=NEW + "OBJ vertices with two coordinates ('v 0 0'): trimesh builds (n, 2) "
+            "vertices; IndexError in shapes/mesh.surface_sample (traceback). load_mesh must "
+            "check vertices.shape == (n, 3)",
+        ),
+        dict(
+            id="mesh-obj-1d-vertex",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={"show.yaml": mesh_show("m.obj"), "m.obj": b"v 0\nv 1\nv 2\nf 1 2 3\n"},
+            known=NEW + "OBJ vertices with one coordinate: ValueError (1, 3, 1) from "
+            "trimesh's area in shapes/mesh.load_mesh's extent check, outside its try",
+        ),
+        dict(
+            id="mesh-stl-logged-traceback",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={"show.yaml": mesh_show("m.stl"), "m.stl": stl.encode()},
+            known=NEW + "an ASCII STL with a bad 'facet normal' line: showc exits 2 with a "
+            "clean line, but trimesh first logs two tracebacks to stderr ('failed to extract "
+            "face_normals'); shapes/mesh.load_mesh should silence the trimesh logger while "
+            "loading (as export does for foxglove)",
+        ),
+    ]
+
+
 def cli_cases() -> list[dict]:
     from tests.test_fuzz import MCAP_SHOW
 
@@ -298,7 +342,7 @@ def write(case: dict) -> None:
 
 
 def main() -> None:
-    for case in show_cases() + cost_cases() + cli_cases() + mcap_cases():
+    for case in show_cases() + cost_cases() + mesh_cases() + cli_cases() + mcap_cases():
         write(case)
         print(case["id"])
 
