@@ -930,8 +930,8 @@ def _xml_escape(s: str) -> str:
 def svg_text(el, *, raw: bool = False, ns: bool = True) -> str:
     tag, attrs, children, text = el
     if tag == "__wrap__":  # ``depth`` nested groups, written without recursion
-        t = f' transform="{attrs["transform"]}"' if attrs["transform"] else ""
-        d = int(attrs["depth"])
+        t = f' transform="{attrs["transform"]}"' if attrs.get("transform") else ""
+        d = int(attrs["depth"]) if str(attrs.get("depth", "")).isdigit() else 1
         inner = "".join(svg_text(c, raw=raw, ns=False) for c in children)
         return f"<g{t}>" * d + inner + "</g>" * d
     a = "".join(f' {k}="{v if raw else _xml_escape(v)}"' for k, v in attrs.items())
@@ -1671,9 +1671,23 @@ def known_cases() -> list[Path]:
     return sorted(p.parent for p in DATA.glob("*/case.json")) if DATA.exists() else []
 
 
+def plan_bomb_mcap() -> bytes:
+    """The tiny show's MCAP with a flight plan whose ``times`` member inflates to 1.5 GiB."""
+    from showc.export import FLIGHTPLAN_MEDIA_TYPE
+
+    model = copy.deepcopy({k: v for k, v in base_mcap().items() if k != "data"})
+    for a in model["attachments"]:
+        if a[1] == FLIGHTPLAN_MEDIA_TYPE:
+            a[4] = deflate_bomb("times.npy", (int(1.5 * 2**30 / 8),), 1.5)
+    return write_records(model)
+
+
+GENERATED = {"plan_bomb_mcap": plan_bomb_mcap}  # inputs too big to keep in the repository
+
+
 def _load_case(folder: Path) -> tuple[dict, dict[str, bytes]]:
     case = json.loads((folder / "case.json").read_text())
-    files = {}
+    files = {name: GENERATED[gen]() for name, gen in case.get("generate", {}).items()}
     for p in sorted((folder / "in").rglob("*")):
         if p.is_file():
             files[str(p.relative_to(folder / "in"))] = p.read_bytes()
@@ -1704,8 +1718,16 @@ def _run_known(runner: Runner, folder: Path) -> tuple[Run, list[str], dict]:
         shutil.rmtree(d, ignore_errors=True)
 
 
+def _any_command(sig: str) -> str:
+    """``family|command|rest`` -> ``family|rest``: the same fault reached by another command."""
+    parts = sig.split("|")
+    return "|".join(parts[:1] + parts[2:])
+
+
 def _tolerated(sig: str) -> bool:
-    return sig in _TOLERATED or any(re.search(p, sig) for p in _TOLERATED_PATTERNS)
+    return _any_command(sig) in {_any_command(k) for k in _TOLERATED} or any(
+        re.search(p, sig) for p in _TOLERATED_PATTERNS
+    )
 
 
 _TOLERATED_PATTERNS: list[str] = []

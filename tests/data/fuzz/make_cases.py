@@ -318,6 +318,16 @@ def mcap_cases() -> list[dict]:
             "(embedded null byte) from export._atomic_path",
         ),
         dict(
+            id="mcap-plan-deflate-bomb",
+            argv=check,
+            generate={"x.mcap": "plan_bomb_mcap"},
+            files={},
+            tolerate=[r"^mcap\|\w+\|[a-z+-]*(rss|oom|vm-limit)[a-z+-]*(\|.*)?$"],
+            known=ISSUE + "a flight plan NPZ whose 'times' member inflates 1.6 MB -> 1.5 GiB "
+            "(generated at test time: tests/test_fuzz.plan_bomb_mcap): check reaches 1.65 GB "
+            "RSS in export._read (np.load) before it fails with exit 2",
+        ),
+        dict(
             id="mcap-plan-30k-keyframes",
             argv=check,
             files={"x.mcap": plan_keyframes(30_000)},
