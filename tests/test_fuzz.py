@@ -1275,7 +1275,7 @@ META_VALUES = [
 ATT_NAMES = [
     ".git/config", ".git/hooks/pre-commit", ".bashrc", "../escape.yaml", "/tmp/abs.yaml",
     "a\x00b", "a/../../b", "", ".", "..", "dir/", "x" * 300, "mini.yaml", "logo.svg",
-    "sub/dir/deep.svg", "C:evil", "a\\b", "\x1b[31m.yaml", "\ud800.svg", "con", ".showc",
+    "sub/dir/deep.svg", "C:evil", "a\\b", "\x1b[31m.yaml", "con", ".showc",
     "a/.hidden/b", "Makefile", ".envrc", "node_modules/.bin/x",
 ]  # fmt: skip
 

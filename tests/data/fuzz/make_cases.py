@@ -213,6 +213,43 @@ def mesh_cases() -> list[dict]:
     ]
 
 
+def svg_show(mode: str) -> bytes:
+    return (
+        "show: s\ndrones: 6\ntimestep: 0.1\nformations:\n  - name: a\n    at: 10.0\n"
+        f"    size: 10\n    shape: {{svg: d.svg, mode: {mode}}}\n    center: [0, 0, 10]\n"
+        "land: 20.0\n"
+    ).encode()
+
+
+def svg_cases() -> list[dict]:
+    tri = '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100"><path d="M10 10 L90 10 L50 90 Z" fill="gold" {}/></svg>'
+    return [
+        dict(
+            id="svg-scale-1e200-outline",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={
+                "show.yaml": svg_show("outline"),
+                "d.svg": tri.format('transform="scale(1e200)"').encode(),
+            },
+            known=ISSUE + "SVG scale(1e200): in outline mode the overflowing coordinates "
+            "reach shapes/sampling._pieces -> ValueError 'cannot convert float NaN to integer'",
+        ),
+        dict(
+            id="svg-css-transform-1e200-outline",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={
+                "show.yaml": svg_show("outline"),
+                "d.svg": tri.format('style="transform:scale(1e200)"').encode(),
+            },
+            known=ISSUE + "the same overflow through a CSS transform in style= (not the "
+            "transform attribute that svg._check_numbers looks at): ValueError in "
+            "shapes/sampling._pieces; check the coordinates after svgelements applies them",
+        ),
+    ]
+
+
 def cli_cases() -> list[dict]:
     from tests.test_fuzz import MCAP_SHOW
 
@@ -352,7 +389,8 @@ def write(case: dict) -> None:
 
 
 def main() -> None:
-    for case in show_cases() + cost_cases() + mesh_cases() + cli_cases() + mcap_cases():
+    cases = show_cases() + cost_cases() + svg_cases() + mesh_cases() + cli_cases()
+    for case in cases + mcap_cases():
         write(case)
         print(case["id"])
 
