@@ -1682,7 +1682,15 @@ def plan_bomb_mcap() -> bytes:
     return write_records(model)
 
 
-GENERATED = {"plan_bomb_mcap": plan_bomb_mcap}  # inputs too big to keep in the repository
+def long_flow_list_yaml() -> bytes:
+    """A 300 kB show: an unknown key holding a flow list of 100,000 ones."""
+    return ("show: x\njunk: [" + ", ".join(["1"] * 100_000) + "]\n").encode()
+
+
+GENERATED = {
+    "plan_bomb_mcap": plan_bomb_mcap,
+    "long_flow_list_yaml": long_flow_list_yaml,
+}  # inputs too big to keep in the repository
 
 
 def _load_case(folder: Path) -> tuple[dict, dict[str, bytes]]:

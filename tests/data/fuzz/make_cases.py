@@ -92,6 +92,20 @@ def show_cases() -> list[dict]:
             "nested too deeply' (RecursionError); bound the nesting depth before parsing",
         ),
         dict(
+            id="show-yaml-300kB-list",
+            argv=CHECK,
+            generate={"show.yaml": "long_flow_list_yaml"},
+            files={},
+            timeout=8,
+            tolerate=[YAML_PARSE],
+            known=NEW + "cost: parsing is ~25 kB/s (ruamel round-trip, run twice: "
+            "parse._reject_aliases then yaml.load), so the 1 MiB show-file cap admits files "
+            "that take over a minute: 'junk: [1, 1, ...]' of 300 kB takes ~24 s, 990 kB 78 s "
+            "to report 'unknown key junk'; a 1 MB geofence polygon (50k vertices) 39 s. Lower "
+            "the cap or bound tokens/nodes before parsing, and parse once (generated at test "
+            "time: tests/test_fuzz.long_flow_list_yaml)",
+        ),
+        dict(
             id="show-text-surrogate-pair-escape",
             argv=COMPILE,
             allowed=["out.mcap"],
