@@ -466,7 +466,11 @@ def problems(
         out.append(f"timeout: still running after {run.wall:.1f} s (killed)")
     elif time_bound is not None and run.wall > time_bound:
         out.append(f"slow: {run.wall:.1f} s > {time_bound:g} s")
-    if run.signal is not None and not run.timed_out:
+    dumping = run.stderr.rstrip().endswith(("File", "(most recent call first):"))
+    if run.signal == signal.SIGSEGV and "Timeout (" in run.stderr and dumping:
+        # faulthandler's timed stack dump can crash the process it dumps: a slow run
+        out.append(f"slow: {run.wall:.1f} s (crashed while dumping its stack)")
+    elif run.signal is not None and not run.timed_out:
         out.append(f"signal: killed by {signal.Signals(run.signal).name}")
     if run.rc is not None and run.rc not in (0, 1, 2):
         out.append(f"exit-code: {run.rc} (allowed 0, 1, 2)")

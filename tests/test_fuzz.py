@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
 from tests.fuzz_support import (
@@ -66,13 +67,14 @@ pytestmark = pytest.mark.timeout(0 if (EXAMPLES or COLLECT) else 900)  # 0: no l
 
 
 def fuzz_settings(ci_examples: int):
-    """CI: ``ci_examples`` reproducible examples. Locally: SHOWC_FUZZ_EXAMPLES of them."""
+    """CI: ``ci_examples`` examples, the same ones every run (derandomized). Locally:
+    SHOWC_FUZZ_EXAMPLES of them; random ones under SHOWC_FUZZ_COLLECT, or the ones of
+    SHOWC_FUZZ_SEED=N (reproducible)."""
     n = EXAMPLES or ci_examples
-    long_run = bool(EXAMPLES or COLLECT)
-    return settings(
+    chosen = settings(
         max_examples=n,
         deadline=None,
-        derandomize=not (long_run and SEED) and not COLLECT,
+        derandomize=not (COLLECT or SEED),
         database=None,
         # Shrinking costs minutes of CLI runs; the failure message carries the input anyway.
         phases=(Phase.explicit, Phase.generate)
@@ -80,6 +82,12 @@ def fuzz_settings(ci_examples: int):
         suppress_health_check=list(HealthCheck),
         print_blob=False,
     )
+
+    def apply(test):
+        test = chosen(test)
+        return hypothesis_seed(int(SEED))(test) if SEED else test
+
+    return apply
 
 
 # --------------------------------------------------------------------------- harness
