@@ -488,7 +488,7 @@ def problems(
     if touched:
         out.append(f"input-modified: {sorted(touched)[:5]} changed or vanished")
     new = run.new_files
-    temps = sorted(f for f in new if _is_temp(f))
+    temps = sorted(f for f in new if _is_temp(f) and f not in allowed_outputs)
     if temps:
         out.append(f"temp-files: left behind {temps[:5]}")
     if run.rc == 2 and new:

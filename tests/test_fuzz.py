@@ -1668,7 +1668,8 @@ def test_fuzz_cli_arguments(runner, known_live, args):
     }
     if "./" in allowed or "../" in allowed:
         allowed.add("*")  # a folder output that is the example's own folder
-    allowed |= {"show.mcap"} if "compile" in argv and "-o" not in argv else set()
+    if "compile" in argv and ("-o" not in argv or "" in outs):  # -o "" means no -o
+        allowed.add("show.mcap")
     run_case(runner, "cli", files, argv, allowed, inputs=inputs)
 
 

@@ -114,6 +114,19 @@ def show_cases() -> list[dict]:
             "separately): TypeError from matplotlib's layout in shapes/text.text_items",
         ),
         dict(
+            id="show-plot-mathtext-name",
+            argv=["check", "show.yaml", "--plot", "p.html", "-q"],
+            allowed=["p.html"],
+            files=show(
+                tiny.replace("name: a", "name: '$\\frac{1}$'").replace(
+                    "{SHAPE}", "{circle: {radius: 5}}"
+                )
+            ),
+            known=ISSUE + "check --plot (also .html) when a formation name holds matplotlib "
+            "mathtext ($\\frac{1}$): ParseSyntaxException from verify._figure after PASS "
+            "was printed",
+        ),
+        dict(
             id="show-box-volume-sliver",
             argv=COMPILE,
             allowed=["out.mcap"],
@@ -273,6 +286,16 @@ def cli_cases() -> list[dict]:
         "not refuse inputs, unlike check --junit/--plot and compile -o)"
     )
     return [
+        dict(
+            id="cli-export-extract-then-fail",
+            argv=["export", "x.mcap", "--extract", "out", "--npz", "out"],
+            allowed=[],
+            files={"x.mcap": __import__("tests.test_fuzz").test_fuzz.base_mcap()["data"]},
+            known=NEW + "export --extract DIR --npz DIR: the attachments are extracted "
+            "into DIR, then --npz fails ('a folder') with exit 2, leaving DIR/mini.yaml and "
+            "DIR/logo.svg behind (cli.cmd_export checks output targets only as it writes "
+            "each; --csv D --npz D likewise). Check every target before writing any",
+        ),
         dict(
             id="cli-export-npz-onto-show-file",
             argv=["export", "show.yaml", "--npz", "show.yaml"],
