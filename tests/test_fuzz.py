@@ -1094,7 +1094,10 @@ def mutate_mesh(draw, name: str, data: bytes) -> bytes:
 def _mutate_glb(draw, data: bytes) -> bytes:
     """Rewrite the glTF JSON chunk of a GLB with hostile counts, indices and node trees."""
     json_len = struct.unpack_from("<I", data, 12)[0]
-    doc = json.loads(data[20 : 20 + json_len])
+    try:
+        doc = json.loads(data[20 : 20 + json_len])
+    except (ValueError, UnicodeDecodeError):  # an earlier mutation broke the JSON chunk
+        return draw(mutate_bytes(data))
     rest = data[20 + json_len :]
     op = draw(st.sampled_from(["accessor", "buffer", "nodes", "deep", "uri", "mode", "matrix"]))
     if op == "accessor" and doc.get("accessors"):
