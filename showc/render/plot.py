@@ -7,9 +7,9 @@ outlines).
 from __future__ import annotations
 
 import io
-import os
 from pathlib import Path
 
+from showc.io.atomic import write_bytes
 from showc.model import InputError
 from showc.model.causes import printable
 from showc.render.html import html
@@ -43,14 +43,8 @@ def plot(report: Report, path: str | Path) -> Path:
             buf = io.StringIO()
             fig.savefig(buf, format="svg")
             data = html(report, buf.getvalue()).encode("utf-8")
-    # Atomic: an error or Ctrl-C never leaves half a plot or clobbers the old one.
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    # Atomic: an error, Ctrl-C or SIGTERM never leaves half a plot or clobbers the old one.
+    return write_bytes(path, data)
 
 
 def figure(report: Report):  # noqa: ANN202 - matplotlib figure
