@@ -625,3 +625,22 @@ def test_parse_fuzz_gives_only_input_errors(tmp_path):
             parse_show("\n".join(ls) + "\n", file="f.yaml", base_dir=tmp_path)
         except InputError as e:
             assert "\n" not in str(e) and str(e).isprintable(), repr(str(e))
+
+
+def test_deep_nesting_is_refused_by_the_event_scan_before_composing():
+    """1,500 nested '[' (3 kB) took ~20 s in ruamel's recursive composer before its
+    RecursionError; the iterative event scan now stops at MAX_DEPTH, naming the place."""
+    from showc.parse import parse_show
+
+    text = "show: deep\njunk: " + "[" * 1500 + "]" * 1500 + "\n"
+    t0 = time.process_time()
+    with pytest.raises(InputError, match=r"nested more than 32 levels deep") as e:
+        parse_show(text, file="deep.yaml")
+    assert time.process_time() - t0 < 2.0
+    assert str(e.value).startswith("deep.yaml:2:")
+    ok = (
+        "show: ok\ndrones: 4\nformations:\n  - name: ring\n    at: 20\n    hold: 0\n"
+        "    shape: {circle: {radius: 10}}\n    center: [0, 0, 20]\nland: 40\n"
+        "limits:\n  geofence:\n    polygon: [[-90, -90], [90, -90], [90, 90], [-90, 90]]\n"
+    )
+    assert parse_show(ok, file="ok.yaml").limits.geofence.polygon  # 4 levels are fine

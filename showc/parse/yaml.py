@@ -43,6 +43,9 @@ def read_text(path: Path, file: str) -> str:
         raise InputError(where, f"not UTF-8 text (byte {e.start})") from None
 
 
+MAX_DEPTH = 32
+"""Most nested mappings/sequences a show file may have (a geofence polygon is 4 deep)."""
+
 _NUMBER_LIKE = re.compile(r"[-+]?\.?[0-9]")
 SURROGATE = re.compile("[\ud800-\udfff]")
 
@@ -51,13 +54,29 @@ def scan_events(yaml: YAML, text: str, file: str) -> None:
     """Refuse, before anything is constructed, what a show never needs and what would cost
     or crash later: anchors and aliases (alias bombs, "billion laughs", recursive documents), numbers
     written with more than MAX_NUMBER_CHARS characters (Python refuses to convert integers
-    over 4,300 digits, and big ints cost quadratic time downstream) and text that is not
+    over 4,300 digits, and big ints cost quadratic time downstream), nesting deeper than
+    MAX_DEPTH (the composer recurses once per level) and text that is not
     valid Unicode (lone surrogates from ``"\\ud800"`` escapes cannot be printed or used as
     file names)."""
-    from ruamel.yaml.events import AliasEvent, ScalarEvent
+    from ruamel.yaml.events import (
+        AliasEvent,
+        CollectionEndEvent,
+        CollectionStartEvent,
+        ScalarEvent,
+    )
 
-    for event in yaml.parse(text):
+    depth = 0
+    for event in yaml.parse(text):  # ruamel's parser is iterative: deep nesting is cheap here
         m = event.start_mark
+        if isinstance(event, CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:  # composing it would recurse once per level (seconds)
+                raise InputError(
+                    Location(file, m.line + 1, m.column + 1),
+                    f"YAML nested more than {MAX_DEPTH} levels deep (a show needs about 6)",
+                )
+        elif isinstance(event, CollectionEndEvent):
+            depth -= 1
         if isinstance(event, AliasEvent):
             raise InputError(
                 Location(file, m.line + 1, m.column + 1),
