@@ -312,6 +312,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--npz", metavar="FILE", help="times, positions, colors as NumPy arrays")
     e.add_argument("--extract", metavar="DIR", help="write the show file and assets it carries")
     e.set_defaults(func=cmd_export)
+
+    from showc.commands import register_all  # later subcommands, one module each
+
+    register_all(sub)
     return p
 
 

@@ -28,7 +28,7 @@ STAGES: list[tuple[str, ...]] = [
     ("showc.render",),
     ("showc.preview",),
     ("showc.pipeline", "showc.checking"),
-    ("showc.cli", "showc.__main__", "showc"),
+    ("showc.cli", "showc.commands", "showc.__main__", "showc"),
 ]
 
 # Named exceptions, each with its reason.
