@@ -349,7 +349,7 @@ HOSTILE_YAML = [
 ]
 
 hostile_yaml = st.one_of(
-    st.sampled_from(HOSTILE_YAML),
+    st.sampled_from(HOSTILE_YAML).map(copy.deepcopy),  # lists and dicts get mutated later
     st.integers(-5, 20),
     st.floats(allow_nan=True, allow_infinity=True),
     st.floats(-200, 200),
@@ -639,7 +639,9 @@ def synth_show(draw):
             f["rotate"] = [draw(st.floats(-720, 720)) for _ in range(3)]
         if draw(st.booleans()):
             f["color"] = draw(
-                st.sampled_from(["#fff", "#ff0000", [255, 0, 0], "#f00 ", "blue", [1.5, 0, 0]])
+                st.sampled_from(["#fff", "#ff0000", [255, 0, 0], "#f00 ", "blue", [1.5, 0, 0]]).map(
+                    copy.deepcopy
+                )
             )
         forms.append(f)
         t += hold
@@ -670,9 +672,9 @@ def synth_show(draw):
                 optional={
                     "floor": st.floats(-5, 5),
                     "ceiling": st.floats(1, 200),
-                    "x": st.just([-40.0, 40.0]),
-                    "y": st.just([-40.0, 40.0]),
-                    "polygon": st.just([list(p) for p in pts]),
+                    "x": st.builds(lambda: [-40.0, 40.0]),
+                    "y": st.builds(lambda: [-40.0, 40.0]),
+                    "polygon": st.builds(lambda: [list(p) for p in pts]),
                 },
             )
         )
@@ -1127,7 +1129,7 @@ def _mutate_glb(draw, data: bytes) -> bytes:
                 p["mode"] = draw(st.sampled_from([0, 1, 3, 5, 6, 99]))
     elif op == "matrix":
         doc.setdefault("nodes", [{"mesh": 0}])[0]["matrix"] = draw(
-            st.sampled_from([[1e308] * 16, [0.0] * 16, [float("nan")] * 16, [1] * 15])
+            st.sampled_from([[1e308] * 16, [0.0] * 16, [float("nan")] * 16, [1] * 15]).map(list)
         )
     body = json.dumps(doc).encode()
     body += b" " * (-len(body) % 4)
