@@ -43,6 +43,7 @@ from hypothesis import strategies as st
 
 from tests.fuzz_support import (
     ROOT,
+    RSS_BOUND,
     TIMEOUT,
     Raw,
     Run,
@@ -1683,13 +1684,13 @@ def known_cases() -> list[Path]:
 
 
 def plan_bomb_mcap() -> bytes:
-    """The tiny show's MCAP with a flight plan whose ``times`` member inflates to 1.5 GiB."""
+    """The tiny show's MCAP with a flight plan whose ``times`` member inflates to 0.75 GiB."""
     from showc.export import FLIGHTPLAN_MEDIA_TYPE
 
     model = copy.deepcopy({k: v for k, v in base_mcap().items() if k != "data"})
     for a in model["attachments"]:
         if a[1] == FLIGHTPLAN_MEDIA_TYPE:
-            a[4] = deflate_bomb("times.npy", (int(1.5 * 2**30 / 8),), 1.5)
+            a[4] = deflate_bomb("times.npy", (int(0.75 * 2**30 / 8),), 0.75)
     return write_records(model)
 
 
@@ -1728,7 +1729,8 @@ def _run_known(runner: Runner, folder: Path) -> tuple[Run, list[str], dict]:
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
         run = runner.run(case["argv"], d, timeout=float(case.get("timeout", TIMEOUT)))
-        probs = problems(run, allowed_outputs=set(case.get("allowed", [])))
+        rss = int(case.get("rss_mb", RSS_BOUND >> 20)) << 20
+        probs = problems(run, allowed_outputs=set(case.get("allowed", [])), rss_bound=rss)
         if case.get("extract_dir") and run.rc == 0:
             probs += extract_problems(run, case["extract_dir"])
         _KNOWN_RUNS[folder.name] = (run, probs, case)

@@ -84,10 +84,10 @@ def show_cases() -> list[dict]:
         dict(
             id="show-yaml-deep-flow-nesting",
             argv=CHECK,
-            files=show("show: x\ndrones: " + "[" * 1500 + "]" * 1500 + "\n"),
-            timeout=10,
+            files=show("show: x\ndrones: " + "[" * 1200 + "]" * 1200 + "\n"),
+            timeout=5,
             tolerate=[YAML_PARSE],
-            known=NEW + "cost: a 3 kB show of 1,500 nested '[' takes ~20 s (1,000: 10 s, "
+            known=NEW + "cost: a 2.4 kB show of 1,200 nested '[' takes ~15 s (1,000: 10 s, "
             "4,000: 61 s) in ruamel's scanner/composer before parse._load_yaml reports 'YAML "
             "nested too deeply' (RecursionError); bound the nesting depth before parsing",
         ),
@@ -96,7 +96,7 @@ def show_cases() -> list[dict]:
             argv=CHECK,
             generate={"show.yaml": "long_flow_list_yaml"},
             files={},
-            timeout=8,
+            timeout=6,
             tolerate=[YAML_PARSE],
             known=NEW + "cost: parsing is ~25 kB/s (ruamel round-trip, run twice: "
             "parse._reject_aliases then yaml.load), so the 1 MiB show-file cap admits files "
@@ -183,7 +183,7 @@ def cost_cases() -> list[dict]:
             argv=COMPILE,
             allowed=["out.mcap"],
             files={"show.yaml": far_show(8).encode()},
-            timeout=10,
+            timeout=8,
             tolerate=[
                 r"^show\|compile\|(slow|timeout)\|.*(references|simulate|verify|control)\.py:\w+$"
             ],
@@ -360,7 +360,7 @@ def mcap_cases() -> list[dict]:
             id="mcap-frame-coordinate-3e38",
             argv=check,
             files={"x.mcap": frame_values([(0, 1, 3e38)])},
-            timeout=15,
+            timeout=8,
             known=NEW + "cost: one finite but huge float32 coordinate (y = 3e38 for drone 0 "
             "in one frame of a 4-drone, 132-frame MCAP) makes `check` run for minutes in "
             "verify._separation/_epoch (killed at 40 s); the 'finite' check passes it on",
@@ -369,7 +369,7 @@ def mcap_cases() -> list[dict]:
             id="mcap-frame-coordinates-pm3e38",
             argv=check,
             files={"x.mcap": frame_values([(0, 1, 3e38), (1, 1, -3e38)])},
-            timeout=15,
+            timeout=8,
             known=NEW + "two drones at y = +3e38 and -3e38 in one frame: numpy LinAlgError "
             "'SVD did not converge' from verify._epoch (traceback, exit 1)",
         ),
@@ -396,16 +396,18 @@ def mcap_cases() -> list[dict]:
             argv=check,
             generate={"x.mcap": "plan_bomb_mcap"},
             files={},
+            rss_mb=512,
+            timeout=10,
             tolerate=[r"^mcap\|\w+\|[a-z+-]*(rss|oom|vm-limit)[a-z+-]*(\|.*)?$"],
-            known=ISSUE + "a flight plan NPZ whose 'times' member inflates 1.6 MB -> 1.5 GiB "
-            "(generated at test time: tests/test_fuzz.plan_bomb_mcap): check reaches 1.65 GB "
-            "RSS in export._read (np.load) before it fails with exit 2",
+            known=ISSUE + "a flight plan NPZ whose 'times' member inflates 0.8 MB -> 0.75 GiB "
+            "(generated at test time: tests/test_fuzz.plan_bomb_mcap): check reaches ~0.9 GB "
+            "RSS in export._read (np.load) before it fails with exit 2 (1.5 GiB: 1.65 GB)",
         ),
         dict(
             id="mcap-plan-30k-keyframes",
             argv=check,
             files={"x.mcap": plan_keyframes(30_000)},
-            timeout=10,
+            timeout=6,
             tolerate=[r"^mcap\|check\|(slow|timeout|rss|oom)\|.*verify\.py:\w+$"],
             known=ISSUE + "a flight-plan attachment with many keyframes: 30k keyframes "
             "(0.2 MB MCAP, 4 drones, 132 frames) take 15.6 s in check (verify._schedule, "
