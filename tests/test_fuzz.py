@@ -1242,7 +1242,12 @@ def _pointcloud_class():
 
 
 def write_records(
-    model: dict, *, crcs: bool = True, compression: str = "zstd", chunked: bool = True
+    model: dict,
+    *,
+    crcs: bool = True,
+    compression: str = "zstd",
+    chunked: bool = True,
+    statistics: bool = True,
 ) -> bytes:
     from mcap.writer import CompressionType, Writer
 
@@ -1254,6 +1259,7 @@ def write_records(
         use_chunking=chunked,
         enable_crcs=crcs,
         enable_data_crcs=crcs,
+        use_statistics=statistics,
     )  # fmt: skip
     w.start(profile=model["profile"], library="fuzz")
     sids = {old: w.register_schema(n, e, d) for old, (n, e, d) in model["schemas"].items()}
@@ -1573,6 +1579,7 @@ def mcap_files(draw):
             crcs=kind != "nocrc",
             compression=draw(st.sampled_from(["zstd", "lz4", "none"])),
             chunked=draw(st.booleans()),
+            statistics=draw(st.integers(0, 3)) > 0,
         )
         if kind == "nocrc":
             data = draw(mutate_bytes(data, max_ops=2))

@@ -353,6 +353,12 @@ def mcap_cases() -> list[dict]:
                 a[4] = T._npz(arrays)
         return T.write_records(m)
 
+    def claims(drones: int, frames: int) -> bytes:
+        m = model()
+        meta = next(x for x in m["metadata"] if x[0] == "showc")[1]
+        meta.update(drones=str(drones), frames=str(frames))
+        return T.write_records(m, statistics=False)
+
     extract = ["export", "x.mcap", "--extract", "ex"]
     check = ["check", "x.mcap", "-q"]
     return [
@@ -372,6 +378,16 @@ def mcap_cases() -> list[dict]:
             timeout=8,
             known=NEW + "two drones at y = +3e38 and -3e38 in one frame: numpy LinAlgError "
             "'SVD did not converge' from verify._epoch (traceback, exit 1)",
+        ),
+        dict(
+            id="mcap-metadata-claims-112GiB",
+            argv=check,
+            files={"x.mcap": claims(100_000, 100_000)},
+            known=NEW + "without a statistics record, export._read allocates the "
+            "(frames, drones, 3) arrays the metadata announces (100,000 x 100,000: 112 GiB) "
+            "before reading a single frame; it fails as 'corrupted MCAP file (MemoryError: "
+            "Unable to allocate 112. GiB ...)'. Check the claims against the file size and the "
+            "first message first",
         ),
         dict(
             id="mcap-extract-dot-git",
