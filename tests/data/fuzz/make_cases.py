@@ -274,6 +274,32 @@ def svg_cases() -> list[dict]:
             "transform attribute that svg._check_numbers looks at): ValueError in "
             "shapes/sampling._pieces; check the coordinates after svgelements applies them",
         ),
+        dict(
+            id="svg-huge-coordinate-outline",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={
+                "show.yaml": svg_show("outline"),
+                "d.svg": b'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100"><circle cx="1e300" cy="50" r="40" fill="none" stroke="#00f"/><path d="M10 10 L90 10 L50 90 Z" fill="gold"/></svg>',
+            },
+            known=ISSUE + "the overflow needs no transform: a finite but huge coordinate "
+            "written in the file (circle cx=1e300; path 'M0 0 h1e300 v1e300 z') reaches "
+            "shapes/sampling._pieces / _resample as NaN lengths -> ValueError. Bound the "
+            "flattened coordinates, not only the transform attribute",
+        ),
+        dict(
+            id="svg-denormal-corner-radius-fill",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={
+                "show.yaml": svg_show("fill"),
+                "d.svg": b'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 200 100"><g transform="rotate(15)"><rect width="60" height="30" rx="5" ry="1e-320" fill="#f00"/></g></svg>',
+            },
+            known=NEW + "a rotated rect with corner radii rx=5 ry=1e-320 (denormal), fill "
+            "mode: shapely raises GEOSException 'TopologyException: Iterated noding failed to "
+            "converge' in shapes/drawing.item_region (uncaught, traceback). Catch GEOS errors "
+            "(or snap/clean the rings) there",
+        ),
     ]
 
 
