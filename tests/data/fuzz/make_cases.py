@@ -300,6 +300,22 @@ def svg_cases() -> list[dict]:
             "converge' in shapes/drawing.item_region (uncaught, traceback). Catch GEOS errors "
             "(or snap/clean the rings) there",
         ),
+        dict(
+            id="svg-fill-far-apart-shapes",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={
+                "show.yaml": svg_show("fill"),
+                "d.svg": b'<svg xmlns="http://www.w3.org/2000/svg"><rect width="60" height="30" fill="#f00"/><rect x="1e8" width="60" height="30" fill="#0f0"/></svg>',
+            },
+            timeout=10,
+            tolerate=[r"^svg\|\w+\|[a-z+-]*(oom|rss|vm-limit|timeout)[a-z+-]*(\|.*)?$"],
+            known=NEW + "cost: fill mode with two small filled rects far apart (x = 0 and "
+            "x = 1e8; a 150-byte SVG, 6 drones) builds a hex lattice over the whole bounding "
+            "box in shapes/sampling.hex_lattice: MemoryError under 2 GB. Unbounded it is worse: "
+            "x = 1e7 takes 0.47 GB, x = 1e9 took 24 GB and 60 s before the kernel killed it. "
+            "Bound the lattice by n (or per region) before allocating",
+        ),
     ]
 
 
