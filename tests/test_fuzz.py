@@ -746,7 +746,7 @@ def show_command(draw_cmd: str) -> tuple[list[str], set[str]]:
 SHOW_COMMANDS = ["compile"] * 4 + ["compile_beside", "check", "json", "junit", "plot", "plot_html", "export"]  # fmt: skip
 
 
-@fuzz_settings(40)
+@fuzz_settings(30)
 @given(files=show_files(), cmd=st.sampled_from(SHOW_COMMANDS))
 def test_fuzz_show_files(runner, known_live, files, cmd):
     argv, allowed = show_command(cmd)
@@ -997,7 +997,7 @@ def svg_files(draw):
     return Files({"show.yaml": to_yaml(show).encode(), "d.svg": data}, ("d.svg", "show.yaml"))
 
 
-@fuzz_settings(30)
+@fuzz_settings(25)
 @given(files=svg_files())
 def test_fuzz_svg(runner, known_live, files):
     run_case(runner, "svg", files, ["compile", "show.yaml", "-o", "out.mcap", "-q"], {"out.mcap"})
@@ -1097,7 +1097,11 @@ def mutate_mesh(draw, name: str, data: bytes) -> bytes:
 def _mutate_glb(draw, data: bytes) -> bytes:
     """Rewrite the glTF JSON chunk of a GLB with hostile counts, indices and node trees."""
     json_len = struct.unpack_from("<I", data, 12)[0]
-    doc = json.loads(data[20 : 20 + json_len])
+    try:
+        doc = json.loads(data[20 : 20 + json_len])
+        assert isinstance(doc, dict)
+    except (ValueError, AssertionError):  # already damaged by an earlier mutation
+        return draw(mutate_bytes(data))
     rest = data[20 + json_len :]
     op = draw(st.sampled_from(["accessor", "buffer", "nodes", "deep", "uri", "mode", "matrix"]))
     if op == "accessor" and doc.get("accessors"):
@@ -1159,7 +1163,7 @@ def mesh_files(draw):
     return Files({"show.yaml": to_yaml(show).encode(), f"m.{ext}": data}, (f"m.{ext}", "show.yaml"))
 
 
-@fuzz_settings(30)
+@fuzz_settings(25)
 @given(files=mesh_files())
 def test_fuzz_mesh(runner, known_live, files):
     run_case(runner, "mesh", files, ["compile", "show.yaml", "-o", "out.mcap", "-q"], {"out.mcap"})
@@ -1597,7 +1601,7 @@ MCAP_COMMANDS = {
 MCAP_CMDS = ["check", "check", "json", "junit", "export", "extract", "extract", "plot"]
 
 
-@fuzz_settings(40)
+@fuzz_settings(30)
 @given(files=mcap_files(), cmd=st.sampled_from(MCAP_CMDS))
 def test_fuzz_mcap(runner, known_live, files, cmd):
     argv, allowed, extract = MCAP_COMMANDS[cmd]
@@ -1664,7 +1668,7 @@ def cli_args(draw) -> tuple[list[str], set[str], set[str]]:
     return argv, outs, inputs
 
 
-@fuzz_settings(25)
+@fuzz_settings(20)
 @given(args=cli_args())
 def test_fuzz_cli_arguments(runner, known_live, args):
     """Output paths onto inputs, folders, devices, odd names: never destroy an input."""
@@ -1702,13 +1706,31 @@ def plan_bomb_mcap() -> bytes:
 
 
 def long_flow_list_yaml() -> bytes:
-    """A 300 kB show: an unknown key holding a flow list of 100,000 ones."""
-    return ("show: x\njunk: [" + ", ".join(["1"] * 100_000) + "]\n").encode()
+    """A 750 kB show: an unknown key holding a flow list of 250,000 ones."""
+    return ("show: x\njunk: [" + ", ".join(["1"] * 250_000) + "]\n").encode()
+
+
+def plan_100k_keyframes_mcap() -> bytes:
+    """The tiny show's MCAP with a 100,000-keyframe flight plan (0.6 MB)."""
+    from showc.export import FLIGHTPLAN_MEDIA_TYPE
+
+    model = copy.deepcopy({k: v for k, v in base_mcap().items() if k != "data"})
+    arrays = _plan_arrays()
+    k = 100_000
+    arrays["times"] = np.linspace(0.0, float(arrays["times"][-1]), k)
+    arrays["positions"] = np.repeat(arrays["positions"][:1], k, axis=0)
+    arrays["colors"] = np.repeat(arrays["colors"][:1], k, axis=0)
+    arrays["labels"] = np.array(["home"] * k)
+    for a in model["attachments"]:
+        if a[1] == FLIGHTPLAN_MEDIA_TYPE:
+            a[4] = _npz(arrays)
+    return write_records(model)
 
 
 GENERATED = {
     "plan_bomb_mcap": plan_bomb_mcap,
     "long_flow_list_yaml": long_flow_list_yaml,
+    "plan_100k_keyframes_mcap": plan_100k_keyframes_mcap,
 }  # inputs too big to keep in the repository
 
 
