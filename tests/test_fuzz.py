@@ -1,10 +1,16 @@
 """Fuzz campaign: hostile show files, SVGs, meshes and MCAPs through the real CLI.
 
-Every example writes its files into a fresh folder and runs ``showc compile|check|export``
-in a separate process (see :mod:`tests.fuzz_support`) under a 2 GB address-space limit and
-a wall-clock timeout, then asserts: exit code 0, 1 or 2; no traceback; finished in time and
-below the memory bound; no temporary or partial file left behind (exit 2 writes nothing);
-``export --extract`` writes only plain files inside its folder.
+Families: show files (mutated bundled/seed shows and synthetic small ones), SVGs (seed
+drawings + attribute, structure, prolog and byte mutations), meshes (OBJ/OFF/PLY/STL/GLB
+written by trimesh, then number, line, count, glTF-JSON and byte mutations), MCAPs (a tiny
+show compiled once, then byte flips, truncations and records rewritten with the mcap
+writer: hostile metadata, attachments, flight plans, frames) and CLI arguments (outputs onto
+inputs, folders, devices). Every example writes its files into a fresh folder and runs
+``showc compile|check|export`` in a separate process (see :mod:`tests.fuzz_support`) under a
+2 GB address-space limit and a 20 s wall-clock timeout, then asserts: exit code 0, 1 or 2;
+no traceback; no MemoryError and peak RSS under 1.5 GB; finished in time; no temporary or
+partial file left behind (exit 2 writes nothing); inputs unchanged; ``export --extract``
+writes no dot-file or dot-folder.
 
 CI runs a small deterministic budget (``derandomize``). A long local campaign:
 
@@ -12,13 +18,16 @@ CI runs a small deterministic budget (``derandomize``). A long local campaign:
 
 ``SHOWC_FUZZ_COLLECT=DIR`` records every failure (one folder per distinct signature with
 the smallest reproducer, the command and the output) instead of stopping at the first;
-``SHOWC_FUZZ_SEED`` varies the examples; ``SHOWC_FUZZ_EXEC=1`` runs ``python -m showc.cli``
-itself instead of forked children.
+``SHOWC_FUZZ_SEED=N`` picks other (reproducible) examples; ``SHOWC_FUZZ_EXEC=1`` runs
+``python -m showc.cli`` itself instead of forked children; ``SHOWC_FUZZ_DEEP`` caps the
+nesting of the deepest YAML values (the known-slow ones); ``SHOWC_FUZZ_TIMEOUT``,
+``SHOWC_FUZZ_MEM_MB``, ``SHOWC_FUZZ_RSS_MB`` change the limits.
 
 Failures already known and being fixed have a reproducer under ``tests/data/fuzz/`` (one
 folder each: the files and ``case.json`` with the command). Those tests are
-``xfail(strict=True)``: once fixed they XPASS and the marker must go. While a reproducer
-still fails, the campaign tolerates failures with exactly its signature (and only those).
+``xfail(strict=True)``: once fixed they XPASS and the ``known`` entry must go (see
+tests/data/fuzz/make_cases.py). While a reproducer still fails, the campaign tolerates
+failures with its signature (and the patterns its case lists), and only those.
 """
 
 from __future__ import annotations
