@@ -466,7 +466,8 @@ def problems(
         out.append(f"timeout: still running after {run.wall:.1f} s (killed)")
     elif time_bound is not None and run.wall > time_bound:
         out.append(f"slow: {run.wall:.1f} s > {time_bound:g} s")
-    dumping = run.stderr.rstrip().endswith(("File", "(most recent call first):"))
+    last = run.stderr.rstrip().rsplit("\n", 1)[-1].strip()
+    dumping = last.startswith(("File", "Thread ")) or last.endswith("(most recent call first):")
     if run.signal == signal.SIGSEGV and "Timeout (" in run.stderr and dumping:
         # faulthandler's timed stack dump can crash the process it dumps: a slow run
         out.append(f"slow: {run.wall:.1f} s (crashed while dumping its stack)")

@@ -249,6 +249,15 @@ def svg_show(mode: str) -> bytes:
     ).encode()
 
 
+def use_chain(levels: int, fan: int) -> str:
+    defs = '<rect id="u0" width="1" height="1" fill="#fff"/>'
+    for k in range(1, levels + 1):
+        defs += f'<g id="u{k}">' + f'<use href="#u{k - 1}" x="{k}"/>' * fan + "</g>"
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg"><defs>{defs}</defs><use href="#u{levels}"/></svg>'
+    )
+
+
 def svg_cases() -> list[dict]:
     tri = '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100"><path d="M10 10 L90 10 L50 90 Z" fill="gold" {}/></svg>'
     return [
@@ -300,6 +309,20 @@ def svg_cases() -> list[dict]:
             "mode: shapely raises GEOSException 'TopologyException: Iterated noding failed to "
             "converge' in shapes/drawing.item_region (uncaught, traceback). Catch GEOS errors "
             "(or snap/clean the rings) there",
+        ),
+        dict(
+            id="svg-use-chain-under-the-cap",
+            argv=COMPILE,
+            allowed=["out.mcap"],
+            files={"show.yaml": svg_show("outline"), "d.svg": use_chain(5, 8).encode()},
+            timeout=8,
+            rss_mb=320,
+            tolerate=[r"^svg\|\w+\|[a-z+-]*(timeout|slow|rss)[a-z+-]*(\|.*)?$"],
+            known=NEW + "cost: a 1.1 kB SVG whose <use> chain (5 levels x 8) expands to "
+            "32,768 rects passes the 200,000-element expansion cap, then svgelements parses "
+            "and reifies them all (11.4 s, 425 MB) before load_items counts path segments and "
+            "refuses 'over 100000 path segments'. Count segments (or use a much lower element "
+            "cap) in svg._check_expansion, before svgelements runs",
         ),
         dict(
             id="svg-fill-far-apart-shapes",
