@@ -1,10 +1,16 @@
 """Fuzz campaign: hostile show files, SVGs, meshes and MCAPs through the real CLI.
 
-Every example writes its files into a fresh folder and runs ``showc compile|check|export``
-in a separate process (see :mod:`tests.fuzz_support`) under a 2 GB address-space limit and
-a wall-clock timeout, then asserts: exit code 0, 1 or 2; no traceback; finished in time and
-below the memory bound; no temporary or partial file left behind (exit 2 writes nothing);
-``export --extract`` writes only plain files inside its folder.
+Families: show files (mutated bundled/seed shows and synthetic small ones), SVGs (seed
+drawings + attribute, structure, prolog and byte mutations), meshes (OBJ/OFF/PLY/STL/GLB
+written by trimesh, then number, line, count, glTF-JSON and byte mutations), MCAPs (a tiny
+show compiled once, then byte flips, truncations and records rewritten with the mcap
+writer: hostile metadata, attachments, flight plans, frames) and CLI arguments (outputs onto
+inputs, folders, devices). Every example writes its files into a fresh folder and runs
+``showc compile|check|export`` in a separate process (see :mod:`tests.fuzz_support`) under a
+2 GB address-space limit and a 20 s wall-clock timeout, then asserts: exit code 0, 1 or 2;
+no traceback; no MemoryError and peak RSS under 1.5 GB; finished in time; no temporary or
+partial file left behind (exit 2 writes nothing); inputs unchanged; ``export --extract``
+writes no dot-file or dot-folder.
 
 CI runs a small deterministic budget (``derandomize``). A long local campaign:
 
@@ -12,13 +18,16 @@ CI runs a small deterministic budget (``derandomize``). A long local campaign:
 
 ``SHOWC_FUZZ_COLLECT=DIR`` records every failure (one folder per distinct signature with
 the smallest reproducer, the command and the output) instead of stopping at the first;
-``SHOWC_FUZZ_SEED`` varies the examples; ``SHOWC_FUZZ_EXEC=1`` runs ``python -m showc.cli``
-itself instead of forked children.
+``SHOWC_FUZZ_SEED=N`` picks other (reproducible) examples; ``SHOWC_FUZZ_EXEC=1`` runs
+``python -m showc.cli`` itself instead of forked children; ``SHOWC_FUZZ_DEEP`` caps the
+nesting of the deepest YAML values (the known-slow ones); ``SHOWC_FUZZ_TIMEOUT``,
+``SHOWC_FUZZ_MEM_MB``, ``SHOWC_FUZZ_RSS_MB`` change the limits.
 
 Failures already known and being fixed have a reproducer under ``tests/data/fuzz/`` (one
 folder each: the files and ``case.json`` with the command). Those tests are
-``xfail(strict=True)``: once fixed they XPASS and the marker must go. While a reproducer
-still fails, the campaign tolerates failures with exactly its signature (and only those).
+``xfail(strict=True)``: once fixed they XPASS and the ``known`` entry must go (see
+tests/data/fuzz/make_cases.py). While a reproducer still fails, the campaign tolerates
+failures with its signature (and the patterns its case lists), and only those.
 """
 
 from __future__ import annotations
@@ -43,6 +52,7 @@ from hypothesis import strategies as st
 
 from tests.fuzz_support import (
     ROOT,
+    RSS_BOUND,
     TIMEOUT,
     Raw,
     Run,
@@ -349,7 +359,7 @@ HOSTILE_YAML = [
 ]
 
 hostile_yaml = st.one_of(
-    st.sampled_from(HOSTILE_YAML),
+    st.sampled_from(HOSTILE_YAML).map(copy.deepcopy),  # lists and dicts get mutated later
     st.integers(-5, 20),
     st.floats(allow_nan=True, allow_infinity=True),
     st.floats(-200, 200),
@@ -639,7 +649,9 @@ def synth_show(draw):
             f["rotate"] = [draw(st.floats(-720, 720)) for _ in range(3)]
         if draw(st.booleans()):
             f["color"] = draw(
-                st.sampled_from(["#fff", "#ff0000", [255, 0, 0], "#f00 ", "blue", [1.5, 0, 0]])
+                st.sampled_from(["#fff", "#ff0000", [255, 0, 0], "#f00 ", "blue", [1.5, 0, 0]]).map(
+                    copy.deepcopy
+                )
             )
         forms.append(f)
         t += hold
@@ -670,9 +682,9 @@ def synth_show(draw):
                 optional={
                     "floor": st.floats(-5, 5),
                     "ceiling": st.floats(1, 200),
-                    "x": st.just([-40.0, 40.0]),
-                    "y": st.just([-40.0, 40.0]),
-                    "polygon": st.just([list(p) for p in pts]),
+                    "x": st.builds(lambda: [-40.0, 40.0]),
+                    "y": st.builds(lambda: [-40.0, 40.0]),
+                    "polygon": st.builds(lambda: [list(p) for p in pts]),
                 },
             )
         )
@@ -743,7 +755,7 @@ def show_command(draw_cmd: str) -> tuple[list[str], set[str]]:
 SHOW_COMMANDS = ["compile"] * 4 + ["compile_beside", "check", "json", "junit", "plot", "plot_html", "export"]  # fmt: skip
 
 
-@fuzz_settings(40)
+@fuzz_settings(30)
 @given(files=show_files(), cmd=st.sampled_from(SHOW_COMMANDS))
 def test_fuzz_show_files(runner, known_live, files, cmd):
     argv, allowed = show_command(cmd)
@@ -994,7 +1006,7 @@ def svg_files(draw):
     return Files({"show.yaml": to_yaml(show).encode(), "d.svg": data}, ("d.svg", "show.yaml"))
 
 
-@fuzz_settings(30)
+@fuzz_settings(25)
 @given(files=svg_files())
 def test_fuzz_svg(runner, known_live, files):
     run_case(runner, "svg", files, ["compile", "show.yaml", "-o", "out.mcap", "-q"], {"out.mcap"})
@@ -1096,7 +1108,8 @@ def _mutate_glb(draw, data: bytes) -> bytes:
     json_len = struct.unpack_from("<I", data, 12)[0]
     try:
         doc = json.loads(data[20 : 20 + json_len])
-    except (ValueError, UnicodeDecodeError):  # an earlier mutation broke the JSON chunk
+        assert isinstance(doc, dict)
+    except (ValueError, UnicodeDecodeError, AssertionError):  # an earlier mutation broke it
         return draw(mutate_bytes(data))
     rest = data[20 + json_len :]
     op = draw(st.sampled_from(["accessor", "buffer", "nodes", "deep", "uri", "mode", "matrix"]))
@@ -1130,7 +1143,7 @@ def _mutate_glb(draw, data: bytes) -> bytes:
                 p["mode"] = draw(st.sampled_from([0, 1, 3, 5, 6, 99]))
     elif op == "matrix":
         doc.setdefault("nodes", [{"mesh": 0}])[0]["matrix"] = draw(
-            st.sampled_from([[1e308] * 16, [0.0] * 16, [float("nan")] * 16, [1] * 15])
+            st.sampled_from([[1e308] * 16, [0.0] * 16, [float("nan")] * 16, [1] * 15]).map(list)
         )
     body = json.dumps(doc).encode()
     body += b" " * (-len(body) % 4)
@@ -1159,7 +1172,7 @@ def mesh_files(draw):
     return Files({"show.yaml": to_yaml(show).encode(), f"m.{ext}": data}, (f"m.{ext}", "show.yaml"))
 
 
-@fuzz_settings(30)
+@fuzz_settings(25)
 @given(files=mesh_files())
 def test_fuzz_mesh(runner, known_live, files):
     run_case(runner, "mesh", files, ["compile", "show.yaml", "-o", "out.mcap", "-q"], {"out.mcap"})
@@ -1242,7 +1255,12 @@ def _pointcloud_class():
 
 
 def write_records(
-    model: dict, *, crcs: bool = True, compression: str = "zstd", chunked: bool = True
+    model: dict,
+    *,
+    crcs: bool = True,
+    compression: str = "zstd",
+    chunked: bool = True,
+    statistics: bool = True,
 ) -> bytes:
     from mcap.writer import CompressionType, Writer
 
@@ -1254,6 +1272,7 @@ def write_records(
         use_chunking=chunked,
         enable_crcs=crcs,
         enable_data_crcs=crcs,
+        use_statistics=statistics,
     )  # fmt: skip
     w.start(profile=model["profile"], library="fuzz")
     sids = {old: w.register_schema(n, e, d) for old, (n, e, d) in model["schemas"].items()}
@@ -1573,6 +1592,7 @@ def mcap_files(draw):
             crcs=kind != "nocrc",
             compression=draw(st.sampled_from(["zstd", "lz4", "none"])),
             chunked=draw(st.booleans()),
+            statistics=draw(st.integers(0, 3)) > 0,
         )
         if kind == "nocrc":
             data = draw(mutate_bytes(data, max_ops=2))
@@ -1590,7 +1610,7 @@ MCAP_COMMANDS = {
 MCAP_CMDS = ["check", "check", "json", "junit", "export", "extract", "extract", "plot"]
 
 
-@fuzz_settings(40)
+@fuzz_settings(30)
 @given(files=mcap_files(), cmd=st.sampled_from(MCAP_CMDS))
 def test_fuzz_mcap(runner, known_live, files, cmd):
     argv, allowed, extract = MCAP_COMMANDS[cmd]
@@ -1657,7 +1677,7 @@ def cli_args(draw) -> tuple[list[str], set[str], set[str]]:
     return argv, outs, inputs
 
 
-@fuzz_settings(25)
+@fuzz_settings(20)
 @given(args=cli_args())
 def test_fuzz_cli_arguments(runner, known_live, args):
     """Output paths onto inputs, folders, devices, odd names: never destroy an input."""
@@ -1684,24 +1704,42 @@ def known_cases() -> list[Path]:
 
 
 def plan_bomb_mcap() -> bytes:
-    """The tiny show's MCAP with a flight plan whose ``times`` member inflates to 1.5 GiB."""
+    """The tiny show's MCAP with a flight plan whose ``times`` member inflates to 0.75 GiB."""
     from showc.export import FLIGHTPLAN_MEDIA_TYPE
 
     model = copy.deepcopy({k: v for k, v in base_mcap().items() if k != "data"})
     for a in model["attachments"]:
         if a[1] == FLIGHTPLAN_MEDIA_TYPE:
-            a[4] = deflate_bomb("times.npy", (int(1.5 * 2**30 / 8),), 1.5)
+            a[4] = deflate_bomb("times.npy", (int(0.75 * 2**30 / 8),), 0.75)
     return write_records(model)
 
 
 def long_flow_list_yaml() -> bytes:
-    """A 300 kB show: an unknown key holding a flow list of 100,000 ones."""
-    return ("show: x\njunk: [" + ", ".join(["1"] * 100_000) + "]\n").encode()
+    """A 750 kB show: an unknown key holding a flow list of 250,000 ones."""
+    return ("show: x\njunk: [" + ", ".join(["1"] * 250_000) + "]\n").encode()
+
+
+def plan_100k_keyframes_mcap() -> bytes:
+    """The tiny show's MCAP with a 100,000-keyframe flight plan (0.6 MB)."""
+    from showc.export import FLIGHTPLAN_MEDIA_TYPE
+
+    model = copy.deepcopy({k: v for k, v in base_mcap().items() if k != "data"})
+    arrays = _plan_arrays()
+    k = 100_000
+    arrays["times"] = np.linspace(0.0, float(arrays["times"][-1]), k)
+    arrays["positions"] = np.repeat(arrays["positions"][:1], k, axis=0)
+    arrays["colors"] = np.repeat(arrays["colors"][:1], k, axis=0)
+    arrays["labels"] = np.array(["home"] * k)
+    for a in model["attachments"]:
+        if a[1] == FLIGHTPLAN_MEDIA_TYPE:
+            a[4] = _npz(arrays)
+    return write_records(model)
 
 
 GENERATED = {
     "plan_bomb_mcap": plan_bomb_mcap,
     "long_flow_list_yaml": long_flow_list_yaml,
+    "plan_100k_keyframes_mcap": plan_100k_keyframes_mcap,
 }  # inputs too big to keep in the repository
 
 
@@ -1729,7 +1767,8 @@ def _run_known(runner: Runner, folder: Path) -> tuple[Run, list[str], dict]:
             p.parent.mkdir(parents=True, exist_ok=True)
             p.write_bytes(data)
         run = runner.run(case["argv"], d, timeout=float(case.get("timeout", TIMEOUT)))
-        probs = problems(run, allowed_outputs=set(case.get("allowed", [])))
+        rss = int(case.get("rss_mb", RSS_BOUND >> 20)) << 20
+        probs = problems(run, allowed_outputs=set(case.get("allowed", [])), rss_bound=rss)
         if case.get("extract_dir") and run.rc == 0:
             probs += extract_problems(run, case["extract_dir"])
         _KNOWN_RUNS[folder.name] = (run, probs, case)

@@ -112,6 +112,33 @@ class Formation:
 
 
 @dataclass(frozen=True)
+class Cue:
+    """A named moment of the show (``cues:``), s from show start."""
+
+    name: str
+    time: float
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
+class Music:
+    """The show's soundtrack (``music:``) and its beat grid.
+
+    ``file`` is the audio file, absolute and inside the show's folder. Show time t plays
+    the track at ``t + offset`` s. ``beats`` (B,) float64 holds beat times in show seconds,
+    increasing (from ``bpm``/``first_beat`` or detected from the track); ``beats_per_bar``
+    groups them into bars (bar 1 starts at beat 1, ``beats[0]``).
+    """
+
+    file: Path
+    offset: float = 0.0
+    bpm: float | None = None
+    beats: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    beats_per_bar: int = 4
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
 class Show:
     """A validated show file."""
 
@@ -127,6 +154,8 @@ class Show:
     controller: ControllerParams = ControllerParams()
     path: Path | None = None  # the show file, if it came from one
     assets: tuple[Path, ...] = ()  # every asset file the show uses (absolute)
+    music: Music | None = None  # the soundtrack, if the show has one
+    cues: tuple[Cue, ...] = ()  # named moments, in time order
 
     @property
     def base_dir(self) -> Path:
