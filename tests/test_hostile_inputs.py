@@ -644,3 +644,33 @@ def test_deep_nesting_is_refused_by_the_event_scan_before_composing():
         "limits:\n  geofence:\n    polygon: [[-90, -90], [90, -90], [90, 90], [-90, 90]]\n"
     )
     assert parse_show(ok, file="ok.yaml").limits.geofence.polygon  # 4 levels are fine
+
+
+def test_too_many_yaml_values_are_refused_by_the_event_scan():
+    """A 750 kB flow list took 25 s (ruamel round-trip, twice) to report 'unknown key'; the
+    scan now stops at MAX_YAML_VALUES events, at the place where the budget ran out, and a
+    long comment is skipped by the scan's safe parser (the round-trip one took 14 s on 1 MB)."""
+    from showc.parse import parse_show
+    from showc.parse.yaml import MAX_YAML_VALUES
+
+    text = "show: big\njunk: [" + ", ".join(["1"] * (MAX_YAML_VALUES + 5)) + "]\n"
+    with pytest.raises(InputError, match=r"more than 20,000 YAML values") as e:
+        parse_show(text, file="big.yaml")
+    line, col = str(e.value).split(":")[1:3]
+    assert line == "2" and int(col) > 6 * 3 * 1000  # inside the list, not at its start
+    polygon = ", ".join(f"[{x}, {y}]" for x, y in [(-90, -90), (90, -90), (90, 90)] * 300)
+    ok = (
+        "show: ok\ndrones: 4\nformations:\n  - name: ring\n    at: 20\n    hold: 0\n"
+        "    shape: {circle: {radius: 10}}\n    center: [0, 0, 20]\nland: 40\n"
+        f"# {'a long comment ' * 10_000}\nlimits:\n  geofence:\n    polygon: [{polygon}]\n"
+    )
+    assert len(parse_show(ok, file="ok.yaml").limits.geofence.polygon) == 900
+
+
+def test_show_files_over_256_kib_are_refused_before_reading(tmp_path):
+    from showc.parse import MAX_SHOW_BYTES, load_show
+
+    big = tmp_path / "big.yaml"
+    big.write_bytes(b"show: x\n" + b"#" * MAX_SHOW_BYTES)
+    with pytest.raises(InputError, match=r"a show file must be under 262144"):
+        load_show(big)

@@ -20,8 +20,14 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from showc.model import InputError, Location, escaped
 
-MAX_SHOW_BYTES = 1 << 20  # a show file is text written by a person; 1 MiB is generous
+MAX_SHOW_BYTES = 1 << 18
+"""A show file is text written by a person: 256 KiB is generous (the bundled ones are under
+2 kB). ruamel's round-trip loader reads about 20-30k YAML values or 200 kB of comments per
+second, so this cap and :data:`MAX_YAML_VALUES` keep any file to about a second."""
 MAX_NUMBER_CHARS = 100  # a number written with more characters is a typo (or an attack)
+MAX_YAML_VALUES = 20_000
+"""Most YAML events (scalars, collection starts and ends) a show file may hold: a show of
+50 formations needs about 1,500; a 4,000-vertex geofence polygon about 16,000."""
 
 
 def read_text(path: Path, file: str) -> str:
@@ -50,14 +56,18 @@ _NUMBER_LIKE = re.compile(r"[-+]?\.?[0-9]")
 SURROGATE = re.compile("[\ud800-\udfff]")
 
 
-def scan_events(yaml: YAML, text: str, file: str) -> None:
+def scan_events(text: str, file: str) -> None:
     """Refuse, before anything is constructed, what a show never needs and what would cost
     or crash later: anchors and aliases (alias bombs, "billion laughs", recursive documents), numbers
     written with more than MAX_NUMBER_CHARS characters (Python refuses to convert integers
     over 4,300 digits, and big ints cost quadratic time downstream), nesting deeper than
     MAX_DEPTH (the composer recurses once per level) and text that is not
     valid Unicode (lone surrogates from ``"\\ud800"`` escapes cannot be printed or used as
-    file names)."""
+    file names), and more than MAX_YAML_VALUES events (the round-trip load that follows
+    costs ~50 us per value).
+
+    The scan uses ruamel's safe parser, which skips comments: the round-trip parser keeps
+    them and is superlinear on long comment lines (a 1 MB comment: 14 s)."""
     from ruamel.yaml.events import (
         AliasEvent,
         CollectionEndEvent,
@@ -66,8 +76,15 @@ def scan_events(yaml: YAML, text: str, file: str) -> None:
     )
 
     depth = 0
-    for event in yaml.parse(text):  # ruamel's parser is iterative: deep nesting is cheap here
+    events = YAML(typ="safe", pure=True).parse(text)  # iterative: deep nesting is cheap here
+    for count, event in enumerate(events):
         m = event.start_mark
+        if count >= MAX_YAML_VALUES:
+            raise InputError(
+                Location(file, m.line + 1, m.column + 1),
+                f"more than {MAX_YAML_VALUES:,} YAML values; a show file needs far fewer "
+                "(simplify long lists such as geofence polygons)",
+            )
         if isinstance(event, CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:  # composing it would recurse once per level (seconds)
@@ -116,7 +133,7 @@ def load_yaml(text: str, file: str) -> Any:
     yaml = YAML(typ="rt")
     yaml.allow_duplicate_keys = False
     try:
-        scan_events(yaml, text, file)
+        scan_events(text, file)
         return yaml.load(text)
     except RecursionError:
         raise InputError(Location(file, 1, 1), "YAML nested too deeply") from None
