@@ -148,3 +148,42 @@ def test_chromium_renders_the_drones():
                 assert not preview.playing
             finally:
                 preview.close()
+
+
+RING_RGB = (255, 32, 0)  # shows/hello.yaml's first formation, "#ff2000"
+# The 3D view without viser's panel (right) and its software-WebGL notice (top left,
+# orange): x from 320 to 940 px of the 1280 px page.
+SCENE_X = slice(320, 940)
+
+
+def ring_pixels(img: np.ndarray) -> np.ndarray:
+    """(H, 620) bool: pixels of the scene (``SCENE_X``) in the ring's red."""
+    return colour_mask(img[:, SCENE_X], RING_RGB, 60)
+
+
+def test_first_view_of_hello_shows_lit_drones():
+    """Issue 16: the preview used to open at t = 0 (64 drones in standby grey on the
+    ground, no lit drone in a screenshot). It now opens in the ring's hold, framed by the
+    audience camera; going back to t = 0 removes every ring-red pixel (the control)."""
+    from showc.pipeline import compile_show
+
+    show = compile_show(Path(__file__).parent.parent / "shows" / "hello.yaml")
+    with viser_server() as server:
+        preview = Preview(show, server, settings=PreviewSettings(stars=200))
+        assert 20.0 <= preview.time <= 24.0 and preview.formation == "ring"
+        with browser_page(f"http://127.0.0.1:{server.get_port()}") as page:
+            first = wait_for_pixels(page, lambda im: ring_pixels(im).sum() > 64)
+            if os.environ.get("SHOWC_PREVIEW_SCREENSHOT"):
+                Path(os.environ["SHOWC_PREVIEW_SCREENSHOT"]).with_suffix(".hello.png").write_bytes(
+                    page.screenshot()
+                )
+            lit = ring_pixels(first)
+            assert lit.sum() > 64, lit.sum()  # 64 drones, each several pixels wide
+            ys, xs = np.nonzero(lit)
+            xs = xs + SCENE_X.start
+            # Framed: the ring (40 m across) is drawn whole, a fair part of the view wide.
+            assert xs.max() - xs.min() > 0.2 * VIEW["width"], (xs.min(), xs.max())
+            assert ys.max() - ys.min() > 0.3 * VIEW["height"], (ys.min(), ys.max())
+            preview.set_time(0.0)
+            home = wait_for_pixels(page, lambda im: ring_pixels(im).sum() == 0)
+            assert ring_pixels(home).sum() == 0

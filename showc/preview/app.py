@@ -28,6 +28,7 @@ from showc.preview.timeline import (
     formation_names,
     formation_time,
     frame_at,
+    opening_time,
     trail_times,
 )
 
@@ -87,7 +88,9 @@ class Preview:
             self.drone_size = default_drone_size(self.camera.span, spacing)
         self._build_scene()
         self._build_panel()
-        self.set_time(self._playback.time)
+        # Open where the show is visible (t = 0 is every drone in standby on the ground).
+        opening = settings.open_at
+        self.set_time(opening_time(self.plan, self.times) if opening is None else opening)
 
     def _build_scene(self) -> None:
         plan, s = self.plan, self.settings

@@ -18,6 +18,9 @@ class PreviewSettings:
     ``trail_seconds`` / ``trail_samples``: length of the optional trails in s and how many
     segments each has (fewer for big fleets, at most ``TRAIL_SEGMENT_BUDGET`` in all).
     ``stars``: faint stars in the sky. ``loop``: playback wraps at the end.
+    ``open_at``: the show time s the preview opens at (None: the middle of the first
+    formation's hold, :func:`showc.preview.timeline.opening_time`, so the first view shows
+    the lit formation rather than drones in standby on the ground).
     """
 
     fps: float = 30.0
@@ -27,6 +30,7 @@ class PreviewSettings:
     trail_samples: int = 12
     stars: int = 600
     loop: bool = True
+    open_at: float | None = None
 
 
 DEFAULT_SETTINGS = PreviewSettings()

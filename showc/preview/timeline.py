@@ -19,6 +19,7 @@ __all__ = [
     "frame_at",
     "frame_index",
     "led_rgb",
+    "opening_time",
     "trail_times",
 ]
 
@@ -113,3 +114,23 @@ def finding_time(f: Finding) -> float | None:
     if f.end is not None and f.end >= f.time:
         return 0.5 * (f.time + f.end)
     return float(f.time)
+
+
+def opening_time(plan: FlightPlan | None, times: np.ndarray) -> float:
+    """Where the preview opens, s: a moment the show is visible.
+
+    The middle of the first formation's hold (two consecutive keyframes at the same
+    positions, after the first keyframe: the home grid, lit only in standby), else the
+    first formation keyframe (the second keyframe), else the first frame of ``times``
+    (T,) s. Clamped to the frames.
+    """
+    t0, t1 = float(times[0]), float(times[-1])
+    if plan is None or len(plan.times) < 3:
+        return t0
+    kt = np.asarray(plan.times, dtype=np.float64)
+    at = float(kt[1])
+    for k in range(1, len(kt) - 2):  # keyframes, not drones: a show has a few dozen
+        if kt[k + 1] > kt[k] and np.array_equal(plan.positions[k], plan.positions[k + 1]):
+            at = 0.5 * float(kt[k] + kt[k + 1])
+            break
+    return min(max(at, t0), t1)
