@@ -1,7 +1,7 @@
 """An MCAP's attachments: the show file and its assets, collected and safely extracted.
 
-The writer attaches the show file and every asset it uses, named relative to the show's
-folder (:func:`collect`), so ``showc export --extract DIR`` gives a folder that compiles
+The writer attaches the show file and every asset it uses, and the soundtrack (``music:``,
+at most ``MAX_AUDIO_BYTES``), named relative to the show's folder (:func:`collect`), so ``showc export --extract DIR`` gives a folder that compiles
 again. An MCAP names its attachments itself, so extraction must not trust the names:
 ``.git/config`` would make the next ``git status`` in DIR run the file's commands,
 ``conftest.py`` would run under pytest, ``../x`` or a symbolic link would write outside DIR.
@@ -36,7 +36,13 @@ MEDIA_TYPES = {
     ".json": "application/json",
     ".txt": "text/plain",
     ".csv": "text/csv",
+    ".wav": "audio/wav",
+    ".flac": "audio/flac",
+    ".ogg": "audio/ogg",
+    ".mp3": "audio/mpeg",
 }
+AUDIO_SUFFIXES = (".wav", ".flac", ".ogg", ".mp3")
+MAX_AUDIO_BYTES = 64 << 20  # a 6-minute WAV at 44.1 kHz stereo; an MP3 of hours
 
 
 def media_type(name: str) -> str:
@@ -44,25 +50,55 @@ def media_type(name: str) -> str:
     return MEDIA_TYPES.get(Path(name).suffix.lower(), "application/octet-stream")
 
 
+def attachment_name(show: Show, file: str | os.PathLike[str]) -> str:
+    """The attachment name of ``file``, one of ``show``'s files: relative to the show's
+    folder (a file outside it: its file name)."""
+    base = Path(show.path).resolve().parent if show.path else Path.cwd()
+    path = Path(file).resolve()
+    try:
+        return path.relative_to(base).as_posix()
+    except ValueError:
+        return path.name
+
+
+def check_audio(file: str | os.PathLike[str]) -> int:
+    """The size in bytes of the audio file ``file``; ``InputError`` unless it is a readable
+    file with an audio suffix (``AUDIO_SUFFIXES``) of at most ``MAX_AUDIO_BYTES``, checked
+    before it is read."""
+    path = Path(file)
+    if path.suffix.lower() not in AUDIO_SUFFIXES:
+        raise InputError(str(path), f"music must be one of {', '.join(AUDIO_SUFFIXES)}")
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise InputError(str(path), f"cannot attach: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(str(path), "music is not a regular file")
+    if st.st_size > MAX_AUDIO_BYTES:
+        raise InputError(
+            str(path),
+            f"music is {st.st_size / 2**20:.0f} MiB; at most {MAX_AUDIO_BYTES >> 20} MiB is "
+            "attached (compress it, e.g. to MP3 or OGG)",
+        )
+    return int(st.st_size)
+
+
 def collect(show: Show | None) -> tuple[str | None, list[tuple[str, bytes]]]:
     """``(show-file attachment name or None, [(name, bytes)] sorted by name)`` for the show
-    file and its assets; names relative to the show's folder (an asset outside it: its
-    file name). ``InputError`` when one cannot be read."""
+    file, its assets and its music; names from :func:`attachment_name`. ``InputError``
+    when one cannot be read (or the music is too large, :func:`check_audio`)."""
     if show is None:
         return None, []
-    base = Path(show.path).resolve().parent if show.path else Path.cwd()
     files: dict[str, Path] = {}
     source_name = None
     if show.path is not None:
         source_name = Path(show.path).name
         files[source_name] = Path(show.path)
     for asset in show.assets:
-        asset = Path(asset).resolve()
-        try:
-            name = asset.relative_to(base).as_posix()
-        except ValueError:
-            name = asset.name
-        files[name] = asset
+        files[attachment_name(show, asset)] = Path(asset).resolve()
+    if show.music is not None:
+        check_audio(show.music.file)
+        files[attachment_name(show, show.music.file)] = Path(show.music.file).resolve()
     out = []
     for name, file in sorted(files.items()):
         try:
@@ -89,7 +125,10 @@ def extract_attachments(recording: Recording, directory: str | os.PathLike[str])
 
 SHOW_SUFFIXES = (".yaml", ".yml")
 # What a show reads: SVG drawings and the mesh formats of showc.shapes.mesh.FORMATS.
-ASSET_SUFFIXES = (".svg", ".stl", ".obj", ".ply", ".glb", ".gltf", ".off", ".3mf", ".dae")
+ASSET_SUFFIXES = (
+    *(".svg", ".stl", ".obj", ".ply", ".glb", ".gltf", ".off", ".3mf", ".dae"),
+    *AUDIO_SUFFIXES,  # the music
+)
 MAX_NAME_BYTES = 255  # one path component (the usual file-system limit)
 MAX_DEPTH = 32  # folders in one attachment name
 

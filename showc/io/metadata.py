@@ -10,7 +10,10 @@ and ``controller.requested``; from the show: ``formations`` ([{name, at s, hold 
 ``source_sha256`` of the show file, ``planning_findings`` ([:func:`finding_to_dict`]),
 ``verdict`` (pass / fail / unknown) and ``min_separation`` (m), ``min_separation_time``
 (s), ``min_separation_drones`` ([i, j]); the writer adds ``source_file`` and
-``attachments``.
+``attachments``. A show with music adds ``music`` ({file: its attachment, media_type,
+offset s, bpm or null, beats_per_bar}), ``beats`` ([s], show time) and ``bars`` ([s], the
+first beat of each bar); a show with cues adds ``cues`` ([{name, time s}]). Without them
+the keys are absent (the bundled shows' bytes do not change).
 
 What the file records besides the frames depends on what is written: a compiled show
 (:class:`FromShow`, :class:`Flown`), a :class:`Recording` read back, or bare
@@ -29,6 +32,7 @@ from typing import Any, Protocol, TypeVar, runtime_checkable
 import numpy as np
 
 import showc
+from showc.io.attachments import AUDIO_SUFFIXES, attachment_name, media_type
 from showc.io.contract import FORMAT, FORMAT_VERSION, TOPIC
 from showc.io.recording import Recording
 from showc.model import Show
@@ -185,6 +189,7 @@ def encode(
         meta["land"] = to_json(float(show.land))
         meta["seed"] = to_json(int(show.seed))
         meta["timestep"] = to_json(float(show.timestep))
+        meta.update(music_record(show))
     meta["source_sha256"] = hashlib.sha256(show_file).hexdigest() if show_file is not None else ""
     meta["planning_findings"] = to_json([finding_to_dict(f) for f in source.findings])
     meta["verdict"] = "unknown" if report is None else ("pass" if report.ok else "fail")
@@ -192,6 +197,30 @@ def encode(
     meta["min_separation"] = to_json(closest["distance"])
     meta["min_separation_time"] = to_json(closest["time"])
     meta["min_separation_drones"] = to_json(closest["drones"])
+    return meta
+
+
+def music_record(show: Show) -> dict[str, str]:
+    """The ``music``, ``beats``, ``bars`` and ``cues`` keys of ``show`` (none when it has
+    neither music nor cues)."""
+    meta: dict[str, str] = {}
+    music = show.music
+    if music is not None:
+        name = attachment_name(show, music.file)
+        beats = [float(b) for b in np.asarray(music.beats, dtype=np.float64)]
+        meta["music"] = to_json(
+            {
+                "file": name,
+                "media_type": media_type(name),
+                "offset": float(music.offset),
+                "bpm": None if music.bpm is None else float(music.bpm),
+                "beats_per_bar": int(music.beats_per_bar),
+            }
+        )
+        meta["beats"] = to_json(beats)
+        meta["bars"] = to_json(beats[:: max(1, int(music.beats_per_bar))])
+    if show.cues:
+        meta["cues"] = to_json([{"name": c.name, "time": float(c.time)} for c in show.cues])
     return meta
 
 
@@ -264,3 +293,97 @@ def findings_of(meta: Mapping[str, str], where: str) -> tuple[Finding, ...]:
         return tuple(finding_from_dict(r) for r in raw)
 
     return _decoded("planning findings in the metadata", where, decode)
+
+
+@dataclass(frozen=True)
+class MusicMeta:
+    """The soundtrack a file records: ``file`` its attachment's name, ``media_type``,
+    ``offset`` s (show time t plays the track at t + offset), ``bpm`` (None: not stated),
+    ``beats`` (B,) float64 and ``bars`` (K,) float64 show s increasing, ``beats_per_bar``."""
+
+    file: str
+    media_type: str
+    offset: float
+    bpm: float | None
+    beats: np.ndarray
+    bars: np.ndarray
+    beats_per_bar: int
+
+
+def _times(raw: Any, key: str, most: int) -> np.ndarray:
+    """(K,) float64 from a JSON list of finite, non-decreasing numbers (at most ``most``)."""
+    if not isinstance(raw, list) or len(raw) > most:
+        raise InputError(None, f"{key} should be a list of at most {most} times")
+    if any(isinstance(v, bool) or not isinstance(v, int | float) for v in raw):
+        raise InputError(None, f"{key} should hold numbers (s)")
+    out = np.asarray(raw, dtype=np.float64)
+    if not np.all(np.isfinite(out)) or np.any(np.diff(out) < 0):
+        raise InputError(None, f"{key} should be finite times in increasing order")
+    return out
+
+
+def _number(raw: Mapping[str, Any], key: str, *, optional: bool = False) -> float | None:
+    value = raw.get(key)
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(None, f"music.{key} should be a finite number, got {value!r}")
+    return float(value)
+
+
+def music_of(
+    meta: Mapping[str, str], attachments: Mapping[str, bytes], where: str, most: int = 1_000_000
+) -> MusicMeta | None:
+    """The file's soundtrack (None without a ``music`` key), validated: its attachment is
+    among ``attachments`` with an audio suffix, numbers finite, ``beats`` and ``bars``
+    increasing lists of at most ``most`` times; else ``InputError(where, ...)``."""
+    if "music" not in meta:
+        return None
+
+    def decode() -> MusicMeta:
+        raw = json.loads(meta["music"])
+        if not isinstance(raw, dict):
+            raise InputError(None, "music should be an object")
+        file = raw.get("file")
+        if not isinstance(file, str) or file not in attachments:
+            raise InputError(None, f"music.file {str(file)[:80]!r} is not an attachment")
+        if not file.lower().endswith(AUDIO_SUFFIXES):
+            raise InputError(None, f"music.file {file[:80]!r} is not {'/'.join(AUDIO_SUFFIXES)}")
+        per_bar = raw.get("beats_per_bar", 4)
+        if isinstance(per_bar, bool) or not isinstance(per_bar, int) or not 1 <= per_bar <= 64:
+            raise InputError(None, f"music.beats_per_bar should be 1-64, got {per_bar!r}")
+        bpm = _number(raw, "bpm", optional=True)
+        return MusicMeta(
+            file=file,
+            media_type=media_type(file),
+            offset=float(_number(raw, "offset") or 0.0),
+            bpm=bpm,
+            beats=_times(json.loads(meta.get("beats", "[]")), "beats", most),
+            bars=_times(json.loads(meta.get("bars", "[]")), "bars", most),
+            beats_per_bar=per_bar,
+        )
+
+    return _decoded("music in the showc metadata", where, decode)
+
+
+def cues_of(
+    meta: Mapping[str, str], where: str, most: int = 100_000
+) -> tuple[tuple[str, float], ...]:
+    """The file's cues as ``(name, time s)`` in time order (none without a ``cues`` key);
+    ``InputError(where, ...)`` unless a list of at most ``most`` {name, finite time}."""
+
+    def decode() -> tuple[tuple[str, float], ...]:
+        raw = json.loads(meta.get("cues", "[]"))
+        if not isinstance(raw, list) or len(raw) > most:
+            raise InputError(None, f"cues should be a list of at most {most}")
+        out = []
+        for c in raw:
+            name = c.get("name") if isinstance(c, dict) else None
+            t = c.get("time") if isinstance(c, dict) else None
+            ok = isinstance(t, int | float) and not isinstance(t, bool) and math.isfinite(t)
+            if not isinstance(name, str) or not ok:
+                raise InputError(None, "each cue should be {name: text, time: s}")
+            out.append((name, float(t)))
+        return tuple(sorted(out, key=lambda c: c[1]))
+
+    return _decoded("cues in the showc metadata", where, decode)
