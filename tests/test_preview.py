@@ -764,6 +764,9 @@ MATHS_MODULES = (
     "settings",
     "access",
     "scene",
+    "soundtrack",
+    "audio",
+    "sound",
 )
 
 

@@ -26,13 +26,20 @@ The package, one idea per module, in import order (the first ones never import v
 - ``camera``: the audience camera and the drawn drone size
 - ``playback``: the play state machine and the wall-clock thread
 - ``settings``: ``PreviewSettings``
+- ``soundtrack``: the music, beats, bars and cues of a compiled show or a recording
 - ``access``: the served address and the Host/Origin guard
+- ``audio``: the soundtrack's HTTP routes and the show clock the page's player follows
+  (``sync.js``, the player itself)
+- ``sound``: the preview's sound state (the clock stamp, mute, volume)
 - ``scene``: the viser scene (sky, ground, home grid, drones, overlays, trails)
 - ``panel``: the GUI controls and their callbacks (imports viser)
 - ``app``: ``Preview``, which puts those together (imports viser)
 - ``server``: ``serve`` (imports viser)
 
-``Preview``, ``serve`` and ``STEP_OPTIONS`` load viser on first use, so that importing
+With a soundtrack the browser plays the track in step with the show clock (the master;
+the audio follows it within a frame), and the timeline marks the cues and bars.
+
+``Preview``, ``serve``, ``served`` and ``STEP_OPTIONS`` load viser on first use, so that importing
 this package (and the maths modules) works without it.
 """
 
@@ -55,12 +62,13 @@ from showc.preview.scene import (
     WARNING_RGB,
 )
 from showc.preview.settings import PreviewSettings
+from showc.preview.soundtrack import Soundtrack, soundtrack_of
 from showc.preview.timeline import finding_time, formation_label, frame_at, led_rgb
 
 if TYPE_CHECKING:
     from showc.preview.app import Preview
     from showc.preview.panel import STEP_OPTIONS
-    from showc.preview.server import serve
+    from showc.preview.server import serve, served
 
 __all__ = [
     "DANGER_RGB",
@@ -87,6 +95,9 @@ __all__ = [
     "near_misses",
     "request_refusal",
     "serve",
+    "served",
+    "soundtrack_of",
+    "Soundtrack",
 ]
 
 _finding_text = finding_text  # its name in the single-module preview (tests use it)
@@ -95,6 +106,7 @@ _NEEDS_VISER = {
     "Preview": "showc.preview.app",
     "STEP_OPTIONS": "showc.preview.panel",
     "serve": "showc.preview.server",
+    "served": "showc.preview.server",
 }
 
 

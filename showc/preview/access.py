@@ -3,12 +3,15 @@
 ``check_address`` normalises ``--host``/``--port`` before anything is loaded (a bad
 address fails fast with one line). ``request_refusal`` is the Host/Origin guard against
 DNS rebinding and cross-site websocket hijacking; ``guarded_websockets`` installs it in
-front of viser's websockets server for as long as the server takes to bind.
+front of viser's websockets server for as long as the server takes to bind, and may
+answer paths of its own there (the soundtrack's routes, behind the same guard) and add a
+script to viser's page.
 """
 
 from __future__ import annotations
 
 import contextlib
+import gzip
 import http
 import ipaddress
 import socket
@@ -19,7 +22,14 @@ from typing import Any, Protocol, runtime_checkable
 
 from showc.model import ShowcError
 
-__all__ = ["Headers", "ServeAddress", "check_address", "guarded_websockets", "request_refusal"]
+__all__ = [
+    "Headers",
+    "Reply",
+    "ServeAddress",
+    "check_address",
+    "guarded_websockets",
+    "request_refusal",
+]
 
 
 @runtime_checkable
@@ -30,6 +40,12 @@ class MultiHeaders(Protocol):
 
 
 Headers = MultiHeaders | Mapping[str, str]
+
+Reply = tuple[int, dict[str, str], bytes]
+"""An HTTP reply of our own: (status, headers, body)."""
+Routes = Callable[[str, Headers], Reply | None]
+"""(path without the query, request headers) -> our reply, or None for viser's."""
+PAGE_PATHS = ("/", "/index.html")
 
 
 @dataclass(frozen=True)
@@ -165,10 +181,38 @@ def _all(headers: Headers, name: str) -> list[str]:
 _SERVE_PATCH = threading.Lock()
 
 
+def _response(reply: Reply) -> Any:
+    from websockets.datastructures import Headers as WsHeaders
+    from websockets.http11 import Response
+
+    status, headers, body = reply
+    phrase = http.HTTPStatus(status).phrase
+    return Response(status, phrase, WsHeaders({**headers, "Content-Length": str(len(body))}), body)
+
+
+def _with_page(response: Any, page: Callable[[bytes], bytes]) -> Any:
+    """Viser's page response with ``page`` applied to its (un-gzipped) HTML."""
+    if response is None or response.status_code != 200:
+        return response
+    body = response.body
+    if response.headers.get("Content-Encoding") == "gzip":
+        body = gzip.decompress(body)
+    ctype = response.headers.get("Content-Type", "text/html; charset=utf-8")
+    return _response((200, {"Content-Type": ctype, "Cache-Control": "no-store"}, page(body)))
+
+
 @contextlib.contextmanager
-def guarded_websockets(refusal: Callable[[Headers], str | None]) -> Iterator[list[bool]]:
+def guarded_websockets(
+    refusal: Callable[[Headers], str | None],
+    *,
+    routes: Routes | None = None,
+    page: Callable[[bytes], bytes] | None = None,
+) -> Iterator[list[bool]]:
     """While the block runs, websockets servers (viser's) refuse with HTTP 403 every
     request for which ``refusal(headers)`` gives a reason, before viser sees it.
+
+    Requests that pass: ``routes(path, headers)`` may answer them itself (a reply, or
+    None to leave them to viser); ``page`` rewrites viser's HTML page (``/``).
 
     viser builds its server with ``websockets.asyncio.server.serve`` inside its own
     thread, with its own ``process_request`` and no hook of ours; this wraps that call
@@ -185,7 +229,16 @@ def guarded_websockets(refusal: Callable[[Headers], str | None]) -> Iterator[lis
             reason = refusal(request.headers)
             if reason is not None:
                 return connection.respond(http.HTTPStatus.FORBIDDEN, f"forbidden: {reason}\n")
-            return None if process_request is None else process_request(connection, request)
+            path = request.path.partition("?")[0]
+            upgrade = request.headers.get("Upgrade", "").lower() == "websocket"
+            if routes is not None and not upgrade:
+                reply = routes(path, request.headers)
+                if reply is not None:
+                    return _response(reply)
+            response = None if process_request is None else process_request(connection, request)
+            if page is not None and not upgrade and path in PAGE_PATHS:
+                return _with_page(response, page)
+            return response
 
         guarded.append(True)
         return real(handler, *args, process_request=check, **kw)

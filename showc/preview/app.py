@@ -14,6 +14,7 @@ import numpy as np
 import viser
 
 from showc.model import FlightPlan
+from showc.preview.audio import Clock
 from showc.preview.camera import Camera, default_drone_size, formation_spacing, show_bounds
 from showc.preview.findings import ordered_findings
 from showc.preview.frames import Frames, check_frames
@@ -22,6 +23,8 @@ from showc.preview.panel import Panel
 from showc.preview.playback import Playback, Ticker
 from showc.preview.scene import Scene
 from showc.preview.settings import DEFAULT_SETTINGS, PreviewSettings
+from showc.preview.sound import Sound
+from showc.preview.soundtrack import Soundtrack, bar_beat, timeline_marks
 from showc.preview.timeline import (
     finding_time,
     formation_label,
@@ -44,7 +47,9 @@ class Preview:
     may be None). Arrays are used in place, not copied. The scene's nodes
     (``cloud``, ``danger_cloud``...) and the panel's controls (``time_slider``...) are
     attributes too. Call ``start()`` to run wall-clock playback in a thread, ``close()``
-    to stop it.
+    to stop it. ``soundtrack`` (:func:`showc.preview.soundtrack.soundtrack_of`) puts the
+    cues and bars on the timeline and, served by :func:`showc.preview.serve`, plays the
+    track in the browser, following :meth:`clock`.
     """
 
     def __init__(
@@ -53,8 +58,10 @@ class Preview:
         server: viser.ViserServer,
         *,
         settings: PreviewSettings = DEFAULT_SETTINGS,
+        soundtrack: Soundtrack | None = None,
     ) -> None:
         self.settings = settings
+        self.soundtrack = soundtrack
         self.server = server
         self.name = str(data.name or "show")
         self.limits = data.limits
@@ -78,6 +85,7 @@ class Preview:
         self.frames_rendered = 0
         self._scrub_lock = threading.Lock()
         self._scrub_target = self._playback.time
+        self.sound = Sound(soundtrack, end=self._playback.end, fps=settings.fps)
 
         self._lo, self._hi = show_bounds(self.positions, self.plan)
         self.camera = Camera(server, self._lo, self._hi)
@@ -135,6 +143,9 @@ class Preview:
             warning_distance=self.warning_distance,
             trail_seconds=self._trail_seconds,
             drone_size=self.drone_size,
+            marks=timeline_marks(self.soundtrack, float(self.times[0]), self.end),
+            cues=self.soundtrack.cues if self.soundtrack is not None else (),
+            audio=self.sound.audio,
         )
         # Its controls, as attributes of the preview.
         self.status_md = p.status_md
@@ -156,6 +167,9 @@ class Preview:
         self.size_slider = p.size_slider
         self.home_checkbox = p.home_checkbox
         self.camera_button = p.camera_button
+        self.cue_dropdown = p.cue_dropdown
+        self.sound_checkbox = p.sound_checkbox
+        self.volume_slider = p.volume_slider
 
     # ----------------------------------------------------------------- state
     @property
@@ -242,6 +256,7 @@ class Preview:
     def pause(self) -> None:
         with self._lock:
             self._playback.pause()
+            self.sound.stamp(self._playback)
             self.panel.show_playing(False)
 
     def toggle(self) -> None:
@@ -261,6 +276,7 @@ class Preview:
         """Playback speed multiplier, clamped to 0.25..8."""
         with self._lock:
             self._playback.set_speed(speed)
+            self.sound.respeed(self._playback.speed)
             self.panel.show_speed(self._playback.speed)
 
     def set_loop(self, loop: bool) -> None:
@@ -322,6 +338,26 @@ class Preview:
         """Move every connected camera back to the audience view."""
         self.camera.audience_view()
 
+    def jump_to_cue(self, name: str) -> None:
+        """Pause at the cue ``name`` (unknown names are ignored)."""
+        t = self.sound.cue_time(name)
+        if t is not None:
+            with self._lock:
+                self.pause()
+                self.set_time(t)
+
+    def set_muted(self, muted: bool) -> None:
+        """Silence the track (the browsers' players follow within a poll)."""
+        self.sound.muted = bool(muted)
+
+    def set_volume(self, volume: float) -> None:
+        """The track's volume, 0..1."""
+        self.sound.set_volume(volume)
+
+    def clock(self) -> Clock:
+        """The show clock now, for the browsers' players (any thread, no lock)."""
+        return self.sound.clock()
+
     # ----------------------------------------------------------------- playback
     def advance(self, dt: float) -> None:
         """Advance playback by ``dt`` s of wall time (times the speed) if playing.
@@ -346,6 +382,7 @@ class Preview:
     # ----------------------------------------------------------------- rendering
     def _render(self) -> None:
         """One atomic scene update for the current time."""
+        self.sound.stamp(self._playback)
         t = self._playback.time
         pos, rgb, _ = frame_at(self.times, self.positions, self.colors, t)
         self._frame_positions = pos
@@ -356,7 +393,13 @@ class Preview:
         with self.server.atomic():
             self.scene.draw(pos, rgb, near, self._focus)
             self.scene.draw_trails(self._trail_frames(t) if self._trails else None)
-            self.panel.render(time=t, frame=self.frame, formation=self.formation, near=near)
+            self.panel.render(
+                time=t,
+                frame=self.frame,
+                formation=self.formation,
+                near=near,
+                beat=bar_beat(self.soundtrack, t),
+            )
         self.frames_rendered += 1
 
     def _trail_frames(self, t: float) -> np.ndarray | None:

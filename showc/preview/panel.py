@@ -1,7 +1,8 @@
 """The preview's control panel: the viser GUI controls and their callbacks.
 
-Playback (time slider in seconds, play/pause, frame steps, speed 0.25x-8x, loop, jump to
-a formation by name), Safety (the verdict, the near-miss overlay and its counts, the
+Playback (time slider in seconds with the cues and bars marked under it, play/pause, frame
+steps, speed 0.25x-8x, loop, jump to a formation or a cue by name), Sound (on/off and volume
+of the soundtrack, when the show has one), Safety (the verdict, the near-miss overlay and its counts, the
 verifier's findings filtered by check, jumping to each) and View (trails, drone size,
 ground, audience camera). Every control calls a method of ``Controls`` (the Preview);
 values the preview writes itself (the slider following playback) do not loop back.
@@ -46,6 +47,9 @@ class Controls(Protocol):
     def set_loop(self, loop: bool) -> None: ...
     def jump_to_formation(self, name: str) -> None: ...
     def jump_to_finding(self, index: int) -> None: ...
+    def jump_to_cue(self, name: str) -> None: ...
+    def set_muted(self, muted: bool) -> None: ...
+    def set_volume(self, volume: float) -> None: ...
     def set_overlay(self, on: bool) -> None: ...
     def set_trails(self, on: bool, *, seconds: float | None = None) -> None: ...
     def set_drone_size(self, size: float) -> None: ...
@@ -60,6 +64,8 @@ class Panel:
     labels to jump to, ``findings`` the report's findings in list order (``report`` gives
     the verdict; None: not verified), ``min_separation``/``warning_distance`` m the
     overlay's thresholds; ``lock`` is the preview's, held while the findings list changes.
+    ``marks`` go under the time slider (``timeline_marks``), ``cues`` (name, time s) can
+    be jumped to, ``audio`` names the soundtrack (None: no Sound folder).
     """
 
     def __init__(
@@ -79,6 +85,9 @@ class Panel:
         warning_distance: float,
         trail_seconds: float,
         drone_size: float,
+        marks: tuple[float | tuple[float, str], ...] = (),
+        cues: tuple[tuple[str, float], ...] = (),
+        audio: str | None = None,
     ) -> None:
         self._lock = lock
         self._echo = threading.local()  # set while we write GUI values ourselves
@@ -97,7 +106,12 @@ class Panel:
             self.status_md = gui.add_markdown("")
             step = float(min(0.05, end / 100.0)) if end > 0 else 0.05
             self.time_slider = gui.add_slider(
-                "Time (s)", min=start, max=end, step=step, initial_value=0.0
+                "Time (s)",
+                min=start,
+                max=end,
+                step=step,
+                initial_value=0.0,
+                marks=marks or None,
             )
             self.play_button = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
             self.step_buttons = gui.add_button_group("Step", options=STEP_OPTIONS)
@@ -110,6 +124,18 @@ class Panel:
                 "Formation", options=list(names), initial_value=names[0]
             )
             self.formation_button = gui.add_button("Go to formation")
+            self.cue_dropdown = None
+            if cues:
+                names = [name for name, _ in cues]
+                self.cue_dropdown = gui.add_dropdown("Cue", options=names, initial_value=names[0])
+        self.sound_checkbox = self.volume_slider = None
+        if audio is not None:
+            with gui.add_folder("Sound"):
+                gui.add_markdown(f"`{audio}`")
+                self.sound_checkbox = gui.add_checkbox("Sound", initial_value=True)
+                self.volume_slider = gui.add_slider(
+                    "Volume", min=0.0, max=1.0, step=0.05, initial_value=1.0
+                )
         with gui.add_folder("Safety"):
             self.safety_md = gui.add_markdown(safety_text(report, findings))
             self.overlay_checkbox = gui.add_checkbox("Near-miss overlay", initial_value=True)
@@ -168,6 +194,11 @@ class Panel:
         self.size_slider.on_update(on(lambda ev: c.set_drone_size(ev.target.value)))
         self.home_checkbox.on_update(on(lambda ev: c.set_ground(ev.target.value)))
         self.camera_button.on_click(on(lambda ev: c.audience_view()))
+        if self.cue_dropdown is not None:
+            self.cue_dropdown.on_update(on(lambda ev: c.jump_to_cue(ev.target.value)))
+        if self.sound_checkbox is not None and self.volume_slider is not None:
+            self.sound_checkbox.on_update(on(lambda ev: c.set_muted(not ev.target.value)))
+            self.volume_slider.on_update(on(lambda ev: c.set_volume(ev.target.value)))
 
     def _guard(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
         """Wrap a GUI callback so writes the preview makes itself do not loop back."""
@@ -207,13 +238,23 @@ class Panel:
             c.jump_to_finding(self._listed[self._finding_options.index(value)])
 
     # ----------------------------------------------------------------- state shown
-    def render(self, *, time: float, frame: int, formation: str, near: NearMisses | None) -> None:
-        """Show the state at ``time`` s: the slider, the status line (the formation
-        dropdown follows it without jumping) and the near-miss counts (None: overlay off)."""
+    def render(
+        self,
+        *,
+        time: float,
+        frame: int,
+        formation: str,
+        near: NearMisses | None,
+        beat: tuple[int, int] | None = None,
+    ) -> None:
+        """Show the state at ``time`` s: the slider, the status line (with ``beat``, the
+        (bar, beat) of the music, if any; the formation dropdown follows it without
+        jumping) and the near-miss counts (None: overlay off)."""
         with self._writing():
             if abs(self.time_slider.value - time) > 1e-9:
                 self.time_slider.value = round(time, 6)
-            text = f"**{time:.2f} s** / {self.end:.2f} s, frame {frame}  \n`{formation}`"
+            bar = f", bar {beat[0]} beat {beat[1]}" if beat is not None else ""
+            text = f"**{time:.2f} s** / {self.end:.2f} s, frame {frame}{bar}  \n`{formation}`"
             if text != self._status_text:
                 self.status_md.content = text
                 self._status_text = text
