@@ -5,8 +5,9 @@ clock) decides the show time; the page's player (``sync.js``, injected into vise
 page) polls ``CLOCK_PATH`` about ten times a second, extrapolates the show time between
 polls, and keeps an HTML ``<audio>`` element on it: paused and parked on the show time
 while the show is paused, seeked on a jump (scrub, step, loop, a seek of more than
-``HARD_SEEK`` s), and at the show's speed with a small playback-rate nudge (at most
-``NUDGE`` of it) that pulls the remaining drift to zero while playing.
+``HARD_SEEK`` s; aimed ahead by how far behind the last seek landed), and at the show's
+speed with a small playback-rate nudge (at most ``NUDGE`` of it, pitch preserved) that
+pulls the remaining drift to zero in about half a second while playing.
 
 Every route sits behind the same Host/Origin guard as viser's own page and websocket
 (:func:`showc.preview.access.guarded_websockets`).
@@ -41,7 +42,7 @@ __all__ = [
 AUDIO_PATH = "/showc/audio"
 CLOCK_PATH = "/showc/clock"
 SCRIPT_PATH = "/showc/sync.js"
-HARD_SEEK = 0.25  # s of drift past which the player seeks instead of nudging the rate
+HARD_SEEK = 0.06  # s of drift past which the player seeks instead of nudging the rate
 NUDGE = 0.05  # largest playback-rate correction, a fraction of the speed
 POLL_MS = 100  # how often the player asks for the clock
 
@@ -51,7 +52,9 @@ class Clock:
     """The show clock as the player reads it: ``time`` s now (extrapolated from the last
     tick while playing), ``playing``, ``speed`` (x), ``offset`` s (show time t plays the
     track at t + offset), ``muted``, ``volume`` 0..1, ``end`` s (the show's last frame),
-    ``frame`` s (one preview frame: the sync the player aims for)."""
+    ``frame`` s (one preview frame: the sync the player aims for), ``at`` the server's
+    monotonic clock s at which ``time`` holds (the player maps its own clock onto it by
+    the fastest of its recent polls, so a slow reply does not shift its estimate)."""
 
     time: float
     playing: bool
@@ -61,6 +64,7 @@ class Clock:
     volume: float
     end: float
     frame: float
+    at: float = 0.0
 
 
 _NO_STORE = {"Cache-Control": "no-store"}
@@ -78,6 +82,7 @@ def clock_reply(clock: Clock) -> Reply:
             "volume": clock.volume,
             "end": clock.end,
             "frame": clock.frame,
+            "at": clock.at,
             "hardSeek": HARD_SEEK,
             "nudge": NUDGE,
             "pollMs": POLL_MS,

@@ -29,6 +29,8 @@ class Sound:
         self.muted = False
         self.volume = 1.0
         self._stamp = (0.0, _time.monotonic(), False, 1.0)
+        # Every stamp (time, monotonic s, playing, speed) when a list: for measuring.
+        self.history: list[tuple[float, float, bool, float]] | None = None
 
     @property
     def audio(self) -> str | None:
@@ -43,12 +45,16 @@ class Sound:
         """Record the show clock now."""
         pb = playback
         self._stamp = (pb.time, _time.monotonic(), pb.playing, pb.speed)
+        if self.history is not None:
+            self.history.append(self._stamp)
 
     def respeed(self, speed: float) -> None:
         """The speed changed: the next tick moves on from the last at ``speed``, and so
         does the clock."""
         t, at, playing, _ = self._stamp
         self._stamp = (t, at, playing, float(speed))
+        if self.history is not None:
+            self.history.append(self._stamp)
 
     def set_volume(self, volume: float) -> None:
         self.volume = float(min(max(volume, 0.0), 1.0))
@@ -56,8 +62,9 @@ class Sound:
     def clock(self) -> Clock:
         """The show clock now (any thread)."""
         t, at, playing, speed = self._stamp
+        now = _time.monotonic()
         if playing:
-            t = min(t + (_time.monotonic() - at) * speed, self.end)
+            t = min(t + (now - at) * speed, self.end)
         return Clock(
             time=t,
             playing=playing,
@@ -67,4 +74,5 @@ class Sound:
             volume=self.volume,
             end=self.end,
             frame=self.frame,
+            at=now,
         )

@@ -15,7 +15,12 @@
   audio.src = "/showc/audio";
 
   let state = null; // the last clock reply
-  let at = 0; // performance.now() (ms) at which state.time held
+  // The server's monotonic clock (s) minus ours (performance.now() / 1000), from the
+  // fastest of the recent polls: a reply delayed by a busy page does not move it.
+  let offset = null;
+  const samples = []; // [round trip ms, offset s]
+  let lead = 0.05; // s a seek lands behind the clock while playing (learnt; seeks aim ahead)
+  let seekedAt = null; // [show time, performance.now()] of the last seek while playing
   let blocked = false; // the browser refused to start the audio without a click
   let seeks = 0;
 
@@ -40,9 +45,9 @@
 
   // Show time (s) now: the last clock reply moved on by the time since, at its speed.
   function showNow() {
-    if (state === null) return null;
+    if (state === null || offset === null) return null;
     let t = state.time;
-    if (state.playing) t += ((performance.now() - at) / 1000) * state.speed;
+    if (state.playing) t += (performance.now() / 1000 + offset - state.at) * state.speed;
     return Math.min(t, state.end);
   }
 
@@ -53,8 +58,11 @@
       if (reply.ok) {
         const next = await reply.json();
         const t1 = performance.now();
+        // The server read its clock somewhere in t0..t1: take the middle of the fastest.
+        samples.push([t1 - t0, next.at - (t0 + t1) / 2000]);
+        if (samples.length > 50) samples.shift();
+        offset = samples.reduce((a, b) => (b[0] < a[0] ? b : a))[1];
         state = next;
-        at = (t0 + t1) / 2; // the server read its clock about half-way through
         sync();
       }
     } catch (e) {
@@ -63,9 +71,17 @@
     setTimeout(poll, state ? state.pollMs : 250);
   }
 
-  function seek(to) {
+  function seek(to, playing) {
     seeks += 1;
-    audio.currentTime = to;
+    audio.currentTime = Math.max(0, to + (playing ? lead * state.speed : 0));
+    seekedAt = playing ? performance.now() : null;
+  }
+
+  // How far behind a seek while playing lands: learnt from the drift after it (aimed
+  // ahead by `lead` next time), half a second on or at the next seek, whichever first.
+  function learn(drift) {
+    lead = Math.max(0, Math.min(0.5, lead - drift / state.speed));
+    seekedAt = null;
   }
 
   function sync() {
@@ -79,25 +95,32 @@
     if (state.playing && inTrack && !blocked) {
       const drift = audio.currentTime - target;
       if (audio.paused) {
-        seek(target);
+        seek(target, true);
         audio.playbackRate = state.speed;
         audio.play().catch(() => {
           blocked = true;
           button.style.display = "block";
         });
       } else if (Math.abs(drift) > state.hardSeek) {
-        if (!audio.seeking) seek(target);
+        const since = seekedAt === null ? Infinity : performance.now() - seekedAt;
+        if (!audio.seeking && since > 400) {
+          if (since < 2000) learn(drift);
+          seek(target, true);
+        }
         audio.playbackRate = state.speed;
       } else {
-        // Pull the drift to zero over about a second, at most `nudge` of the speed.
-        const k = Math.max(-state.nudge, Math.min(state.nudge, drift));
+        if (!audio.seeking && seekedAt !== null && performance.now() - seekedAt > 500) {
+          learn(drift);
+        }
+        // Pull the drift to zero in about half a second, at most `nudge` of the speed.
+        const k = Math.max(-state.nudge, Math.min(state.nudge, 2 * drift));
         const rate = Math.abs(drift) < 0.002 ? state.speed : state.speed * (1 - k);
         if (Math.abs(audio.playbackRate - rate) > 1e-4) audio.playbackRate = rate;
       }
     } else {
       if (!audio.paused) audio.pause();
       const park = Math.max(0, Math.min(target, Number.isFinite(length) ? length : target));
-      if (Math.abs(audio.currentTime - park) > 0.001 && !audio.seeking) seek(park);
+      if (Math.abs(audio.currentTime - park) > 0.001 && !audio.seeking) seek(park, false);
     }
   }
 
@@ -114,5 +137,7 @@
     state: () => state,
     blocked: () => blocked,
     seeks: () => seeks,
+    offset: () => offset,
+    lead: () => lead,
   };
 })();
