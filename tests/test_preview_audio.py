@@ -243,3 +243,124 @@ def test_bar_beat_counts_beats_from_one(t, per_bar):
         assert got is None
     else:
         assert got == ((passed - 1) // per_bar + 1, (passed - 1) % per_bar + 1)
+
+
+# --------------------------------------------------------------------------- served routes
+def fetch(port: int, path: str, **headers: str) -> tuple[int, dict[str, str], bytes]:
+    """GET ``path`` from the preview with exactly ``headers`` (Host defaults to ours)."""
+    import http.client
+
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    try:
+        conn.putrequest("GET", path, skip_host=True, skip_accept_encoding=True)
+        conn.putheader("Host", headers.pop("Host", f"127.0.0.1:{port}"))
+        for name, value in headers.items():
+            conn.putheader(name.replace("_", "-"), value)
+        conn.endheaders()
+        reply = conn.getresponse()
+        return reply.status, dict(reply.getheaders()), reply.read()
+    finally:
+        conn.close()
+
+
+def test_the_audio_routes_are_served_behind_the_guard(tiny):
+    from showc.preview import PreviewSettings, served
+
+    compiled, audio = tiny
+    with served(compiled, host="127.0.0.1", port=0, settings=PreviewSettings(stars=0)) as (
+        preview,
+        url,
+    ):
+        port = int(url.rsplit(":", 1)[1])
+        status, headers, body = fetch(port, "/showc/audio")
+        assert (status, headers["Content-Type"], body) == (200, "audio/wav", audio)
+        assert headers["Accept-Ranges"] == "bytes"
+        status, headers, body = fetch(port, "/showc/audio", Range="bytes=100-199")
+        assert (status, body) == (206, audio[100:200])
+        assert headers["Content-Range"] == f"bytes 100-199/{len(audio)}"
+        assert fetch(port, "/showc/audio", Range=f"bytes={len(audio)}-")[0] == 416
+        status, _, body = fetch(port, "/showc/clock?x=1")
+        clock = json.loads(body)
+        assert status == 200 and clock["time"] == pytest.approx(preview.time)
+        assert clock["offset"] == 1.5 and clock["playing"] is False
+        status, headers, body = fetch(port, "/showc/sync.js")
+        assert status == 200 and b"showcAudio" in body
+        page = fetch(port, "/")[2]
+        assert b'<script src="/showc/sync.js" defer></script></head>' in page
+        assert fetch(port, "/", Accept_Encoding="gzip")[2] == page  # viser gzips: undone
+        # The same guard as viser's page and websocket: another Host (DNS rebinding) or
+        # a foreign Origin (a page elsewhere) gets 403 on every route of ours.
+        for path in ("/showc/audio", "/showc/clock", "/showc/sync.js", "/"):
+            status, _, body = fetch(port, path, Host=f"evil.example:{port}")
+            assert status == 403 and b"forbidden" in body, path
+            status, _, body = fetch(port, path, Origin="http://evil.example")
+            assert status == 403 and audio[:64] not in body, path
+            assert fetch(port, path, Origin=f"http://127.0.0.1:{port}")[0] == 200
+
+
+def test_without_music_no_route_and_no_player(tiny):
+    from showc.preview import PreviewSettings, served
+
+    compiled, _ = tiny
+    plain = dataclasses.replace(
+        compiled, show=dataclasses.replace(compiled.show, music=None, cues=())
+    )
+    with served(plain, host="127.0.0.1", port=0, settings=PreviewSettings(stars=0)) as (_, url):
+        port = int(url.rsplit(":", 1)[1])
+        assert fetch(port, "/showc/audio")[0] == 404  # viser's: no such file
+        assert fetch(port, "/showc/clock")[0] == 404
+        assert b"/showc/sync.js" not in fetch(port, "/")[2]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    size=st.integers(0, 300), a=st.integers(0, 400) | st.none(), b=st.integers(0, 400) | st.none()
+)
+def test_byte_ranges_match_slicing(size, a, b):
+    from showc.preview.audio import audio_reply
+
+    data = bytes(range(256)) * 2
+    data = data[:size]
+    header = f"bytes={'' if a is None else a}-{'' if b is None else b}"
+    status, headers, body = audio_reply(data, "audio/wav", header)
+    if a is None and b is None:
+        want = None
+    elif a is None:  # the last b bytes
+        want = (max(0, size - b), size - 1) if b and size else None
+    else:
+        want = (a, min(size - 1, b) if b is not None else size - 1)
+        if want[0] > want[1] or a >= size:
+            want = None
+    if want is None:
+        assert status == 416 and body == b"" and headers["Content-Range"] == f"bytes */{size}"
+    else:
+        assert status == 206 and body == data[want[0] : want[1] + 1]
+        assert headers["Content-Range"] == f"bytes {want[0]}-{want[1]}/{size}"
+
+
+def test_a_recording_plays_its_attached_track(tiny, tmp_path):
+    """`showc preview SHOW.mcap`: the track comes from the attachment, the marks from the
+    metadata."""
+    from showc.preview import PreviewSettings, served
+
+    compiled, audio = tiny
+    write_mcap(tmp_path / "tiny.mcap", compiled)
+    recording = read_mcap(tmp_path / "tiny.mcap")
+    with served(recording, host="127.0.0.1", port=0, settings=PreviewSettings(stars=0)) as (
+        preview,
+        url,
+    ):
+        port = int(url.rsplit(":", 1)[1])
+        assert fetch(port, "/showc/audio")[2] == audio
+        assert json.loads(fetch(port, "/showc/clock")[2])["offset"] == 1.5
+        assert preview.cue_dropdown is not None and preview.cue_dropdown.options == (
+            "drop",
+            "outro",
+        )
+        # Cues labelled and bars (every 2 s) under the slider, as the viser message sends.
+        marks = {(m.value, m.label) for m in preview.time_slider._marks}
+        assert {(8.0, "drop"), (12.25, "outro"), (0.5, None), (2.5, None)} <= marks
+        preview.jump_to_cue("outro")
+        assert preview.time == pytest.approx(12.25) and not preview.playing
+        # Beats 0.5, 1.0 ... 12.0 s have passed: beat 24, the 4th of bar 6.
+        assert "bar 6 beat 4" in preview.status_md.content
