@@ -364,3 +364,42 @@ def test_a_recording_plays_its_attached_track(tiny, tmp_path):
         assert preview.time == pytest.approx(12.25) and not preview.playing
         # Beats 0.5, 1.0 ... 12.0 s have passed: beat 24, the 4th of bar 6.
         assert "bar 6 beat 4" in preview.status_md.content
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    start=st.floats(0.0, 20.0),
+    dt=st.floats(0.0, 0.2),
+    old=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
+    new=st.sampled_from([0.25, 0.5, 1.0, 2.0, 4.0, 8.0]),
+)
+def test_the_clock_is_what_the_next_tick_makes_it(start, dt, old, new):
+    """Between ticks the clock the players read is where the next tick puts the show,
+    also when the speed changed since the last tick (the show clock is the master)."""
+    from showc.preview import sound as sound_module
+    from showc.preview.playback import Playback
+    from showc.preview.sound import Sound
+
+    now = [100.0]
+    real = sound_module._time.monotonic
+    sound_module._time.monotonic = lambda: now[0]
+    try:
+        pb = Playback(np.arange(0.0, 40.01, 0.1), loop=False)
+        clock = Sound(None, end=pb.end, fps=30.0)
+        pb.set_speed(old)
+        pb.seek(start)
+        pb.play()
+        clock.stamp(pb)
+        now[0] += dt
+        pb.set_speed(new)
+        clock.respeed(pb.speed)
+        seen = clock.clock()
+        pb.advance(dt)  # the tick
+        assert seen.time == pytest.approx(pb.time, abs=1e-9)
+        assert seen.playing and seen.speed == new and seen.at == now[0]
+        pb.pause()
+        clock.stamp(pb)
+        now[0] += 5.0
+        assert clock.clock().time == pb.time and not clock.clock().playing
+    finally:
+        sound_module._time.monotonic = real

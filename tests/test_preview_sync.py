@@ -135,14 +135,14 @@ def test_audio_follows_the_show_clock(musical):
 
             preview.set_time(5.0)
             preview.play()
-            phase("play", 4.0)
+            playing = [phase("play", 4.0)]
             preview.set_time(9.0)  # a scrub while playing
-            phase("seek while playing", 3.0)
+            playing.append(phase("seek while playing", 3.0))
             preview.set_speed(2.0)
-            phase("speed 2x", 3.0)
+            playing.append(phase("speed 2x", 3.0))
             preview.set_time(4.0)
             preview.set_speed(0.5)
-            phase("seek + speed 0.5x", 3.0)
+            playing.append(phase("seek + speed 0.5x", 3.0))
             preview.pause()
             paused = phase("pause", 2.0)
             preview.set_time(3.0)
@@ -152,6 +152,8 @@ def test_audio_follows_the_show_clock(musical):
         Path(os.environ["SHOWC_SYNC_REPORT"]).write_text(json.dumps(figures, indent=1))
     for name, f in figures.items():
         assert f["median_ms"] <= FRAME * 1e3, (name, figures)
+    for d in playing:  # the audio plays: not paused over the last second
+        assert not d[d[:, 0] > d[-1, 0] - 1.0, 2].any()
     for d in (paused, parked):
         tail = d[d[:, 0] > 1.0]
         assert tail[:, 2].all(), "the audio pauses with the show"

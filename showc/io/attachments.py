@@ -83,6 +83,20 @@ def check_audio(file: str | os.PathLike[str]) -> int:
     return int(st.st_size)
 
 
+def read_audio(file: str | os.PathLike[str]) -> bytes:
+    """The bytes of the audio file ``file`` (:func:`check_audio` first), at most
+    ``MAX_AUDIO_BYTES`` read even if it grew since (``InputError`` then)."""
+    check_audio(file)
+    try:
+        with open(file, "rb") as f:
+            data = f.read(MAX_AUDIO_BYTES + 1)
+    except OSError as exc:
+        raise InputError(str(file), f"cannot read the music: {exc.strerror or exc}") from None
+    if len(data) > MAX_AUDIO_BYTES:
+        raise InputError(str(file), f"music is over {MAX_AUDIO_BYTES >> 20} MiB")
+    return data
+
+
 def collect(show: Show | None) -> tuple[str | None, list[tuple[str, bytes]]]:
     """``(show-file attachment name or None, [(name, bytes)] sorted by name)`` for the show
     file, its assets and its music; names from :func:`attachment_name`. ``InputError``
@@ -96,13 +110,15 @@ def collect(show: Show | None) -> tuple[str | None, list[tuple[str, bytes]]]:
         files[source_name] = Path(show.path)
     for asset in show.assets:
         files[attachment_name(show, asset)] = Path(asset).resolve()
+    music = None
     if show.music is not None:
         check_audio(show.music.file)
-        files[attachment_name(show, show.music.file)] = Path(show.music.file).resolve()
+        music = attachment_name(show, show.music.file)
+        files[music] = Path(show.music.file).resolve()
     out = []
     for name, file in sorted(files.items()):
         try:
-            out.append((name, file.read_bytes()))
+            out.append((name, read_audio(file) if name == music else file.read_bytes()))
         except OSError as exc:
             raise InputError(str(file), f"cannot attach: {exc.strerror or exc}") from None
     return source_name, out

@@ -14,10 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from showc.io.attachments import check_audio, media_type
+from showc.io.attachments import media_type, read_audio
 from showc.io.metadata import FromShow, cues_of, music_of
 from showc.io.recording import Recording
-from showc.model import InputError
 from showc.model.frames import Frames
 
 __all__ = ["MAX_MARKS", "Soundtrack", "bar_beat", "soundtrack_of", "timeline_marks"]
@@ -81,11 +80,7 @@ def soundtrack_of(data: Frames) -> Soundtrack | None:
         return Soundtrack(cues=cues) if cues else None
     m = show.music
     file = Path(m.file)
-    check_audio(file)  # bounded before reading
-    try:
-        audio = file.read_bytes()
-    except OSError as exc:
-        raise InputError(str(file), f"cannot read the music: {exc.strerror or exc}") from None
+    audio = read_audio(file)  # bounded before reading
     beats = np.asarray(m.beats, dtype=np.float64)
     per_bar = max(1, int(m.beats_per_bar))
     return Soundtrack(
