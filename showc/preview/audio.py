@@ -43,7 +43,7 @@ AUDIO_PATH = "/showc/audio"
 CLOCK_PATH = "/showc/clock"
 SCRIPT_PATH = "/showc/sync.js"
 HARD_SEEK = 0.06  # s of drift past which the player seeks instead of nudging the rate
-NUDGE = 0.05  # largest playback-rate correction, a fraction of the speed
+NUDGE = 0.1  # largest playback-rate correction, a fraction of the speed
 POLL_MS = 100  # how often the player asks for the clock
 
 

@@ -112,8 +112,8 @@
         if (!audio.seeking && seekedAt !== null && performance.now() - seekedAt > 500) {
           learn(drift);
         }
-        // Pull the drift to zero in about half a second, at most `nudge` of the speed.
-        const k = Math.max(-state.nudge, Math.min(state.nudge, 2 * drift));
+        // Pull the drift to zero in about a third of a second, at most `nudge` of the speed.
+        const k = Math.max(-state.nudge, Math.min(state.nudge, 3 * drift));
         const rate = Math.abs(drift) < 0.002 ? state.speed : state.speed * (1 - k);
         if (Math.abs(audio.playbackRate - rate) > 1e-4) audio.playbackRate = rate;
       }
