@@ -28,6 +28,42 @@ def is_mcap(path: str | os.PathLike[str]) -> bool:
     return Path(path).suffix.lower() == ".mcap"
 
 
+def is_flown(path: str | os.PathLike[str]) -> bool:
+    """True for a show made to fly: a Skybrush ``.skyc``, or a Skybrush CSV export (a
+    folder, or a ``.zip`` of per-drone CSV files)."""
+    p = Path(path)
+    return p.suffix.lower() in (".skyc", ".zip") or p.is_dir()
+
+
+def check_flown_file(
+    path: str | os.PathLike[str],
+    *,
+    limits_file: str | os.PathLike[str] | None = None,
+    on_inputs: Callable[[Inputs], None] | None = None,
+) -> tuple[Frames, Report]:
+    """``(frames, report)`` of a ``.skyc`` or Skybrush CSV export, proven on its curves
+    (:func:`showc.io.skyc_check.check_flown`) against the file's own limits, or those
+    ``limits_file`` (a show's ``limits:`` keys) sets."""
+    if on_inputs is not None:
+        on_inputs([(Path(path), "the show being read")])
+    from showc.io.skyc_check import check_flown
+
+    if Path(path).suffix.lower() == ".skyc":
+        from showc.io.skyc_read import read_skyc
+
+        flown = read_skyc(path)
+    else:
+        from showc.io.skybrush_csv import read_skybrush_csv
+
+        flown = read_skybrush_csv(path)
+    limits = flown.limits
+    if limits_file is not None:
+        from showc.parse.limits_file import override
+
+        limits = override(limits, limits_file)
+    return check_flown(flown, limits)
+
+
 def compile_file(
     path: str | os.PathLike[str],
     *,
@@ -66,8 +102,10 @@ def check(
     *,
     progress: Progress | None = None,
     on_inputs: Callable[[Inputs], None] | None = None,
+    limits_file: str | os.PathLike[str] | None = None,
 ) -> tuple[Frames, Report]:
-    """``(frames, report)`` for the show file or MCAP ``path`` (see the module).
+    """``(frames, report)`` for the show file, MCAP, ``.skyc`` or Skybrush CSV ``path``
+    (see the module; ``limits_file`` overrides the limits of the last two).
 
     ``frames`` is the ``CompiledShow`` or the ``Recording`` (with ``report`` set);
     ``report`` its :class:`showc.verify.Report` (``report.ok``: every limit holds).
@@ -75,6 +113,12 @@ def check(
     ``progress(stage, fraction)`` reports a compile's stages. Raises ``InputError`` for an
     invalid show file or a damaged, hostile or foreign MCAP.
     """
+    if is_flown(path):
+        return check_flown_file(path, limits_file=limits_file, on_inputs=on_inputs)
+    if limits_file is not None:
+        from showc.model import ShowcError
+
+        raise ShowcError("--limits applies to a .skyc or a Skybrush CSV export only")
     if not is_mcap(path):
         compiled = compile_file(path, progress=progress, on_inputs=on_inputs)
         return compiled, compiled.report
@@ -94,4 +138,12 @@ def check(
 
 load_and_check = check
 
-__all__ = ["check", "compile_file", "is_mcap", "load_and_check", "read_recording"]
+__all__ = [
+    "check",
+    "check_flown_file",
+    "compile_file",
+    "is_flown",
+    "is_mcap",
+    "load_and_check",
+    "read_recording",
+]

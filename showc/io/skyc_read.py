@@ -98,8 +98,9 @@ class _Archive:
         if info.file_size > MAX_MEMBER_BYTES:
             raise _Bad(f"{name}: {info.file_size} bytes uncompressed, more than allowed")
         if info.file_size > 1 << 20 and info.file_size > MAX_RATIO * max(info.compress_size, 1):
-            raise _Bad(f"{name}: compressed {info.file_size // max(info.compress_size, 1)}:1, "
-                       "a zip bomb")
+            raise _Bad(
+                f"{name}: compressed {info.file_size // max(info.compress_size, 1)}:1, a zip bomb"
+            )
         budget = min(MAX_MEMBER_BYTES, MAX_TOTAL_BYTES - self.read_bytes)
         if info.file_size > budget:
             raise _Bad(f"the archive's members add up to more than {MAX_TOTAL_BYTES} bytes")
@@ -200,8 +201,9 @@ def _trajectory(traj: Any, d: int) -> tuple[np.ndarray, np.ndarray]:
         c = [_vec(q, f"{where}: point {k} control point") for q in c]
         if times:
             if t < times[-1]:
-                raise _Bad(f"{where}: time goes backwards at point {k} ({t:g} s after "
-                           f"{times[-1]:g} s)")
+                raise _Bad(
+                    f"{where}: time goes backwards at point {k} ({t:g} s after {times[-1]:g} s)"
+                )
             if t == times[-1]:
                 if x != ends[-1] or c:
                     raise _Bad(f"{where}: point {k} moves the drone in no time (t = {t:g} s)")
@@ -229,8 +231,10 @@ def _share(per: list[tuple[np.ndarray, np.ndarray]]) -> Pieces:
         knots = np.array([knots[0], knots[0] + 1.0])
     K, N = len(knots) - 1, len(per)
     if K * N > MAX_PIECE_DRONES:
-        raise _Bad(f"{K} distinct segment times x {N} drones: more than the "
-                   f"{MAX_PIECE_DRONES} pieces a check may hold")
+        raise _Bad(
+            f"{K} distinct segment times x {N} drones: more than the "
+            f"{MAX_PIECE_DRONES} pieces a check may hold"
+        )
     ctrl = np.empty((K, N, 4, 3))
     mid = 0.5 * (knots[:-1] + knots[1:])
     for i, (t, c) in enumerate(per):
@@ -268,8 +272,11 @@ def limits_from_validation(block: Any, geofence: Any = None) -> Limits:
     if up is not None:
         d["max_speed_up"] = up
     if isinstance(geofence, dict):
-        polys = [p for p in geofence.get("polygons") or [] if isinstance(p, dict)
-                 and p.get("isInclusion", True)]
+        polys = [
+            p
+            for p in geofence.get("polygons") or []
+            if isinstance(p, dict) and p.get("isInclusion", True)
+        ]
         if polys:
             pts = np.array([_vec(q, "geofence point") for q in polys[0].get("points", [])])
             if len(pts) >= 3:
@@ -299,8 +306,9 @@ def _flown(spec: Any) -> Flown:
         raise _Bad("show.json should be an object")
     if spec.get("version") != 1:
         raise _Bad(f"show.json version {spec.get('version')!r}: only version 1 is read")
-    drones = (spec.get("swarm") or {}).get("drones") if isinstance(spec.get("swarm"), dict) \
-        else None
+    drones = (
+        (spec.get("swarm") or {}).get("drones") if isinstance(spec.get("swarm"), dict) else None
+    )
     if not isinstance(drones, list) or not drones:
         raise _Bad("no drones (swarm.drones is empty or missing)")
     if len(drones) > MAX_DRONES:
@@ -312,8 +320,11 @@ def _flown(spec: Any) -> Flown:
         if not isinstance(s, dict):
             raise _Bad(f"drone {d}: no settings")
         traj = s.get("trajectory")
-        n = len(traj.get("points") or []) if isinstance(traj, dict) and isinstance(
-            traj.get("points"), list) else 0
+        n = (
+            len(traj.get("points") or [])
+            if isinstance(traj, dict) and isinstance(traj.get("points"), list)
+            else 0
+        )
         total += n
         if total > MAX_POINTS:
             raise _Bad(f"more than {MAX_POINTS} trajectory points in all")
@@ -324,8 +335,7 @@ def _flown(spec: Any) -> Flown:
     end = float(pieces.times[-1])
     lights = [run_program(pr, horizon=end) for pr in programs]
     settings = spec.get("settings") if isinstance(spec.get("settings"), dict) else {}
-    validation = settings.get("validation") if isinstance(settings.get("validation"), dict) \
-        else {}
+    validation = settings.get("validation") if isinstance(settings.get("validation"), dict) else {}
     limits = limits_from_validation(validation, settings.get("geofence"))
     cues = []
     cs = settings.get("cues")

@@ -55,6 +55,15 @@ class SkycStats:
     deviation: float
     light_error: float
     audio: str = ""
+    path: str = ""
+
+    def __str__(self) -> str:
+        return (
+            f"wrote {self.path} ({self.size / 1e6:.2f} MB): {self.points} points per drone "
+            f"for {self.frames} frames, curves within {100 * self.deviation:.1f} cm of the "
+            f"verified frames, lights within {self.light_error:.1f} levels"
+            + (f", audio {self.audio}" if self.audio else "")
+        )
 
 
 def to_skybrush(p: np.ndarray) -> np.ndarray:
@@ -114,8 +123,11 @@ def _cues_and_segments(frames: Frames, show: Any) -> tuple[list[dict], dict]:
     for c in getattr(show, "cues", ()) or ():
         cues.append({"name": str(c.name), "time": float(c.time)})
     cues.sort(key=lambda c: (c["time"], c["name"]))
-    inner = [float(t) for t, lb in zip(plan.times, plan.labels, strict=True)
-             if lb not in ("home", "land")]
+    inner = [
+        float(t)
+        for t, lb in zip(plan.times, plan.labels, strict=True)
+        if lb not in ("home", "land")
+    ]
     end = float(frames.times[-1])
     if inner:
         a, b = inner[0], inner[-1]
@@ -137,8 +149,12 @@ def _audio(show: Any) -> tuple[dict | None, str]:
         raise InputError(None, f"{path.name}: {size} bytes of audio, more than {MAX_AUDIO_BYTES}")
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     start = -float(music.offset)
-    return {"data": data, "filename": path.name, "mediaType": "audio/mpeg",
-            "startTime": start}, path.name
+    return {
+        "data": data,
+        "filename": path.name,
+        "mediaType": "audio/mpeg",
+        "startTime": start,
+    }, path.name
 
 
 def _trajectory(fit: Fit, i: int, pts: np.ndarray) -> dict:
@@ -168,22 +184,25 @@ def skyc_document(
     fit = fit_pieces(times, positions, tolerance=tolerance)
     nwu = to_skybrush(fit.pieces.ctrl)  # (K, N, 4, 3)
     pts = np.round(nwu, 3).tolist()
-    programs, light_err = compile_lights(times, colors if colors is not None else
-                                         np.full((len(times), N, 4), 255, np.uint8))
+    programs, light_err = compile_lights(
+        times, colors if colors is not None else np.full((len(times), N, 4), 255, np.uint8)
+    )
     home = _mm(to_skybrush(positions[0].astype(np.float64)))
     land = _mm(to_skybrush(positions[-1].astype(np.float64)))
     drones = []
     for i in range(N):
-        drones.append({
-            "type": "generic",
-            "settings": {
-                "name": f"drone_{i:04d}",
-                "home": home[i],
-                "landAt": land[i],
-                "trajectory": _trajectory(fit, i, pts),
-                "lights": encode_program(programs[i]),
-            },
-        })
+        drones.append(
+            {
+                "type": "generic",
+                "settings": {
+                    "name": f"drone_{i:04d}",
+                    "home": home[i],
+                    "landAt": land[i],
+                    "trajectory": _trajectory(fit, i, pts),
+                    "lights": encode_program(programs[i]),
+                },
+            }
+        )
     cues, segments = _cues_and_segments(frames, show)
     settings: dict[str, Any] = {
         "cues": {"version": 1, "items": cues},
@@ -227,8 +246,9 @@ def write_skyc(
     doc, fit, light_err, audio = skyc_document(frames, show=show, tolerance=tolerance)
     data = skyc_bytes(doc)
     write_bytes(Path(path), data)
-    return SkycStats(len(data), len(fit.knots), len(frames.times), fit.deviation, light_err,
-                     audio)
+    return SkycStats(
+        len(data), len(fit.knots), len(frames.times), fit.deviation, light_err, audio, str(path)
+    )
 
 
 __all__ = [

@@ -54,8 +54,12 @@ def _split(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _max_convex(
-    c: np.ndarray, t0: np.ndarray, t1: np.ndarray, f: Callable[[np.ndarray], np.ndarray],
-    limit: float, owner: np.ndarray,
+    c: np.ndarray,
+    t0: np.ndarray,
+    t1: np.ndarray,
+    f: Callable[[np.ndarray], np.ndarray],
+    limit: float,
+    owner: np.ndarray,
 ) -> tuple[float, float, int, np.ndarray, np.ndarray]:
     """Certified maximum of convex ``f`` over curves ``c`` (M, d+1, 3) flown over
     [t0, t1] (M,) s by drones ``owner`` (M,). Returns (lower, time, drone, violating
@@ -109,15 +113,25 @@ def _kin(pieces: Pieces, limits: Limits, home_z: float) -> list[tuple]:
     A = acceleration_ctrl(flat, dtf)
     out = []
     specs = (
-        ("max_speed_xy", V, lambda c: np.hypot(c[..., 0], c[..., 1]), limits.max_speed_xy,
-         "m/s", "horizontal speed"),
+        (
+            "max_speed_xy",
+            V,
+            lambda c: np.hypot(c[..., 0], c[..., 1]),
+            limits.max_speed_xy,
+            "m/s",
+            "horizontal speed",
+        ),
         ("max_speed_up", V, lambda c: c[..., 2], limits.max_speed_up, "m/s", "climb speed"),
-        ("max_speed_down", V, lambda c: -c[..., 2], limits.max_speed_down, "m/s",
-         "descent speed"),
-        ("max_acceleration", A, lambda c: np.linalg.norm(c, axis=-1), limits.max_acceleration,
-         "m/s^2", "acceleration"),
-        ("max_altitude", flat, lambda c: c[..., 2] - home_z, limits.max_altitude, "m",
-         "altitude"),
+        ("max_speed_down", V, lambda c: -c[..., 2], limits.max_speed_down, "m/s", "descent speed"),
+        (
+            "max_acceleration",
+            A,
+            lambda c: np.linalg.norm(c, axis=-1),
+            limits.max_acceleration,
+            "m/s^2",
+            "acceleration",
+        ),
+        ("max_altitude", flat, lambda c: c[..., 2] - home_z, limits.max_altitude, "m", "altitude"),
     )
     for name, c, f, lim, unit, what in specs:
         out.append((name, *_max_convex(c, t0, t1, f, lim, owner), lim, unit, what))
@@ -177,8 +191,10 @@ def _separation(pieces: Pieces, limit: float, horizon: float) -> tuple:
     bad: dict[tuple[int, int], float] = {}
     radius_cap = max(0.25 * horizon, 0.1)
     n_items = 0
-    stack = [(pieces.ctrl[k], float(pieces.times[k]), float(pieces.times[k + 1]), 0)
-             for k in range(len(pieces.times) - 1)]
+    stack = [
+        (pieces.ctrl[k], float(pieces.times[k]), float(pieces.times[k + 1]), 0)
+        for k in range(len(pieces.times) - 1)
+    ]
     while stack:
         c, a, b, depth = stack.pop()
         centre = c.mean(axis=1)
@@ -210,7 +226,11 @@ def _separation(pieces: Pieces, limit: float, horizon: float) -> tuple:
 
 
 def check_curves(
-    pieces: Pieces, limits: Limits, *, home_z: float = 0.0, horizon: float | None = None,
+    pieces: Pieces,
+    limits: Limits,
+    *,
+    home_z: float = 0.0,
+    horizon: float | None = None,
     max_findings: int = 1000,
 ) -> CurveChecks:
     """Certified ``min_separation``, speed, acceleration and altitude checks of
@@ -223,24 +243,50 @@ def check_curves(
     findings: list[Finding] = []
     lo, up, t, pair, bad, n_items = _separation(pieces, limits.min_separation, hz)
     checks["min_separation"] = Check(
-        "min_separation", not bad, float(lo), limits.min_separation, "m", "min",
-        tuple(pair) if pair[0] >= 0 else (), None if np.isnan(t) else t, len(bad),
+        "min_separation",
+        not bad,
+        float(lo),
+        limits.min_separation,
+        "m",
+        "min",
+        tuple(pair) if pair[0] >= 0 else (),
+        None if np.isnan(t) else t,
+        len(bad),
         exact=lo < hz,
     )
     for (i, j), tt in sorted(bad.items(), key=lambda kv: kv[1])[:max_findings]:
-        findings.append(Finding(
-            "min_separation", f"drones {i} and {j} come closer than {limits.min_separation:g} m"
-            " on their curves", time=tt, drones=(i, j), limit=limits.min_separation))
+        findings.append(
+            Finding(
+                "min_separation",
+                f"drones {i} and {j} come closer than {limits.min_separation:g} m on their curves",
+                time=tt,
+                drones=(i, j),
+                limit=limits.min_separation,
+            )
+        )
     for name, best, bt, bd, drones, first, lim, unit, what in _kin(pieces, limits, home_z):
         checks[name] = Check(
-            name, drones.size == 0, best, lim, unit, "max", (bd,) if bd >= 0 else (),
-            None if np.isnan(bt) else bt, int(drones.size),
+            name,
+            drones.size == 0,
+            best,
+            lim,
+            unit,
+            "max",
+            (bd,) if bd >= 0 else (),
+            None if np.isnan(bt) else bt,
+            int(drones.size),
         )
         order = np.argsort(first, kind="stable")[:max_findings]
         for k in order:
-            findings.append(Finding(
-                name, f"drone {int(drones[k])}: {what} above {lim:g} {unit} on its curve",
-                time=float(first[k]), drones=(int(drones[k]),), limit=lim))
+            findings.append(
+                Finding(
+                    name,
+                    f"drone {int(drones[k])}: {what} above {lim:g} {unit} on its curve",
+                    time=float(first[k]),
+                    drones=(int(drones[k]),),
+                    limit=lim,
+                )
+            )
     stats = {"pair_pieces": float(n_items), "separation_upper": float(up)}
     return CurveChecks(checks, findings, stats)
 
