@@ -35,13 +35,11 @@ def load_limits_override(path: str | Path) -> tuple[Limits, frozenset[str]]:
     data = plain(doc)
     wrapped = "limits" in data
     try:
-        m = _LimitsFile.model_validate(data if wrapped else {"limits": data})
+        lim = _LimitsFile.model_validate(data).limits if wrapped else _Limits.model_validate(data)
     except ValidationError as e:
-        if wrapped:
-            raise validation_error(e, pos) from None
-        raise validation_error(e, Positions(file, CommentedMap(limits=doc))) from None
-    given = frozenset(m.limits.model_fields_set)
-    return _limits(m.limits, pos), given
+        raise validation_error(e, pos) from None
+    given = frozenset(lim.model_fields_set)
+    return _limits(lim, pos), given
 
 
 def override(base: Limits, path: str | Path) -> Limits:
