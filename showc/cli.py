@@ -121,8 +121,7 @@ def _load(path: str, args: argparse.Namespace, outputs: Sequence[Output] = ()) -
 
     prog = _progress(args)
     try:
-        lim = getattr(args, "limits", None)
-        return check(path, progress=prog, on_inputs=_guard(outputs), limits_file=lim)[0]
+        return check(path, progress=prog, on_inputs=_guard(outputs), limits_file=args.limits)[0]
     finally:
         prog.done()
 
@@ -137,8 +136,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from showc.io.mcap_write import write_mcap
 
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
-    extra = [Output(args.skyc)] if args.skyc else []
-    compiled = _compile(args.show, args, [Output(str(out)), *extra])
+    compiled = _compile(args.show, args, [Output(p) for p in (str(out), args.skyc) if p])
     prog = _progress(args)
     try:
         write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
@@ -154,15 +152,15 @@ def cmd_compile(args: argparse.Namespace) -> int:
     print(compiled.report.summary())
     size = out.stat().st_size / 1e6
     print(f"wrote {out} ({size:.1f} MB)")
-    if args.skyc:
-        _skyc(args, compiled, compiled.show)
+    _skyc(args, compiled, compiled.show)
     return EXIT_OK if compiled.ok else EXIT_UNSAFE
 
 
 def _skyc(args: argparse.Namespace, data, show) -> None:
-    from showc.io.skyc_write import write_skyc
+    if args.skyc:  # a Skybrush show file (.skyc) beside the other outputs
+        from showc.io.skyc_write import write_skyc
 
-    print(write_skyc(args.skyc, data, show=show, tolerance=getattr(args, "tolerance", 0.05)))
+        print(write_skyc(args.skyc, data, show=show, tolerance=args.tolerance))
 
 
 def _print_planning(compiled) -> None:
@@ -258,14 +256,11 @@ def cmd_export(args: argparse.Namespace) -> int:
     from showc.io.npz import write_npz
 
     if not (args.csv or args.npz or args.extract or args.skyc):
-        raise ShowcError(
-            "nothing to export: give --csv DIR, --npz FILE, --skyc FILE, --extract DIR"
-        )
+        raise ShowcError("nothing to export: give --csv DIR, --npz, --skyc FILE, --extract DIR")
     if args.extract and not is_mcap(args.file):
         raise ShowcError("--extract takes a compiled SHOW.mcap")
-    outputs = [Output(args.npz)] if args.npz else []
+    outputs = [Output(p) for p in (args.npz, args.skyc) if p]
     outputs += [Output(args.csv, csv_folder=True)] if args.csv else []
-    outputs += [Output(args.skyc)] if args.skyc else []
     if is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict
         data = read_recording(args.file, on_inputs=_guard(outputs))
     else:
@@ -281,8 +276,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.npz:
         write_npz(data, Path(args.npz))
         print(f"wrote {args.npz}")
-    if args.skyc:
-        _skyc(args, data, getattr(data, "show", None))
+    _skyc(args, data, getattr(data, "show", None))
     return EXIT_OK
 
 
@@ -299,13 +293,11 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compile", help="compile a show file to MCAP and verify it")
     c.add_argument("show", metavar="SHOW.yaml")
     c.add_argument("-o", "--output", metavar="OUT.mcap", help="default: beside the show")
-    c.add_argument("--skyc", metavar="OUT.skyc", help="also write a Skybrush show file")
     c.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     c.set_defaults(func=cmd_compile)
 
     k = sub.add_parser("check", help="verify shows (YAML or MCAP) against their limits")
     k.add_argument("files", nargs="+", metavar="SHOW.yaml|SHOW.mcap|SHOW.skyc|CSVDIR|CSV.zip")
-    k.add_argument("--limits", metavar="FILE.yaml", help="limits for .skyc / CSV (limits: keys)")
     k.add_argument("--json", action="store_true", help="print a machine-readable report")
     k.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     k.add_argument("--plot", metavar="FILE", help="write a plot (.png or .html)")
@@ -314,7 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("preview", help="watch the show in a browser")
     v.add_argument("show", metavar="SHOW.yaml|SHOW.mcap|SHOW.skyc|CSVDIR|CSV.zip")
-    v.add_argument("--limits", metavar="FILE.yaml", help="limits for .skyc / CSV (limits: keys)")
+    for q in (k, v):
+        q.add_argument("--limits", metavar="FILE.yaml", help="limits for .skyc / CSV files")
     v.add_argument(
         "--host",
         default="127.0.0.1",
@@ -329,8 +322,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--csv", metavar="DIR", help="one CSV per drone: t_ms,x,y,z,r,g,b")
     e.add_argument("--npz", metavar="FILE", help="times, positions, colors as NumPy arrays")
     e.add_argument("--extract", metavar="DIR", help="write the show file and assets it carries")
-    e.add_argument("--skyc", metavar="FILE", help="Skybrush show: Bezier curves, light bytecode")
-    e.add_argument("--tolerance", type=float, default=0.05, help="--skyc curve deviation, m")
+    for q in (c, e):
+        q.add_argument("--skyc", metavar="OUT.skyc", help="a Skybrush show: curves, light bytecode")
+        q.add_argument("--tolerance", type=float, default=0.05, help="--skyc curve deviation, m")
     e.set_defaults(func=cmd_export)
 
     from showc.commands import register_all  # later subcommands, one module each

@@ -76,8 +76,11 @@ def test_document_follows_the_format(hello, hello_skyc):
     home = to_skybrush(hello.positions[0, 3].astype(np.float64))
     assert np.allclose(s["home"], home, atol=1e-3)
     # NWU: x is showc's y (north), y is minus showc's x (west)
-    assert np.allclose(s["home"], [hello.positions[0, 3, 1], -hello.positions[0, 3, 0],
-                                   hello.positions[0, 3, 2]], atol=1e-3)
+    assert np.allclose(
+        s["home"],
+        [hello.positions[0, 3, 1], -hello.positions[0, 3, 0], hello.positions[0, 3, 2]],
+        atol=1e-3,
+    )
     pts = s["trajectory"]["points"]
     ts = [p[0] for p in pts]
     assert all(b > a for a, b in zip(ts, ts[1:], strict=False))
