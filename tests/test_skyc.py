@@ -152,3 +152,55 @@ def test_over_the_loader_cap_is_refused():
     fr = SimpleNamespace(times=t, positions=np.zeros((2, n, 3), np.float32), colors=None)
     with pytest.raises(InputError, match="at most 5000 drones"):
         skyc_document(fr)
+
+
+def test_audio_cues_and_geofence(hello, tmp_path):
+    """The show's music goes in media.audio (base64, audio/mpeg, start at -offset), its
+    named cues join the formation cues, and a geofence polygon is written in NWU."""
+    from dataclasses import replace
+
+    from showc.io.skyc_read import limits_from_validation
+    from showc.model import Geofence
+    from showc.model.show import Cue, Music
+
+    mp3 = tmp_path / "song.mp3"
+    mp3.write_bytes(b"ID3fake-mp3-bytes")
+    fence = Geofence(polygon=((-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-90.0, 100.0)))
+    show = replace(
+        hello.show,
+        music=Music(file=mp3, offset=2.5),
+        cues=(Cue("drop", 30.0),),
+        limits=replace(hello.show.limits, geofence=fence),
+    )
+    frames = replace(hello, show=show)
+    doc, *_ = skyc_document(frames, show=show)
+    audio = doc["media"]["audio"]
+    assert audio["mediaType"] == "audio/mpeg" and audio["startTime"] == -2.5
+    import base64
+
+    assert base64.b64decode(audio["data"]) == mp3.read_bytes()
+    names = [c["name"] for c in doc["settings"]["cues"]["items"]]
+    assert "drop" in names and "ring" in names
+    poly = doc["settings"]["geofence"]["polygons"][0]
+    assert poly["isInclusion"] and poly["points"][3] == [100.0, 90.0, 0.0]
+    back = limits_from_validation(doc["settings"]["validation"], doc["settings"]["geofence"])
+    assert back.geofence.polygon == fence.polygon
+    wav = tmp_path / "song.wav"
+    wav.write_bytes(b"RIFF")
+    from showc.model import InputError
+
+    with pytest.raises(InputError, match="MP3"):
+        skyc_document(hello, show=replace(show, music=Music(file=wav)))
+
+
+def test_preview_dispatches_a_skyc(hello_skyc, monkeypatch):
+    """`showc preview X.skyc` hands the preview the frames sampled from the curves."""
+    import showc.preview
+
+    path, _ = hello_skyc
+    seen = {}
+    monkeypatch.setattr(showc.preview, "serve", lambda data, **kw: seen.setdefault("d", data))
+    assert main(["preview", str(path)]) == 0
+    data = seen["d"]
+    assert data.positions.shape[1] == 64 and data.report.ok
+    assert "ring" in data.plan.labels

@@ -24,7 +24,7 @@ import numpy as np
 
 from showc.verify.bezier import Pieces, evaluate
 
-_WORK = 4_000_000  # frame-drone evaluations per piece at most (memory of one step)
+_WORK = 1_000_000  # frame-drone evaluations per piece at most (memory of one step)
 
 
 @dataclass(frozen=True)

@@ -44,9 +44,27 @@ def _varuint(n: int) -> bytes:
             return bytes(out)
 
 
+_BLOCK = 1_000_000  # frame-drone-channel values per step (bounded memory at any fleet size)
+
+
+def _piece_error(colors: np.ndarray, a: int, b: int) -> np.ndarray:
+    """Largest deviation (levels) over drones and channels of frames a+1..b-1 from the
+    straight line between frames a and b: (b - a - 1,) float32, in bounded blocks."""
+    c0 = colors[a].astype(np.float32)
+    dc = colors[b].astype(np.float32) - c0
+    step = max(1, _BLOCK // max(c0.size, 1))
+    out = np.empty(max(b - a - 1, 0), dtype=np.float32)
+    for f in range(a + 1, b, step):
+        g = min(f + step, b)
+        w = ((np.arange(f, g) - a) / (b - a)).astype(np.float32)[:, None, None]
+        line = c0[None] + w * dc[None]
+        out[f - a - 1 : g - a - 1] = np.abs(colors[f:g].astype(np.float32) - line).max(axis=(1, 2))
+    return out
+
+
 def _breakpoints(colors: np.ndarray, tolerance: float) -> np.ndarray:
     """Frame indices (sorted, first 0 and last T-1) where a linear piece of every drone's
-    colour may start or end. ``colors`` (T, N, 3) float; a piece [a, b] is accepted when
+    colour may start or end. ``colors`` (T, N, 3) uint8; a piece [a, b] is accepted when
     every frame of every drone is within ``tolerance`` of the straight line from a to b.
     """
     T = colors.shape[0]
@@ -56,9 +74,7 @@ def _breakpoints(colors: np.ndarray, tolerance: float) -> np.ndarray:
         a, b = stack.pop()
         if b - a < 2:
             continue
-        w = (np.arange(a + 1, b) - a) / (b - a)
-        line = colors[a][None] + w[:, None, None] * (colors[b] - colors[a])[None]
-        err = np.abs(colors[a + 1 : b] - line).max(axis=(1, 2))
+        err = _piece_error(colors, a, b)
         k = int(np.argmax(err))
         if err[k] > tolerance:
             m = a + 1 + k
@@ -99,18 +115,16 @@ def compile_lights(
     Returns (programs, worst) with one program per drone and the largest deviation in
     levels of the compiled program from the given colours at the frames.
     """
-    rgb = np.asarray(colors)[..., :3].astype(np.float64)
+    rgb = np.asarray(colors)[..., :3]
     T, N = rgb.shape[:2]
     frames = np.rint(np.asarray(times, dtype=np.float64) * FPS).astype(np.int64)
     bp = _breakpoints(rgb, tolerance)
-    cols = np.asarray(colors)[bp][..., :3].astype(int)  # (B, N, 3)
+    cols = rgb[bp].astype(int)  # (B, N, 3)
     fb = frames[bp]
     worst = 0.0
     for a, b in zip(bp[:-1], bp[1:], strict=True):
         if b - a > 1:
-            w = (np.arange(a + 1, b) - a) / (b - a)
-            line = rgb[a][None] + w[:, None, None] * (rgb[b] - rgb[a])[None]
-            worst = max(worst, float(np.abs(rgb[a + 1 : b] - line).max()))
+            worst = max(worst, float(_piece_error(rgb, int(a), int(b)).max()))
     programs: list[bytes] = []
     const = np.all(cols[1:] == cols[:-1], axis=2)  # (B-1, N): piece k is constant
     for i in range(N):

@@ -157,20 +157,28 @@ def _audio(show: Any) -> tuple[dict | None, str]:
     }, path.name
 
 
-def _trajectory(fit: Fit, i: int, pts: np.ndarray) -> dict:
-    """Drone i's trajectory; ``pts`` (K, N, 4, 3) NWU control points rounded."""
+def _trajectory(fit: Fit, pts: list) -> dict:
+    """One drone's trajectory; ``pts`` its (K, 4, 3) NWU control points (rounded) as lists."""
     t = fit.pieces.times
-    points: list[list[Any]] = [[float(t[0]), pts[0][i][0], []]]
+    points: list[list[Any]] = [[float(t[0]), pts[0][0], []]]
     for k in range(len(t) - 1):
-        c = pts[k][i]
+        c = pts[k]
         points.append([float(t[k + 1]), c[3], [] if fit.linear[k] else [c[1], c[2]]])
     return {"version": 1, "points": points, "takeoffTime": 0.0, "landingTime": float(t[-1])}
 
 
-def skyc_document(
+_DRONES = "\u0000drones\u0000"  # placeholder for the drones' JSON, spliced in as text
+
+
+def _dumps(obj: Any) -> str:
+    return json.dumps(obj, separators=(",", ":"), sort_keys=True, allow_nan=False)
+
+
+def skyc_text(
     frames: Frames, *, show: Any = None, tolerance: float = 0.05
-) -> tuple[dict, Fit, float, str]:
-    """(show.json as a dict, the fit, light error in levels, audio file name)."""
+) -> tuple[str, Fit, float, str]:
+    """(show.json text, the fit, light error in levels, audio file name). Each drone is
+    serialised on its own (one drone's points as Python objects at a time)."""
     times, positions, colors = check_frames(frames.times, frames.positions, frames.colors)
     N = positions.shape[1]
     if N > MAX_DRONES:
@@ -182,8 +190,7 @@ def skyc_document(
     if not np.isfinite(positions).all():
         raise InputError(None, "positions hold NaN or infinity: nothing to fly")
     fit = fit_pieces(times, positions, tolerance=tolerance)
-    nwu = to_skybrush(fit.pieces.ctrl)  # (K, N, 4, 3)
-    pts = np.round(nwu, 3).tolist()
+    nwu = np.round(to_skybrush(fit.pieces.ctrl), 3)  # (K, N, 4, 3)
     programs, light_err = compile_lights(
         times, colors if colors is not None else np.full((len(times), N, 4), 255, np.uint8)
     )
@@ -191,18 +198,17 @@ def skyc_document(
     land = _mm(to_skybrush(positions[-1].astype(np.float64)))
     drones = []
     for i in range(N):
-        drones.append(
-            {
-                "type": "generic",
-                "settings": {
-                    "name": f"drone_{i:04d}",
-                    "home": home[i],
-                    "landAt": land[i],
-                    "trajectory": _trajectory(fit, i, pts),
-                    "lights": encode_program(programs[i]),
-                },
-            }
-        )
+        drone = {
+            "type": "generic",
+            "settings": {
+                "name": f"drone_{i:04d}",
+                "home": home[i],
+                "landAt": land[i],
+                "trajectory": _trajectory(fit, nwu[:, i].tolist()),
+                "lights": encode_program(programs[i]),
+            },
+        }
+        drones.append(_dumps(drone))
     cues, segments = _cues_and_segments(frames, show)
     settings: dict[str, Any] = {
         "cues": {"version": 1, "items": cues},
@@ -216,17 +222,28 @@ def skyc_document(
         "environment": {"type": "outdoor"},
         "meta": {"title": str(frames.name), "segments": segments},
         "settings": settings,
-        "swarm": {"drones": drones},
+        "swarm": {"drones": _DRONES},
     }
     audio, audio_name = _audio(show)
     if audio is not None:
         doc["media"] = {"audio": audio}
-    return doc, fit, light_err, audio_name
+    head = _dumps(doc)
+    mark = _dumps(_DRONES)
+    a = head.index(mark)
+    text = head[:a] + "[" + ",".join(drones) + "]" + head[a + len(mark) :]
+    return text, fit, light_err, audio_name
 
 
-def skyc_bytes(doc: dict) -> bytes:
-    """The ZIP of ``doc`` as ``show.json``: the same bytes for the same document."""
-    text = json.dumps(doc, separators=(",", ":"), sort_keys=True, allow_nan=False)
+def skyc_document(
+    frames: Frames, *, show: Any = None, tolerance: float = 0.05
+) -> tuple[dict, Fit, float, str]:
+    """(show.json as a dict, the fit, light error in levels, audio file name)."""
+    text, fit, err, audio = skyc_text(frames, show=show, tolerance=tolerance)
+    return json.loads(text), fit, err, audio
+
+
+def skyc_bytes(text: str) -> bytes:
+    """The ZIP holding ``text`` as ``show.json``: the same bytes for the same text."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w") as zf:
         info = zipfile.ZipInfo("show.json", date_time=ZIP_TIME)
@@ -243,8 +260,9 @@ def write_skyc(
     """Write ``frames`` (a compiled or recorded show) as a ``.skyc`` at ``path``
     (atomically); ``show`` (the :class:`showc.model.Show`, if known) adds its cues and
     music. ``tolerance`` (m) bounds the curves' deviation from the verified frames."""
-    doc, fit, light_err, audio = skyc_document(frames, show=show, tolerance=tolerance)
-    data = skyc_bytes(doc)
+    text, fit, light_err, audio = skyc_text(frames, show=show, tolerance=tolerance)
+    data = skyc_bytes(text)
+    del text
     write_bytes(Path(path), data)
     return SkycStats(
         len(data), len(fit.knots), len(frames.times), fit.deviation, light_err, audio, str(path)
@@ -257,6 +275,7 @@ __all__ = [
     "from_skybrush",
     "skyc_bytes",
     "skyc_document",
+    "skyc_text",
     "to_skybrush",
     "validation_block",
     "write_skyc",
