@@ -204,3 +204,19 @@ def test_preview_dispatches_a_skyc(hello_skyc, monkeypatch):
     data = seen["d"]
     assert data.positions.shape[1] == 64 and data.report.ok
     assert "ring" in data.plan.labels
+
+
+@pytest.mark.parametrize("name", ["logo", "rocket"])
+def test_every_bundled_show_same_verdict(name, tmp_path):
+    """hello is covered above; the other bundled shows export a .skyc whose curve check
+    gives the MCAP's verdict, with the certified separation within 2 x tolerance."""
+    from showc.pipeline import compile_show
+
+    compiled = compile_show(SHOWS / f"{name}.yaml")
+    out = tmp_path / f"{name}.skyc"
+    write_skyc(out, compiled, show=compiled.show)
+    _, report = check_flown(read_skyc(out))
+    assert report.ok == compiled.report.ok
+    a = report.check("min_separation").value
+    b = compiled.report.check("min_separation").value
+    assert abs(a - b) <= 2 * 0.05 + 1e-6
