@@ -3,8 +3,11 @@
 A show file (``.yaml``) is compiled (:func:`showc.pipeline.compile_show`, which verifies
 what it flies); an MCAP (``.mcap``) is read back (:func:`showc.io.mcap_read.read_mcap`)
 and verified against the limits in its own metadata, from the frames it actually holds,
-with the planning findings it recorded. Either way the result is :class:`Frames` with its
-``report`` set, and the report. ``showc check`` and ``showc preview`` are this call.
+with the planning findings it recorded. A show made to fly (a Skybrush ``.skyc``, or a
+Skybrush CSV export: folder or ``.zip``) is read without trusting it and proven on its
+Bézier curves (:func:`showc.io.skyc_check.check_flown`), with the limits of its own
+``settings.validation`` or those ``--limits FILE.yaml`` sets. Either way the result is
+:class:`Frames` with its ``report`` set, and the report. ``showc check`` and ``showc preview`` are this call.
 """
 
 from __future__ import annotations
