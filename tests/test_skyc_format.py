@@ -313,3 +313,47 @@ def test_pair_min_is_a_certified_lower_bound(vals):
     assert lo <= truth + 1e-12
     assert up >= truth - 1e-6
     assert truth - lo <= 1e-3
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(1, 6),
+    st.integers(2, 5),
+    st.integers(0, 2**31 - 1),
+    st.sampled_from([0.01, 0.05, 0.2]),
+)
+def test_random_trajectories_round_trip_within_the_certified_bound(
+    tmp_path_factory, n, k, seed, tol
+):
+    """Random minimum-jerk flights between random keyframes (drones that also hold and
+    jump in speed): written, read back, the curves stay within the certified deviation of
+    the frames' straight segments (brute force at 10 points per interval), which is at
+    most the tolerance."""
+    from types import SimpleNamespace
+
+    from showc.io.skyc_write import write_skyc
+    from showc.model import FlightPlan, Limits
+
+    rng = np.random.default_rng(seed)
+    keys = rng.uniform(-30, 30, (k + 1, n, 3))
+    times = np.arange(int(k * 40) + 1) / 10.0  # 4 s per move at 10 Hz
+    seg = np.minimum((times // 4.0).astype(int), k - 1)
+    u = np.clip((times - 4.0 * seg) / rng.uniform(1.0, 4.0), 0, 1)
+    s = (10 * u**3 - 15 * u**4 + 6 * u**5)[:, None, None]
+    pos = ((1 - s) * keys[seg] + s * keys[seg + 1]).astype(np.float32)
+    cols = np.zeros((len(times), n, 4), np.uint8)
+    plan = FlightPlan(np.array([0.0, times[-1]]), keys[[0, -1]], cols[[0, -1]], ("home", "land"))
+    fr = SimpleNamespace(
+        name="r", limits=Limits(), plan=plan, times=times, positions=pos, colors=cols
+    )
+    path = tmp_path_factory.mktemp("h") / "r.skyc"
+    stats = write_skyc(path, fr, tolerance=tol)
+    assert stats.deviation <= tol
+    flown = read_skyc(path)
+    w = np.linspace(0, 1, 11)[:-1]
+    kk = np.repeat(np.arange(len(times) - 1), len(w))
+    ww = np.tile(w, len(times) - 1)
+    P = pos.astype(np.float64)
+    L = P[kk] + ww[:, None, None] * (P[kk + 1] - P[kk])
+    B = sample(flown.pieces, times[kk] + ww * 0.1)
+    assert np.linalg.norm(B - L, axis=2).max() <= stats.deviation + 1e-9
