@@ -155,6 +155,8 @@ def _hostile(tmp_path: Path, kind: str) -> Path:
                 "a.json": json.dumps({"x": {"$ref": "zip:show.json"}}),
             },
         )
+    elif kind == "ref_escaped":  # "$ref" spelled with a JSON escape is still a $ref
+        _zip(p, {"show.json": '{"\\u0024ref": "zip:show.json"}'})
     elif kind == "ref_outside":
         _zip(p, {"show.json": json.dumps({**good, "swarm": {"$ref": "zip:../etc/passwd.json"}})})
     elif kind == "ref_http":
@@ -191,6 +193,7 @@ HOSTILE = {
     "not_zip": "not a ZIP",
     "bomb": "zip bomb",
     "ref_loop": "$ref loop",
+    "ref_escaped": "$ref loop",
     "ref_outside": "outside the archive",
     "ref_http": "outside the archive",
     "backwards": "time goes backwards",

@@ -122,12 +122,14 @@ class _Archive:
         if name in self.docs:
             return self.docs[name]
         try:
-            doc = json.loads(self.member(name), parse_constant=_no_constant)
+            raw = self.member(name)
+            doc = json.loads(raw, parse_constant=_no_constant)
         except RecursionError:
             raise _Bad(f"{name}: JSON nested too deeply") from None
         except (UnicodeDecodeError, json.JSONDecodeError) as e:
             raise _Bad(f"{name}: invalid JSON ({e})") from None
-        doc = self.resolve(doc, (*stack, name))
+        if b"$ref" in raw or b"\\u" in raw:  # else no key can be "$ref": nothing to walk
+            doc = self.resolve(doc, (*stack, name))
         self.docs[name] = doc
         return doc
 
@@ -164,13 +166,28 @@ class _Archive:
         return {"asset": name}  # binary asset: not loaded
 
 
+_NUM = (int, float)  # exact types: a JSON true is not a number
+_isfinite = math.isfinite
+
+
 def _num(v: Any, what: str) -> float:
-    if not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v):
+    if type(v) not in _NUM or not _isfinite(v):
         raise _Bad(f"{what} should be a finite number, got {v!r}"[:200])
-    return float(v)
+    return v
 
 
 def _vec(v: Any, what: str) -> list[float]:
+    if type(v) is list and len(v) == 3:  # the common case, without a call per number
+        a, b, c = v
+        if (
+            type(a) in _NUM
+            and type(b) in _NUM
+            and type(c) in _NUM
+            and _isfinite(a)
+            and _isfinite(b)
+            and _isfinite(c)
+        ):
+            return v
     if not isinstance(v, list) or len(v) != 3:
         raise _Bad(f"{what} should be [x, y, z], got {v!r}"[:200])
     return [_num(c, what) for c in v]
@@ -213,15 +230,27 @@ def _trajectory(traj: Any, d: int) -> tuple[np.ndarray, np.ndarray]:
         ctrls.append(c)
     if times[-1] - times[0] > MAX_DURATION or abs(times[0]) > MAX_DURATION:
         raise _Bad(f"{where}: longer than {MAX_DURATION:g} s")
-    P = np.array(ends)
-    segs = []
-    for k in range(1, len(times)):
-        pts_k = np.array([P[k - 1], *ctrls[k], P[k]])
-        segs.append(elevate(pts_k))
-    if not segs:  # a single point: the drone stays there
-        segs = [np.repeat(P[:1], 4, axis=0)]
-        times = [times[0], times[0] + 1.0]
-    return np.array(times), np.stack(segs)
+    P = np.array(ends, dtype=np.float64)
+    if len(P) == 1:  # a single point: the drone stays there
+        return np.array([times[0], times[0] + 1.0]), np.repeat(P[:1], 4, axis=0)[None]
+    return np.array(times), _cubics(P, ctrls[1:])
+
+
+def _cubics(P: np.ndarray, ctrls: list[list]) -> np.ndarray:
+    """(S, 4, 3) cubic control points of the segments ending at P[1:], each linear,
+    quadratic or cubic by its control points (degree-elevated: the same curves)."""
+    S = len(P) - 1
+    out = np.empty((S, 4, 3))
+    out[:, 0], out[:, 3] = P[:-1], P[1:]
+    n = np.fromiter((len(c) for c in ctrls), dtype=np.int64, count=S)
+    for deg in (1, 2, 3):
+        idx = np.flatnonzero(n == deg - 1)
+        if idx.size == 0:
+            continue
+        mid = np.array([ctrls[i] for i in idx], dtype=np.float64).reshape(idx.size, deg - 1, 3)
+        seg = np.concatenate([P[idx][:, None], mid, P[idx + 1][:, None]], axis=1)
+        out[idx] = elevate(seg)
+    return out
 
 
 def _share(per: list[tuple[np.ndarray, np.ndarray]]) -> Pieces:

@@ -109,7 +109,13 @@ def sample(pieces: Pieces, times: np.ndarray) -> np.ndarray:
     t = np.clip(np.asarray(times, dtype=np.float64), kt[0], kt[-1])
     k = np.clip(np.searchsorted(kt, t, side="right") - 1, 0, len(kt) - 2)
     u = (t - kt[k]) / (kt[k + 1] - kt[k])
-    return evaluate(pieces.ctrl[k], u[:, None])
+    v = 1.0 - u
+    w = np.stack([v**3, 3 * v * v * u, 3 * v * u * u, u**3], axis=1)  # (T, 4) Bernstein
+    out = np.empty((len(t), pieces.n_drones, 3))
+    for piece in np.unique(k):  # frames piece by piece: no (T, N, 4, 3) gather
+        f = np.flatnonzero(k == piece)
+        out[f] = np.einsum("fj,njc->fnc", w[f], pieces.ctrl[piece])
+    return out
 
 
 __all__ = [
