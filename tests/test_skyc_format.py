@@ -360,3 +360,38 @@ def test_random_trajectories_round_trip_within_the_certified_bound(
     L = P[kk] + ww[:, None, None] * (P[kk + 1] - P[kk])
     B = sample(flown.pieces, times[kk] + ww * 0.1)
     assert np.linalg.norm(B - L, axis=2).max() <= stats.deviation + 1e-9
+
+
+def test_curve_checks_planted_values(tmp_path):
+    """Two drones crossing 1.2 m apart (z) at t = 10 s in the middle of their only segments,
+    and a third whose cubic peaks at 4.5 m/s mid-segment with zero speed at both ends:
+    the certified values are the true ones (within 1e-3) and the verdicts follow."""
+    from showc.io.skyc_check import check_flown
+    from showc.model import Limits
+
+    a = _drone([[0, [-50, 0, 10], []], [20, [50, 0, 10], []]])
+    b = _drone([[0, [0, -50, 11.2], []], [20, [0, 50, 11.2], []]])
+    c = _drone(
+        [[0, [0, 80, 5], []], [10, [30, 80, 5], [[0, 80, 5], [30, 80, 5]]], [20, [30, 80, 5], []]]
+    )
+    v = {"minDistance": 1.5, "maxVelocityXY": 5.01, "maxVelocityZ": 2, "maxAltitude": 50}
+    path = _zip(
+        tmp_path / "p.skyc", {"show.json": json.dumps(_doc([a, b, c], settings={"validation": v}))}
+    )
+    flown = read_skyc(path)
+    assert flown.limits.min_separation == 1.5 and flown.limits.max_speed_xy == 5.01
+    _, rep = check_flown(flown)
+    sep = rep.check("min_separation")
+    assert not sep.passed and 1.2 - 1e-3 <= sep.value <= 1.2 + 1e-12
+    assert sep.drones == (0, 1) and abs(sep.time - 10.0) < 0.05
+    sp = rep.check("max_speed_xy")
+    assert sp.passed and abs(sp.value - 5.0) < 1e-3  # drones 0 and 1 fly at exactly 5 m/s
+    _, rep = check_flown(flown, Limits(min_separation=1.0, max_speed_xy=4.9))
+    assert rep.check("min_separation").passed
+    assert not rep.check("max_speed_xy").passed
+    c_only = _zip(tmp_path / "c.skyc", {"show.json": json.dumps(_doc([c]))})
+    _, rep = check_flown(read_skyc(c_only), Limits(max_speed_xy=4.4))
+    sp = rep.check("max_speed_xy")
+    assert not sp.passed and abs(sp.value - 4.5) < 1e-3 and abs(sp.time - 5.0) < 0.1
+    _, rep = check_flown(read_skyc(c_only), Limits(max_speed_xy=4.6))
+    assert rep.check("max_speed_xy").passed

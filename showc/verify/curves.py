@@ -81,7 +81,10 @@ def _max_convex(
         for i in np.flatnonzero(lo > limit):
             bad_t[int(owner[i])] = min(bad_t.get(int(owner[i]), np.inf), float(t0[i]))
         keep = (up > best + EPS) | ((up > limit) & (lo <= limit))
-        keep &= up - lo > EPS * 1e-3
+        tight = up - lo <= EPS * 1e-3  # no split can help: a straddle is not proven
+        for i in np.flatnonzero(tight & (up > limit)):
+            bad_t[int(owner[i])] = min(bad_t.get(int(owner[i]), np.inf), float(t0[i]))
+        keep &= ~tight
         if not keep.any():
             c = c[:0]
             break
@@ -165,7 +168,11 @@ def _pair_min(
             key = (int(pairs[i, 0]), int(pairs[i, 1]))
             bad[key] = min(bad.get(key, np.inf), float(t0[i]))
         undecided = (lo < limit) & (up >= limit)
-        keep = ((lo < up_best - EPS) | undecided) & (lo < horizon) & (up - lo > 1e-9)
+        tight = up - lo <= 1e-9  # no split can help: a straddle is not proven
+        for i in np.flatnonzero(tight & undecided):
+            key = (int(pairs[i, 0]), int(pairs[i, 1]))
+            bad[key] = min(bad.get(key, np.inf), float(t0[i]))
+        keep = ((lo < up_best - EPS) | undecided) & (lo < horizon) & ~tight
         drop = ~keep
         if drop.any():
             lo_all = min(lo_all, float(np.minimum(lo[drop], horizon).min()))
