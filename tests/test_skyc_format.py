@@ -237,6 +237,8 @@ def test_skybrush_csv_folder_and_zip(tmp_path, capsys):
     assert rec.positions.shape[1] == 2 and rep.ok
     assert rep.check("min_separation").value == pytest.approx(3.0, abs=1e-4)
     assert rep.check("max_speed_up").value == pytest.approx(1.0, abs=1e-4)
+    jumps = [f for f in rep.warnings if f.check == "velocity_jump"]  # up 1 m/s, then down
+    assert jumps and jumps[0].value == pytest.approx(2.0) and jumps[0].time == pytest.approx(10)
     k = int(np.searchsorted(rec.times, 5.0))
     assert np.allclose(rec.colors[k, 0, :3], [128, 0, 128], atol=1)  # halfway red -> blue
     z = _zip(tmp_path / "csv.zip", {"Drone 1.csv": _csv(a), "Drone 2.csv": _csv(b)})

@@ -232,6 +232,24 @@ def _separation(pieces: Pieces, limit: float, horizon: float) -> tuple:
     return lo_all, up_all, t_all, p_all, bad, n_items
 
 
+JUMP_WARNING = 0.5  # m/s: a velocity jump across a knot above this is reported (warning)
+
+
+def _velocity_jump(pieces: Pieces) -> tuple[float, float, int]:
+    """(largest change of velocity m/s across a knot, its time s, its drone): 0 for C1
+    curves (showc's, up to the rounding of the control points), large for straight
+    segments (the drone's controller absorbs it; no limit is stated for it)."""
+    if len(pieces.times) < 3:
+        return 0.0, float(pieces.times[0]), 0
+    dt = np.diff(pieces.times)
+    c = pieces.ctrl
+    v_end = 3.0 * (c[:-1, :, 3] - c[:-1, :, 2]) / dt[:-1, None, None]
+    v_start = 3.0 * (c[1:, :, 1] - c[1:, :, 0]) / dt[1:, None, None]
+    jump = np.linalg.norm(v_end - v_start, axis=2)  # (K-1, N)
+    k, i = np.unravel_index(int(np.argmax(jump)), jump.shape)
+    return float(jump[k, i]), float(pieces.times[k + 1]), int(i)
+
+
 def check_curves(
     pieces: Pieces,
     limits: Limits,
@@ -294,7 +312,20 @@ def check_curves(
                     limit=lim,
                 )
             )
-    stats = {"pair_pieces": float(n_items), "separation_upper": float(up)}
+    jump, jt, jd = _velocity_jump(pieces)
+    if jump > JUMP_WARNING:
+        findings.append(
+            Finding(
+                "velocity_jump",
+                f"drone {jd}: velocity jumps by {jump:.2f} m/s between segments"
+                " (the drone's controller must absorb it)",
+                time=jt,
+                drones=(jd,),
+                value=jump,
+                severity="warning",
+            )
+        )
+    stats = {"pair_pieces": float(n_items), "separation_upper": float(up), "velocity_jump": jump}
     return CurveChecks(checks, findings, stats)
 
 
