@@ -397,3 +397,30 @@ def test_curve_checks_planted_values(tmp_path):
     assert not sp.passed and abs(sp.value - 4.5) < 1e-3 and abs(sp.time - 5.0) < 0.1
     _, rep = check_flown(read_skyc(c_only), Limits(max_speed_xy=4.6))
     assert rep.check("max_speed_xy").passed
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(
+        st.lists(st.tuples(st.integers(0, 30), st.integers(0, 255), st.booleans()), max_size=5),
+        min_size=1,
+        max_size=5,
+    )
+)
+def test_fleet_colours_match_each_drone_run_alone(spec):
+    """The one-search evaluation over all drones equals each drone's own evaluation."""
+    from showc.io.skyc_lights import colors_of_fleet
+
+    slices = []
+    for cmds in spec:
+        prog = (
+            b"".join(
+                bytes([8 if fade else 4, g, 255 - g, g // 2]) + bytes(_vu(d)) for d, g, fade in cmds
+            )
+            + b"\x00"
+        )
+        slices.append(run_program(prog, horizon=10))
+    times = np.linspace(0, 4, 41)
+    fleet = colors_of_fleet(slices, times)
+    for i, s in enumerate(slices):
+        assert np.allclose(fleet[:, i], colors_from_slices(s, times), atol=1e-3)

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from showc.io.recording import Recording
-from showc.io.skyc_lights import colors_from_slices
+from showc.io.skyc_lights import colors_of_fleet
 from showc.io.skyc_read import Flown
 from showc.model import FlightPlan
 from showc.model.limits import Limits
@@ -61,8 +61,7 @@ def frames_of(flown: Flown) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         pos[a : a + step] = sample(pieces, times[a : a + step])
     cols = np.empty((len(times), N, 4), dtype=np.uint8)
     cols[..., 3] = 255
-    for i, sl in enumerate(flown.lights):
-        cols[:, i, :3] = np.clip(np.rint(colors_from_slices(sl, times)), 0, 255)
+    cols[..., :3] = np.clip(np.rint(colors_of_fleet(flown.lights, times)), 0, 255)
     return times, pos, cols
 
 

@@ -264,7 +264,39 @@ def colors_from_slices(slices: np.ndarray, times: np.ndarray) -> np.ndarray:
     return out
 
 
+def colors_of_fleet(slices: list[np.ndarray], times: np.ndarray) -> np.ndarray:
+    """RGB levels (T, N, 3) float32 of every drone's slices at ``times`` (T,) s: as
+    :func:`colors_from_slices` for each drone, in one search over all drones' slices
+    (keys ``drone * span + start``), in blocks of frames."""
+    times = np.asarray(times, dtype=np.float64)
+    N = len(slices)
+    counts = np.array([len(s) for s in slices], dtype=np.int64)
+    out = np.zeros((len(times), N, 3), dtype=np.float32)
+    if counts.sum() == 0:
+        return out
+    allsl = np.concatenate([s for s in slices if len(s)])
+    owner = np.repeat(np.arange(N), counts)
+    lo = min(float(allsl[:, 0].min()), float(times.min(initial=0.0)))
+    span = max(float(allsl[:, 1].max()), float(times.max(initial=0.0))) - lo + 1.0
+    keys = owner * span + (allsl[:, 0] - lo)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    step = max(1, 1_000_000 // N)
+    for a in range(0, len(times), step):
+        t = times[a : a + step]
+        q = np.arange(N)[None, :] * span + (t[:, None] - lo)  # (F, N)
+        k = np.searchsorted(keys, q, side="right") - 1
+        valid = (k >= first[None]) & (counts[None] > 0)
+        k = np.clip(k, 0, len(allsl) - 1)
+        sl = allsl[k]  # (F, N, 8)
+        dur = sl[..., 1] - sl[..., 0]
+        w = np.clip((t[:, None] - sl[..., 0]) / np.where(dur > 0, dur, 1.0), 0.0, 1.0)
+        c = sl[..., 2:5] + w[..., None] * (sl[..., 5:8] - sl[..., 2:5])
+        out[a : a + step] = np.where(valid[..., None], c, 0.0)
+    return out
+
+
 __all__ = [
+    "colors_of_fleet",
     "FPS",
     "OPCODES",
     "LightError",
