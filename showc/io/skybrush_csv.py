@@ -16,8 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from showc.io.skyc_read import MAX_FILE, MAX_MEMBER_BYTES, MAX_RATIO, MAX_TOTAL_BYTES, Flown
-from showc.io.skyc_read import _share as share_pieces
+from showc.io.skyc_read import (
+    MAX_FILE,
+    MAX_MEMBER_BYTES,
+    MAX_RATIO,
+    MAX_TOTAL_BYTES,
+    Flown,
+    SkycFormatError,
+    share_pieces,
+)
 from showc.io.skyc_write import MAX_DRONES
 from showc.model.errors import InputError
 from showc.model.limits import Limits
@@ -65,12 +72,8 @@ def _files(p: Path) -> list[tuple[str, bytes]]:
             raise InputError(str(p), f"{i.filename}: cannot be read ({e})") from None
         if len(data) > i.file_size:
             raise InputError(str(p), f"{i.filename}: longer than its header says")
-        out.append((posixpath_name(i.filename), data))
+        out.append((i.filename.rsplit("/", 1)[-1], data))
     return out
-
-
-def posixpath_name(name: str) -> str:
-    return name.rsplit("/", 1)[-1]
 
 
 def _parse(name: str, data: bytes, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -118,7 +121,7 @@ def read_skybrush_csv(path: str | os.PathLike[str]) -> Flown:
         names.append(name.rsplit(".", 1)[0])
     try:
         pieces = share_pieces(per)
-    except Exception as e:  # _Bad: too many pieces
+    except SkycFormatError as e:  # too many pieces to check
         raise InputError(str(p), str(e)) from None
     return Flown(p.name, pieces, lights, Limits(), [], names, {})
 

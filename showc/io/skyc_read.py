@@ -34,11 +34,11 @@ from showc.model.errors import InputError
 from showc.model.limits import Geofence, Limits, limits_from_dict
 from showc.verify.bezier import Pieces, elevate, subcurve
 
-MAX_FILE = 1 << 30  # bytes of the archive
+MAX_FILE = 256 << 20  # bytes of the archive
 MAX_MEMBERS = 20_000
-MAX_MEMBER_BYTES = 512 << 20  # uncompressed, per member
-MAX_TOTAL_BYTES = 1 << 30  # uncompressed, all members read
-MAX_RATIO = 200  # uncompressed / compressed, for members over 1 MiB
+MAX_MEMBER_BYTES = 256 << 20  # uncompressed, per member (JSON parsing costs ~5x in memory)
+MAX_TOTAL_BYTES = 256 << 20  # uncompressed, all members read
+MAX_RATIO = 50  # uncompressed / compressed, for members over 1 MiB (JSON numbers: ~3-5)
 MAX_REFS = 4 * MAX_DRONES + 100
 MAX_REF_DEPTH = 16
 MAX_POINTS_PER_DRONE = 200_000
@@ -64,7 +64,10 @@ class Flown:
 
 
 class _Bad(Exception):
-    pass
+    """A problem with the file (the caller adds the file's name)."""
+
+
+SkycFormatError = _Bad
 
 
 def _no_constant(name: str) -> Any:
@@ -253,7 +256,7 @@ def _cubics(P: np.ndarray, ctrls: list[list]) -> np.ndarray:
     return out
 
 
-def _share(per: list[tuple[np.ndarray, np.ndarray]]) -> Pieces:
+def share_pieces(per: list[tuple[np.ndarray, np.ndarray]]) -> Pieces:
     """Shared knots (the union of every drone's) and each drone's cubic on each piece."""
     knots = np.unique(np.concatenate([t for t, _ in per]))
     if len(knots) < 2:
@@ -317,7 +320,7 @@ def limits_from_validation(block: Any, geofence: Any = None) -> Limits:
     return lim
 
 
-def read_skyc(path: str | os.PathLike[str], *, horizon_pad: float = 0.0) -> Flown:
+def read_skyc(path: str | os.PathLike[str]) -> Flown:
     """The show a ``.skyc`` flies (see the module). Raises ``InputError(path, ...)``."""
     p = Path(path)
     try:
@@ -360,7 +363,7 @@ def _flown(spec: Any) -> Flown:
         per.append(_trajectory(traj, d))
         names.append(str(s.get("name", d)))
         programs.append(_program(s.get("lights"), d))
-    pieces = _share(per)
+    pieces = share_pieces(per)
     end = float(pieces.times[-1])
     lights = [run_program(pr, horizon=end) for pr in programs]
     settings = spec.get("settings") if isinstance(spec.get("settings"), dict) else {}
@@ -391,4 +394,4 @@ def _program(lights: Any, d: int) -> bytes:
         raise _Bad(f"drone {d}: lights.data is not base64") from None
 
 
-__all__ = ["Flown", "limits_from_validation", "read_skyc"]
+__all__ = ["Flown", "SkycFormatError", "limits_from_validation", "read_skyc", "share_pieces"]

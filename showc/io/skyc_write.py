@@ -39,7 +39,7 @@ from showc.model.frames import Frames, check_frames
 from showc.model.limits import Limits
 
 MAX_DRONES = 5000  # Skybrush's loader (show-format constants.ts)
-MAX_AUDIO_BYTES = 200 << 20
+MAX_AUDIO_BYTES = 64 << 20  # base64 in show.json: within the reader's 256 MB
 ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 
 
