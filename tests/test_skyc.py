@@ -220,3 +220,26 @@ def test_every_bundled_show_same_verdict(name, tmp_path):
     a = report.check("min_separation").value
     b = compiled.report.check("min_separation").value
     assert abs(a - b) <= 2 * 0.05 + 1e-6
+
+
+def test_refused_export_leaves_no_file_and_never_overwrites_the_input(hello, tmp_path):
+    from types import SimpleNamespace
+
+    from showc.io.mcap_write import write_mcap
+    from showc.model import InputError
+
+    target = tmp_path / "old.skyc"
+    target.write_bytes(b"previous")
+    n = 5001
+    fr = SimpleNamespace(
+        times=np.array([0.0, 0.1]), positions=np.zeros((2, n, 3), np.float32), colors=None
+    )
+    with pytest.raises(InputError):
+        write_skyc(target, fr)
+    assert target.read_bytes() == b"previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.skyc"]
+    mcap = tmp_path / "hello.mcap"
+    write_mcap(mcap, hello)
+    before = mcap.read_bytes()
+    assert main(["export", str(mcap), "--skyc", str(mcap)]) == 2
+    assert mcap.read_bytes() == before
