@@ -61,7 +61,7 @@ def frames_of(flown: Flown) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         pos[a : a + step] = sample(pieces, times[a : a + step])
     cols = np.empty((len(times), N, 4), dtype=np.uint8)
     cols[..., 3] = 255
-    cols[..., :3] = np.clip(np.rint(colors_of_fleet(flown.lights, times)), 0, 255)
+    cols[..., :3] = colors_of_fleet(flown.lights, times)
     return times, pos, cols
 
 

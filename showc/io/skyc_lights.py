@@ -265,13 +265,13 @@ def colors_from_slices(slices: np.ndarray, times: np.ndarray) -> np.ndarray:
 
 
 def colors_of_fleet(slices: list[np.ndarray], times: np.ndarray) -> np.ndarray:
-    """RGB levels (T, N, 3) float32 of every drone's slices at ``times`` (T,) s: as
+    """RGB (T, N, 3) uint8 (rounded levels) of every drone's slices at ``times`` (T,) s:
     :func:`colors_from_slices` for each drone, in one search over all drones' slices
-    (keys ``drone * span + start``), in blocks of frames."""
+    (keys ``drone * span + start``), in blocks of frames (no float copy of the result)."""
     times = np.asarray(times, dtype=np.float64)
     N = len(slices)
     counts = np.array([len(s) for s in slices], dtype=np.int64)
-    out = np.zeros((len(times), N, 3), dtype=np.float32)
+    out = np.zeros((len(times), N, 3), dtype=np.uint8)
     if counts.sum() == 0:
         return out
     allsl = np.concatenate([s for s in slices if len(s)])
@@ -291,7 +291,7 @@ def colors_of_fleet(slices: list[np.ndarray], times: np.ndarray) -> np.ndarray:
         dur = sl[..., 1] - sl[..., 0]
         w = np.clip((t[:, None] - sl[..., 0]) / np.where(dur > 0, dur, 1.0), 0.0, 1.0)
         c = sl[..., 2:5] + w[..., None] * (sl[..., 5:8] - sl[..., 2:5])
-        out[a : a + step] = np.where(valid[..., None], c, 0.0)
+        out[a : a + step] = np.clip(np.rint(np.where(valid[..., None], c, 0.0)), 0, 255)
     return out
 
 
