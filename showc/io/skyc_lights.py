@@ -280,6 +280,11 @@ def colors_of_fleet(slices: list[np.ndarray], times: np.ndarray) -> np.ndarray:
     span = max(float(allsl[:, 1].max()), float(times.max(initial=0.0))) - lo + 1.0
     keys = owner * span + (allsl[:, 0] - lo)
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    start = allsl[:, 0]
+    dur = allsl[:, 1] - allsl[:, 0]
+    inv = np.where(dur > 0, 1.0 / np.where(dur > 0, dur, 1.0), 0.0)
+    c0 = allsl[:, 2:5].astype(np.float32)
+    dc = (allsl[:, 5:8] - allsl[:, 2:5]).astype(np.float32)
     step = max(1, 1_000_000 // N)
     for a in range(0, len(times), step):
         t = times[a : a + step]
@@ -287,11 +292,11 @@ def colors_of_fleet(slices: list[np.ndarray], times: np.ndarray) -> np.ndarray:
         k = np.searchsorted(keys, q, side="right") - 1
         valid = (k >= first[None]) & (counts[None] > 0)
         k = np.clip(k, 0, len(allsl) - 1)
-        sl = allsl[k]  # (F, N, 8)
-        dur = sl[..., 1] - sl[..., 0]
-        w = np.clip((t[:, None] - sl[..., 0]) / np.where(dur > 0, dur, 1.0), 0.0, 1.0)
-        c = sl[..., 2:5] + w[..., None] * (sl[..., 5:8] - sl[..., 2:5])
-        out[a : a + step] = np.clip(np.rint(np.where(valid[..., None], c, 0.0)), 0, 255)
+        w = np.clip((t[:, None] - start[k]) * inv[k], 0.0, 1.0).astype(np.float32)
+        c = c0[k] + w[..., None] * dc[k]
+        c[~valid] = 0.0
+        np.rint(c, out=c)
+        out[a : a + step] = np.clip(c, 0, 255)
     return out
 
 
