@@ -20,6 +20,8 @@ from showc.choreography import (
     STANDBY_RGBA,
     Transition,
     build_plan,
+    formation_size,
+    formation_targets,
     ground_findings,
     planning_findings,
     shape_warnings,
@@ -96,14 +98,19 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     targets = []
     for i, f in enumerate(show.formations):
         say(f"shape {f.name}", i / len(show.formations))
-        targets.append(sample_formation(f, n, limits=show.limits, rng=show.rng(i + 1)))
+        k = formation_size(show, f)  # drones taking part (issue 15: part of the fleet, parts)
+        targets.append(
+            formation_targets(show, i, f)
+            if f.parts
+            else sample_formation(f, k, limits=show.limits, rng=show.rng(i + 1))
+        )
     say("shapes", 1.0)
     home = show.home.positions(n)
     say("assign", 0.0)
     plan, transitions = build_plan(show, home, targets)
     say("assign", 1.0)
     # Found before anything is flown: the likely causes of what the flight then violates.
-    planning = planning_findings(show, targets, plan)
+    planning = planning_findings(show, targets, plan, transitions)
     try:
         flight = simulate(
             plan,

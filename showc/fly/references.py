@@ -27,6 +27,7 @@ from showc.fly.profiles import (
 )
 from showc.fly.settings import ReferenceSettings
 from showc.model import Finding, FlightPlan, Limits
+from showc.model.plan import Stagger, ease_peaks, stagger_positions
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,10 @@ def plan_references(
         if hold:
             continue
         x, g = plan.positions[k], plan.positions[k + 1]
+        st = plan.stagger(k)
+        if st is not None:  # per-drone windows: each drone's own line within the limits
+            findings.extend(stagger_timing_findings(plan, st, limits))
+            continue
         full = rate_bounds(x, g, limits)
         prof = None
         for ms, ma in settings.margins:
@@ -185,6 +190,53 @@ def _timing_findings(
     ]
 
 
+def stagger_timing_findings(plan: FlightPlan, st: Stagger, limits: Limits) -> list[Finding]:
+    """One Finding when some drone of staggered segment ``st.k`` cannot fly its line in its
+    own window within the limits: the drone whose need is largest against its limit, its
+    peak, and how much longer its window must be. Vectorised over drones."""
+    k = st.k
+    x, g = plan.positions[k], plan.positions[k + 1]
+    disp = g - x
+    T = np.maximum(st.arrive - st.depart, 1e-12)
+    rate, acc = ease_peaks(st.profile)
+    dist = {
+        "max_speed_xy": np.hypot(disp[:, 0], disp[:, 1]),
+        "max_speed_up": np.maximum(disp[:, 2], 0.0),
+        "max_speed_down": np.maximum(-disp[:, 2], 0.0),
+    }
+    need = {c: d * rate / T for c, d in dist.items()}
+    need["max_acceleration"] = np.linalg.norm(disp, axis=1) * acc / (T * T)
+    ratio = {c: v / float(getattr(limits, c)) for c, v in need.items()}
+    check = max(ratio, key=lambda c: float(ratio[c].max(initial=0.0)))
+    i = int(np.argmax(ratio[check]))
+    r = float(ratio[check][i])
+    if r <= 1.0 + 1e-9:
+        return []
+    lim = float(getattr(limits, check))
+    longer = float(T[i]) * (math.sqrt(r) if check == "max_acceleration" else r)
+    unit = "m/s^2" if check == "max_acceleration" else "m/s"
+    where = plan.segment_label(k)
+    t0, t1 = float(plan.times[k]), float(plan.times[k + 1])
+    return [
+        Finding(
+            check=check,
+            message=(
+                f"staggered transition {where}: drone {i} needs {need[check][i]:.2f} {unit} "
+                f"in its {T[i]:.2f} s window ({st.depart[i]:.2f}-{st.arrive[i]:.2f} s), over "
+                f"{check} {lim:g} {unit}: it needs {_ceil2(longer):.2f} s; give the "
+                "transition a smaller spread or more time"
+            ),
+            time=t0,
+            end=t1,
+            drones=(i,),
+            value=float(need[check][i]),
+            limit=lim,
+            where=where,
+            planning=True,
+        )
+    ]
+
+
 def _floor2(x: float) -> float:
     return math.floor(x * 100.0 + 1e-6) / 100.0
 
@@ -215,6 +267,12 @@ class PlanReference:
         if len(plan.times) < 2:
             return plan.positions[0], self._zero, None
         k = self.segment(t)
+        st = plan.stagger(k) if plan.staggers else None
+        if st is not None:  # per-drone windows (a staggered or eased transition)
+            x, g = plan.positions[k], plan.positions[k + 1]
+            r, rv, _ = stagger_positions(x, g, st, t)
+            _, _, ra = stagger_positions(x, g, st, t + 0.5 * h)
+            return r, rv, ra
         prof = self.profiles.get(k)
         if prof is None:  # hold (or a zero-length segment): sit on the later keyframe
             kk = k if t < plan.times[k + 1] else k + 1

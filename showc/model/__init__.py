@@ -17,8 +17,11 @@ from showc.model.show import (
     Formation,
     HomeGrid,
     Music,
+    Parking,
+    Part,
     ShapeSpec,
     Show,
+    TransitionSpec,
     Vec3,
 )
 
@@ -36,9 +39,12 @@ __all__ = [
     "Limits",
     "Location",
     "Music",
+    "Parking",
+    "Part",
     "ShapeSpec",
     "Show",
     "ShowcError",
+    "TransitionSpec",
     "Vec3",
     "escaped",
 ]

@@ -91,6 +91,67 @@ class ShapeSpec:
         return self.where
 
 
+# ---- choreography (issue 15) -------------------------------------------------------------
+@dataclass(frozen=True)
+class Part:
+    """One shape of a composite formation (``parts:``): ``drones`` of the fleet placed with
+    their own ``center``/``size``/``rotate``/``color`` at the formation's time."""
+
+    shape: ShapeSpec
+    drones: int
+    center: Vec3
+    size: float | None = None
+    rotate: Vec3 = (0.0, 0.0, 0.0)
+    color: RGB | None = None
+    name: str = ""  # "part 1", or the part's ``name:``
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
+class Parking:
+    """Where drones that a formation leaves out wait (``parking:``), dark.
+
+    ``mode`` ``"air"``: hovering on a grid of ``spacing`` m in ``plane`` around ``center``
+    (None: derived, behind the formations, see ``showc.choreography``); ``"ground"``: on
+    the home grid (they take off when first needed and land as soon as they are not).
+    """
+
+    mode: str = "air"
+    center: Vec3 | None = None
+    plane: str = "xy"
+    spacing: float | None = None
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
+class TransitionSpec:
+    """How the drones fly into a formation (``transition:``) or land (``landing:``).
+
+    ``style`` ``"synchronized"`` (every drone departs at the segment's start and arrives at
+    its end) or ``"staggered"``: drone i departs ``phase_i * depart`` s late and arrives
+    ``(1 - phase_i) * arrive`` s early, ``phase_i`` in [0, 1] from ``order``
+    (``distance``: its travel, ``height``: its goal's height, top first, ``axis``: its start
+    along ``axis``, ``wave``: its start's distance from ``origin``). ``profile`` is the
+    velocity profile along each line: ``smooth`` (the minimum-jerk quintic), ``linear``
+    (cruise with smooth ramps), ``smooth-in`` / ``smooth-out`` (gentle start / arrival).
+    """
+
+    style: str = "synchronized"
+    order: str = "distance"
+    depart: float = 0.0  # s, departure spread
+    arrive: float = 0.0  # s, arrival spread
+    profile: str = "smooth"
+    axis: Vec3 = (1.0, 0.0, 0.0)
+    origin: Vec3 | None = None  # wave centre (None: the formation's center)
+    reverse: bool = False
+    where: Location | None = None
+
+    @property
+    def default(self) -> bool:
+        """True when this is today's lockstep, quintic transition."""
+        return self.style == "synchronized" and self.profile == "smooth"
+
+
 @dataclass(frozen=True)
 class Formation:
     """One timed formation of the show."""
@@ -104,6 +165,10 @@ class Formation:
     rotate: Vec3 = (0.0, 0.0, 0.0)  # degrees about x, then y, then z
     color: RGB | None = None  # overrides the shape's own colours
     where: Location | None = None  # the formation's entry in the show file
+    # ---- choreography (issue 15): part of the fleet, parts, the transition into it
+    drones: int | None = None  # drones taking part (None: the whole fleet, or the parts' sum)
+    parts: tuple[Part, ...] = ()  # composite formation: shapes placed at the same time
+    transition: TransitionSpec | None = None  # how the drones fly into this formation
 
     @property
     def end(self) -> float:
@@ -156,6 +221,9 @@ class Show:
     assets: tuple[Path, ...] = ()  # every asset file the show uses (absolute)
     music: Music | None = None  # the soundtrack, if the show has one
     cues: tuple[Cue, ...] = ()  # named moments, in time order
+    # ---- choreography (issue 15)
+    parking: Parking = Parking()  # where drones a formation leaves out wait
+    landing: TransitionSpec | None = None  # how the last formation lands (None: lockstep)
 
     @property
     def base_dir(self) -> Path:

@@ -29,10 +29,11 @@ from showc.model import (
     Show,
 )
 from showc.model.budget import check_size
+from showc.parse.choreo import formation_drones, formation_shape, parking_spec, transition_spec
 from showc.parse.colors import parse_color
 from showc.parse.errors import validation_error
 from showc.parse.schema import _Controller, _Limits, _Show
-from showc.parse.shape import SIZED_KINDS, shape_spec
+from showc.parse.shape import SIZED_KINDS
 from showc.parse.yaml import Positions, load_yaml, plain, read_text
 
 MAX_FORMATION_DRONES = 2_000_000  # formations x drones: shapes, assignments and keyframes
@@ -62,6 +63,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     controller = _controller(m.controller, m.limits, pos)
     limits = _limits(m.limits, pos)
     _check_cost(m, pos)
+    last_end = formations[-1].end
     return Show(
         name=m.show,
         drones=m.drones,
@@ -74,6 +76,8 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
         limits=limits,
         controller=controller,
         assets=tuple(dict.fromkeys(assets)),
+        parking=parking_spec(m, pos, limits),
+        landing=transition_spec(m.landing, ("landing",), m.land - last_end, pos),
     )
 
 
@@ -97,9 +101,9 @@ def _formations(
                 pos.loc((*fpath, "at")),
                 f"at = {f.at:g} s must come after {prev_name} ends at {prev_end:g} s",
             )
-        spec, asset = shape_spec(doc["formations"][i]["shape"], i, pos, base_dir)
-        if asset is not None:
-            assets.append(asset)
+        spec, parts, used = formation_shape(f, doc, i, pos, base_dir)
+        assets.extend(used)
+        if used and not parts:
             if f.size is None:
                 raise InputError(
                     pos.loc(fpath), f"'size' is required for {spec.kind} shapes (m, largest extent)"
@@ -130,6 +134,11 @@ def _formations(
                 rotate=f.rotate,
                 color=color,
                 where=pos.loc(fpath),
+                drones=formation_drones(f, parts, m.drones, i, pos),
+                parts=parts,
+                transition=transition_spec(
+                    f.transition, (*fpath, "transition"), f.at - prev_end, pos
+                ),
             )
         )
         prev_end = f.at + f.hold

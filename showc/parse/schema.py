@@ -72,11 +72,49 @@ class _Controller(_Model):
     delta: NonNeg = _CONTROLLER.delta
 
 
+# ---- choreography (issue 15): part of the fleet, parts, parking, transitions --------------
+Plane = Literal["xy", "xz", "yz"]
+
+
+class _Part(_Model):
+    name: Str | None = Field(None, min_length=1)
+    shape: dict[str, Any]
+    drones: Int = Field(ge=1, le=MAX_DRONES)
+    center: Vec3 = (0.0, 0.0, 50.0)
+    size: Pos | None = None
+    rotate: Vec3 = (0.0, 0.0, 0.0)
+    color: Any = None
+
+
+class _Parking(_Model):
+    center: Vec3 | None = None
+    plane: Plane = "xy"
+    spacing: Pos | None = None
+
+
+class _Spread(_Model):
+    depart: NonNeg = 0.0
+    arrive: NonNeg = 0.0
+
+
+class _Transition(_Model):
+    style: Literal["synchronized", "staggered"] = "synchronized"
+    order: Literal["distance", "height", "axis", "wave"] = "distance"
+    spread: NonNeg | _Spread = 0.0
+    profile: Literal["smooth", "linear", "smooth-in", "smooth-out"] = "smooth"
+    axis: Vec3 = (1.0, 0.0, 0.0)
+    origin: Vec3 | None = None
+    reverse: Annotated[bool, Strict()] = False
+
+
 class _Formation(_Model):
     name: Str = Field(min_length=1)
     at: Pos
     hold: NonNeg = 0.0
-    shape: dict[str, Any]
+    shape: dict[str, Any] | None = None  # required unless the formation has parts
+    drones: Int | None = Field(None, ge=1, le=MAX_DRONES)
+    parts: list[_Part] | None = Field(None, min_length=1, max_length=64)
+    transition: _Transition | None = None
     center: Vec3 = (0.0, 0.0, 50.0)
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
@@ -94,6 +132,8 @@ class _Show(_Model):
     controller: _Controller = _Controller()
     formations: list[_Formation] = Field(min_length=1, max_length=MAX_FORMATIONS)
     land: Pos
+    parking: Literal["ground"] | _Parking | None = None  # choreography (issue 15)
+    landing: _Transition | None = None  # choreography (issue 15)
 
 
 # Where each model sits, for "'drones' belongs at the top level of the show".
@@ -104,6 +144,10 @@ PLACES: dict[type[_Model], str] = {
     _Geofence: "in limits.geofence",
     _Controller: "in controller",
     _Formation: "in each formation",
+    _Part: "in each of a formation's parts",
+    _Parking: "in parking",
+    _Transition: "in a formation's transition (or landing)",
+    _Spread: "in a transition's spread",
 }
 
 

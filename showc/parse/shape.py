@@ -30,11 +30,15 @@ SIZED_KINDS = {
 
 
 def shape_spec(
-    raw: dict[str, Any], i: int, pos: Positions, base_dir: Path
+    raw: dict[str, Any],
+    i: int,
+    pos: Positions,
+    base_dir: Path,
+    path: tuple[Any, ...] | None = None,
 ) -> tuple[ShapeSpec, Path | None]:
-    """The ShapeSpec of formation ``i``'s ``shape:`` mapping ``raw`` and the asset file it
-    uses (None for a primitive or text)."""
-    path = ("formations", i, "shape")
+    """The ShapeSpec of formation ``i``'s ``shape:`` mapping ``raw`` (or the one at data
+    ``path``, e.g. a part's) and the asset file it uses (None for a primitive or text)."""
+    path = path or ("formations", i, "shape")
     for k in raw:
         if not isinstance(k, str):
             raise InputError(pos.loc(path), f"shape keys must be names, got {k!r}")

@@ -1,76 +1,24 @@
-"""Choreography: the formations chained into a flight plan, and what planning finds.
+"""What planning finds: crowded formations and parts, targets near the ground, staggered
+transitions that conflict even in lockstep, and the shapes' own warnings.
 
-``build_plan`` assigns drones home -> formation 1 -> ... -> home with optimal assignments
-and lays the keyframes out in time (:class:`~showc.model.FlightPlan`, one
-:class:`Transition` per assignment). ``planning_findings`` looks at the plan before
-anything is flown: formations too crowded for ``min_separation`` (with the size at which
-they fly), targets underground or too close to it, and the shapes' own warnings. These
-findings are the likely causes of what the flight then violates (``showc.model.causes``).
+``planning_findings`` looks at the plan before anything is flown; these findings are the
+likely causes of what the flight then violates (``showc.model.causes``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
+from scipy.spatial import cKDTree
 
-from showc.assign import Assignment, assign
+from showc.choreography.chain import Transition
+from showc.choreography.parking import PARKED_RGBA
+from showc.choreography.targets import formation_size, formation_targets, part_offsets
 from showc.model import MAX_EXTENT, Finding, FlightPlan, Formation, Show
 from showc.model.spacing import nearest_neighbours
-from showc.shapes import Targets, sample_formation
-
-STANDBY_RGBA = (48, 48, 48, 255)  # dim white on the ground, so parked drones stay visible
-
-
-@dataclass(frozen=True)
-class Transition:
-    """One assignment between consecutive keyframe sets (take-off, formation changes, landing)."""
-
-    label: str  # "home -> ring", "ring -> star", "star -> land"
-    assignment: Assignment
-
-
-def build_plan(
-    show: Show, home: np.ndarray, targets: list[Targets] | tuple[Targets, ...]
-) -> tuple[FlightPlan, tuple[Transition, ...]]:
-    """Chain optimal assignments home -> formation 1 -> ... -> home into keyframes.
-
-    ``home`` (N, 3) are the grid slots; drone i starts on slot i and lands on whichever slot
-    the final assignment gives it. Returns the plan and one ``Transition`` per assignment.
-    """
-    n = show.drones
-    standby = np.broadcast_to(np.asarray(STANDBY_RGBA, dtype=np.uint8), (n, 4))
-    times: list[float] = [0.0]
-    pos: list[np.ndarray] = [home]
-    cols: list[np.ndarray] = [standby]
-    labels: list[str] = ["home"]
-    transitions: list[Transition] = []
-    current = home
-    for f, t in zip(show.formations, targets, strict=True):
-        a = assign(current, t.points)
-        transitions.append(Transition(f"{labels[-1]} -> {f.name}", a))
-        current = t.points[a.perm]
-        colors = t.colors[a.perm]
-        for when in (f.at, f.end) if f.hold > 0 else (f.at,):
-            times.append(when)
-            pos.append(current)
-            cols.append(colors)
-            labels.append(f.name)
-    a = assign(current, home)
-    transitions.append(Transition(f"{labels[-1]} -> land", a))
-    times.append(show.land)
-    pos.append(home[a.perm])
-    cols.append(standby)
-    labels.append("land")
-    plan = FlightPlan(
-        times=np.asarray(times),
-        positions=np.stack(pos),
-        colors=np.stack(cols).astype(np.uint8),
-        labels=tuple(labels),
-    )
-    return plan, tuple(transitions)
-
+from showc.shapes import Targets
 
 GROUND_CLEARANCE = 0.5
 """m: the least height above the home plane (the ground) a formation target may have. A
@@ -89,7 +37,15 @@ more keeps ``d`` clear of the barrier."""
 
 def _sample(show: Show, i: int, f: Formation) -> Targets:
     """Formation ``f`` (index ``i``) sampled as ``compile_show`` samples it (same stream)."""
-    return sample_formation(f, show.drones, limits=show.limits, rng=show.rng(i + 1))
+    return formation_targets(show, i, f)
+
+
+def _drone_pair(plan: FlightPlan, k: int, p: np.ndarray, q: np.ndarray) -> tuple[int, int]:
+    """Two distinct drones whose keyframe-k positions are the targets ``p`` and ``q`` (3,)
+    (exact matches after assignment; coincident targets give two drones)."""
+    _, idx = cKDTree(plan.positions[k]).query(np.stack([p, q]), k=2)
+    i = int(idx[0, 0])
+    return i, int(idx[1, 0] if idx[1, 0] != i else idx[1, 1])
 
 
 def _up(x: float, step: float = 0.1) -> float:
@@ -114,10 +70,14 @@ def spacing_findings(
         if t.spacing >= need:
             continue
         k = plan.labels.index(f.name)
-        pts = plan.positions[k]
-        dist, nn = nearest_neighbours(pts)
-        i = int(np.argmin(dist))
-        j = int(nn[i])
+        dist, nn = nearest_neighbours(t.points)
+        ti = int(np.argmin(dist))
+        tj = int(nn[ti])
+        i, j = _drone_pair(plan, k, t.points[ti], t.points[tj])
+        if f.parts:
+            out.append(_parts_finding(f, t, ti, tj, i, j, need))
+            continue
+        drones = formation_size(show, f)
         per_m = _sample(show, fi, replace(f, size=1.0)).spacing  # spacing at size 1 m
         if not (per_m > 0 and math.isfinite(per_m)):
             advice = "some targets coincide, so no size fits: use fewer drones or another shape"
@@ -125,13 +85,13 @@ def spacing_findings(
             now = t.spacing / per_m
             fit = _up(fly / per_m)
             advice = (
-                f"at {show.drones} drones it fits at size >= {fit:.1f} m (now {now:.1f} m): "
+                f"at {drones} drones it fits at size >= {fit:.1f} m (now {now:.1f} m): "
                 f"set size: {fit:.1f}, which puts targets {fly:.2f} m apart, the spacing the "
                 f"flight needs"
             )
             if fit > MAX_EXTENT:
                 advice = (
-                    f"at {show.drones} drones it would need size {fit:.3g} m, more than a show "
+                    f"at {drones} drones it would need size {fit:.3g} m, more than a show "
                     "may use: use fewer drones"
                 )
         out.append(
@@ -154,6 +114,76 @@ def spacing_findings(
     return out
 
 
+def _parts_finding(
+    f: Formation, t: Targets, ti: int, tj: int, i: int, j: int, need: float
+) -> Finding:
+    """The crowded pair of a composite formation: two parts that crowd each other, or one
+    part too crowded in itself."""
+    off = part_offsets(f)
+    pa, pb = (int(np.searchsorted(off, x, side="right")) - 1 for x in (ti, tj))
+    a, b = f.parts[min(pa, pb)], f.parts[max(pa, pb)]
+    if pa != pb:
+        what = (
+            f"parts {a.name!r} and {b.name!r} of formation {f.name!r} crowd each other: "
+            f"their targets come {t.spacing:.2f} m apart"
+        )
+        fix = "move their centers apart or make them smaller"
+    else:
+        what = f"part {a.name!r} of formation {f.name!r} is too crowded: its targets are at best {t.spacing:.2f} m apart"
+        fix = "give it a larger size or fewer drones"
+    return Finding(
+        check="min_separation",
+        message=(
+            f"{what} (drones {min(i, j)} and {max(i, j)}), min_separation is {need:g} m; {fix}"
+        ),
+        time=f.at,
+        end=f.end,
+        drones=(min(i, j), max(i, j)),
+        value=t.spacing,
+        limit=need,
+        where=f.name,
+        planning=True,
+    )
+
+
+def stagger_findings(
+    show: Show, transitions: tuple[Transition, ...] | list[Transition]
+) -> list[Finding]:
+    """A Finding for every transition whose nominal paths come nearer than ``min_separation``
+    even after the planner's repair (lockstep pairs: the targets are too crowded), named at
+    the ``transition:`` key (FILE:LINE:COL)."""
+    out = []
+    need = show.limits.min_separation
+    for tr in transitions:
+        sp = tr.stagger
+        if sp is None or not len(sp.unresolved):
+            continue
+        c = sp.unresolved
+        q = int(np.argmin(c.dist))
+        i, j = int(c.i[q]), int(c.j[q])
+        at = f"{tr.spec.where}: " if tr.spec is not None and tr.spec.where else ""
+        out.append(
+            Finding(
+                check="min_separation",
+                message=(
+                    f"{at}transition {tr.label}: the planned paths of drones {min(i, j)} and "
+                    f"{max(i, j)} come {max(float(c.dist[q]), 0.0):.2f} m apart at t="
+                    f"{c.time[q]:.2f} s (min_separation {need:g} m), even in lockstep; "
+                    f"{len(c)} pair{'s' if len(c) != 1 else ''} in all: space the targets "
+                    "of the formations further apart"
+                ),
+                time=float(c.time[q]),
+                end=float(c.time[q]),
+                drones=(min(i, j), max(i, j)),
+                value=float(c.dist[q]),
+                limit=need,
+                where=tr.label.split(" -> ")[-1],
+                planning=True,
+            )
+        )
+    return out
+
+
 def ground_findings(show: Show, plan: FlightPlan) -> list[Finding]:
     """A Finding (check ``ground``) for every formation with a target lower than
     ``GROUND_CLEARANCE`` above the home plane: names the lowest target (drone id after
@@ -163,6 +193,10 @@ def ground_findings(show: Show, plan: FlightPlan) -> list[Finding]:
     for f in show.formations:
         k = plan.labels.index(f.name)
         h = plan.positions[k, :, 2] - ground  # (N,) m above the ground
+        if formation_size(show, f) < show.drones:  # only the drones in the formation
+            in_f = np.any(plan.colors[k] != np.asarray(PARKED_RGBA, np.uint8), axis=1)
+            in_f |= h > 0.5 * GROUND_CLEARANCE  # dark targets (black shapes) count too
+            h = np.where(in_f, h, np.inf)
         i = int(np.argmin(h))
         low = float(h[i])
         if low >= GROUND_CLEARANCE:
@@ -217,13 +251,18 @@ def shape_warnings(show: Show, targets: list[Targets] | tuple[Targets, ...]) -> 
 
 
 def planning_findings(
-    show: Show, targets: list[Targets] | tuple[Targets, ...], plan: FlightPlan
+    show: Show,
+    targets: list[Targets] | tuple[Targets, ...],
+    plan: FlightPlan,
+    transitions: tuple[Transition, ...] | list[Transition] = (),
 ) -> list[Finding]:
     """What the plan shows before anything is flown, in report order: crowded formations
-    (:func:`spacing_findings`), targets near or under the ground (:func:`ground_findings`)
+    (:func:`spacing_findings`), staggered transitions that conflict
+    (:func:`stagger_findings`), targets near or under the ground (:func:`ground_findings`)
     and the shapes' warnings (:func:`shape_warnings`)."""
     return [
         *spacing_findings(show, targets, plan),
+        *stagger_findings(show, transitions),
         *ground_findings(show, plan),
         *shape_warnings(show, targets),
     ]
