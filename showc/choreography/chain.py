@@ -16,10 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from showc.assign import Assignment, assign
+from showc.choreography.motion import keyframes, movement
 from showc.choreography.parking import PARKED_RGBA, air_slots, goals_for
 from showc.choreography.stagger import Conflicts, StaggerPlan, plan_stagger
 from showc.model import FlightPlan, Show, TransitionSpec
-from showc.model.plan import Stagger
+from showc.model.plan import Movement, Stagger
 from showc.shapes import Targets
 
 STANDBY_RGBA = (48, 48, 48, 255)  # dim white on the ground, so parked drones stay visible
@@ -57,6 +58,7 @@ def build_plan(
     labels: list[str] = ["home"]
     transitions: list[Transition] = []
     staggers: list[Stagger] = []
+    movements: list[Movement] = []
     partial = any(len(t.points) < n for t in targets)
     air = None
     if partial and show.parking.mode == "air":
@@ -90,9 +92,17 @@ def build_plan(
         parked = a.perm >= k
         colors = t.colors[np.minimum(a.perm, k - 1)].copy()
         colors[parked] = PARKED_RGBA
-        for when in (f.at, f.end) if f.hold > 0 else (f.at,):
-            times.append(when)
-            pos.append(current)
+        if f.motion is not None and f.hold > 0:  # keyframes along the movement
+            mv, when = movement(f, len(times), current, ~parked)
+            movements.append(mv)
+            frames = keyframes(mv, when)
+            current = frames[-1]
+        else:
+            when = [f.at, f.end] if f.hold > 0 else [f.at]
+            frames = [current] * len(when)
+        for w, p in zip(when, frames, strict=True):
+            times.append(float(w))
+            pos.append(p)
             cols.append(colors)
             labels.append(f.name)
     a = assign(current, home)
@@ -122,6 +132,7 @@ def build_plan(
         colors=np.stack(cols).astype(np.uint8),
         labels=tuple(labels),
         staggers=tuple(staggers),
+        movements=tuple(movements),
     )
     return plan, tuple(transitions)
 

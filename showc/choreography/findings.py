@@ -14,6 +14,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from showc.choreography.chain import Transition
+from showc.choreography.motion import motion_findings
 from showc.choreography.parking import PARKED_RGBA
 from showc.choreography.targets import formation_size, formation_targets, part_offsets
 from showc.model import MAX_EXTENT, Finding, FlightPlan, Formation, Show
@@ -263,6 +264,7 @@ def planning_findings(
     return [
         *spacing_findings(show, targets, plan),
         *stagger_findings(show, transitions),
+        *motion_findings(show, plan),
         *ground_findings(show, plan),
         *shape_warnings(show, targets),
     ]

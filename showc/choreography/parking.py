@@ -8,7 +8,8 @@ the matching's separation guarantee for parked drones too.
 - ``air`` parking: a fixed lattice of N slots (``spacing`` m apart in ``plane`` around
   ``center``); a formation uses the N - K slots nearest the centre. The default area sits
   behind every formation (north, +y, away from an audience watching xz shapes from the
-  south), 10 m above the home grid, ``AIR_SPACING * min_separation`` apart.
+  south), as high as the lowest formation target (at least 10 m above the home grid, so
+  parking is mostly a horizontal move), ``AIR_SPACING * min_separation`` apart.
 - ``ground`` parking: home slots. The K targets first pick their K drones (a rectangular
   assignment K x N, certified); the others stay on their slot when grounded, or land on
   the nearest free slots (another certified assignment) as soon as they are not needed.
@@ -51,8 +52,9 @@ def air_slots(show: Show, parking: Parking, formations_pts: list[np.ndarray]) ->
         home = np.asarray(show.home.origin, dtype=float)
         pts = np.concatenate([home[None], *formations_pts])
         half = 0.5 * (cols - 1) * spacing
+        low = float(np.min([q[:, 2].min() for q in formations_pts])) if formations_pts else 0.0
         centre = np.array(
-            [home[0], float(pts[:, 1].max()) + PARK_GAP + half, home[2] + PARK_HEIGHT]
+            [home[0], float(pts[:, 1].max()) + PARK_GAP + half, max(low, home[2] + PARK_HEIGHT)]
         )
         if parking.plane != "xy":  # a vertical wall: its bottom row PARK_HEIGHT up
             centre[2] += half

@@ -27,7 +27,7 @@ from showc.fly.profiles import (
 )
 from showc.fly.settings import ReferenceSettings
 from showc.model import Finding, FlightPlan, Limits
-from showc.model.plan import Stagger, ease_peaks, stagger_positions
+from showc.model.plan import Stagger, ease_peaks, movement_state, stagger_positions
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,8 @@ def plan_references(
         if hold:
             continue
         x, g = plan.positions[k], plan.positions[k + 1]
+        if plan.movements and plan.moving_segment(k):  # flown by the movement itself
+            continue
         st = plan.stagger(k)
         if st is not None:  # per-drone windows: each drone's own line within the limits
             findings.extend(stagger_timing_findings(plan, st, limits))
@@ -267,6 +269,11 @@ class PlanReference:
         if len(plan.times) < 2:
             return plan.positions[0], self._zero, None
         k = self.segment(t)
+        mv = plan.movement(t) if plan.movements else None
+        if mv is not None:  # a moving formation: its motion, velocity and acceleration
+            r, rv, _ = movement_state(mv, t)
+            _, _, ra = movement_state(mv, t + 0.5 * h)
+            return r, rv, ra
         st = plan.stagger(k) if plan.staggers else None
         if st is not None:  # per-drone windows (a staggered or eased transition)
             x, g = plan.positions[k], plan.positions[k + 1]

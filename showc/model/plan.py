@@ -24,6 +24,28 @@ class Stagger:
 
 
 @dataclass(frozen=True)
+class Movement:
+    """A formation moving during its hold: keyframes ``k0``..``k1`` (times ``t0``..``t1`` s)
+    sample ``movement_positions``; drones with ``moving`` (N,) bool False (parked) stay.
+    ``base`` (N, 3) m are the positions at ``t0``; ``pivot`` (3,) m, ``axis`` (3,) unit,
+    ``degrees`` in all, ``offset`` (3,) m, ``scale`` the factor at ``t1``, ``ease`` one of
+    ``EASINGS`` (see ``showc.model.show.Motion``)."""
+
+    k0: int
+    k1: int
+    t0: float
+    t1: float
+    base: np.ndarray
+    moving: np.ndarray
+    pivot: np.ndarray
+    axis: np.ndarray
+    degrees: float
+    offset: np.ndarray
+    scale: float
+    ease: str = "smooth"
+
+
+@dataclass(frozen=True)
 class FlightPlan:
     """Keyframes every drone must pass through, after assignment.
 
@@ -41,6 +63,18 @@ class FlightPlan:
     labels: tuple[str, ...]
     # ---- choreography (issue 15): per-drone timing of some transitions (none: lockstep)
     staggers: tuple[Stagger, ...] = ()
+    movements: tuple[Movement, ...] = ()  # formations that move during their hold
+
+    def movement(self, t: float) -> Movement | None:
+        """The movement under way at time ``t`` (s), if any (``t0 <= t < t1``)."""
+        for m in self.movements:
+            if m.t0 <= t < m.t1:
+                return m
+        return None
+
+    def moving_segment(self, k: int) -> bool:
+        """True when segment ``k`` lies inside a movement (flown by the movement, not a line)."""
+        return any(m.k0 <= k < m.k1 for m in self.movements)
 
     def stagger(self, k: int) -> Stagger | None:
         """The per-drone timing of segment ``k``, or None when it is flown in lockstep."""
@@ -135,3 +169,25 @@ def stagger_positions(
     s, ds, dds = ease(st.profile, (t - st.depart) / T)
     D = g - x
     return x + D * s[:, None], D * (ds / T)[:, None], D * (dds / (T * T))[:, None]
+
+
+def movement_positions(m: Movement, t: float) -> np.ndarray:
+    """Nominal positions (N, 3) m of every drone at time ``t`` (s) of movement ``m``
+    (Rodrigues' rotation, vectorised over drones)."""
+    u = float(ease(m.ease, np.asarray((t - m.t0) / (m.t1 - m.t0)))[0])
+    v = m.base - m.pivot
+    th = np.radians(m.degrees * u)
+    k = m.axis
+    c, s = np.cos(th), np.sin(th)
+    rot = v * c + np.cross(k, v) * s + np.outer(v @ k, k) * (1.0 - c)
+    p = m.pivot + m.offset * u + (1.0 + (m.scale - 1.0) * u) * rot
+    return np.where(m.moving[:, None], p, m.base)
+
+
+def movement_state(m: Movement, t: float, eps: float = 1e-3) -> tuple[np.ndarray, ...]:
+    """r (N, 3) m, r' m/s, r'' m/s^2 of movement ``m`` at ``t`` (central differences of
+    :func:`movement_positions`, eps s, taken inside the movement's window)."""
+    r = movement_positions(m, t)
+    tc = min(max(t, m.t0 + eps), m.t1 - eps) if m.t1 - m.t0 > 2 * eps else t
+    a, b, c = (movement_positions(m, tc + d) for d in (-eps, 0.0, eps))
+    return r, (c - a) / (2 * eps), (c - 2 * b + a) / (eps * eps)

@@ -153,6 +153,26 @@ class TransitionSpec:
 
 
 @dataclass(frozen=True)
+class Motion:
+    """A formation that moves during its hold (``motion:``), eased in and out.
+
+    At hold fraction u = ease((t - at) / hold) every drone of the formation is at
+    ``pivot + offset u + (1 + (scale - 1) u) R(axis, degrees u) (p - pivot)``: rotated
+    ``degrees`` in all about ``axis`` through ``pivot`` (None: the formation's centre),
+    scaled by ``scale`` at the end, moved by ``offset`` m. ``ease`` is one of
+    ``showc.model.plan.EASINGS``.
+    """
+
+    axis: Vec3 = (0.0, 0.0, 1.0)
+    degrees: float = 0.0
+    offset: Vec3 = (0.0, 0.0, 0.0)
+    scale: float = 1.0
+    ease: str = "smooth"
+    pivot: Vec3 | None = None
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
 class Formation:
     """One timed formation of the show."""
 
@@ -169,6 +189,7 @@ class Formation:
     drones: int | None = None  # drones taking part (None: the whole fleet, or the parts' sum)
     parts: tuple[Part, ...] = ()  # composite formation: shapes placed at the same time
     transition: TransitionSpec | None = None  # how the drones fly into this formation
+    motion: Motion | None = None  # how it moves during its hold (None: it holds still)
 
     @property
     def end(self) -> float:

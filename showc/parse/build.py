@@ -29,7 +29,13 @@ from showc.model import (
     Show,
 )
 from showc.model.budget import check_size
-from showc.parse.choreo import formation_drones, formation_shape, parking_spec, transition_spec
+from showc.parse.choreo import (
+    formation_drones,
+    formation_shape,
+    motion_spec,
+    parking_spec,
+    transition_spec,
+)
 from showc.parse.colors import parse_color
 from showc.parse.errors import validation_error
 from showc.parse.schema import _Controller, _Limits, _Show
@@ -139,6 +145,7 @@ def _formations(
                 transition=transition_spec(
                     f.transition, (*fpath, "transition"), f.at - prev_end, pos
                 ),
+                motion=motion_spec(f.motion, (*fpath, "motion"), f.hold, pos),
             )
         )
         prev_end = f.at + f.hold

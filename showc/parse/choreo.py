@@ -13,6 +13,7 @@ from typing import Any
 from showc.model import (
     InputError,
     Location,
+    Motion,
     Parking,
     Part,
     ShapeSpec,
@@ -20,7 +21,7 @@ from showc.model import (
 )
 from showc.model.limits import Limits
 from showc.parse.colors import parse_color
-from showc.parse.schema import _Formation, _Parking, _Show, _Transition
+from showc.parse.schema import _Formation, _Motion, _Parking, _Show, _Transition
 from showc.parse.shape import SIZED_KINDS, shape_spec
 from showc.parse.yaml import Positions, keypath
 
@@ -178,4 +179,50 @@ def parking_spec(m: _Show, pos: Positions, limits: Limits) -> Parking:
         )
     return Parking(
         mode="air", center=p.center, plane=p.plane, spacing=p.spacing, where=pos.loc(("parking",))
+    )
+
+
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+def motion_spec(
+    mo: _Motion | None, path: tuple[Any, ...], hold: float, pos: Positions
+) -> Motion | None:
+    """A formation's ``motion:`` as a :class:`Motion` (rates times the hold), or None."""
+    if mo is None:
+        return None
+    if hold <= 0:
+        raise InputError(pos.loc(path, key=True), "a motion needs a hold > 0 s to move in")
+    axis, degrees = (0.0, 0.0, 1.0), 0.0
+    if mo.rotate is not None:
+        r = mo.rotate
+        rpath = (*path, "rotate")
+        if (r.degrees is None) == (r.rate is None):
+            raise InputError(
+                pos.loc(rpath), "give one of degrees (in all) or rate (degrees per second)"
+            )
+        axis = AXES[r.axis] if isinstance(r.axis, str) else tuple(r.axis)
+        if not any(axis):
+            raise InputError(pos.loc((*rpath, "axis")), "axis must not be [0, 0, 0]")
+        degrees = r.degrees if r.degrees is not None else r.rate * hold  # type: ignore[operator]
+        if abs(degrees) > 3600:
+            raise InputError(
+                pos.loc(rpath), f"{degrees:g} degrees in one hold is more than 10 turns"
+            )
+    offset = (0.0, 0.0, 0.0)
+    if mo.translate is not None:
+        tr = mo.translate
+        if (tr.offset is None) == (tr.velocity is None):
+            raise InputError(
+                pos.loc((*path, "translate")), "give one of offset (m, in all) or velocity (m/s)"
+            )
+        offset = tr.offset if tr.offset is not None else tuple(v * hold for v in tr.velocity)  # type: ignore[union-attr]
+    return Motion(
+        axis=axis,
+        degrees=float(degrees),
+        offset=offset,
+        scale=mo.scale,
+        ease=mo.ease,
+        pivot=mo.pivot,
+        where=pos.loc(path),
     )

@@ -107,6 +107,25 @@ class _Transition(_Model):
     reverse: Annotated[bool, Strict()] = False
 
 
+class _Rotate(_Model):
+    axis: Literal["x", "y", "z"] | Vec3 = "z"
+    degrees: Real | None = None  # in all, over the hold
+    rate: Real | None = None  # deg/s
+
+
+class _Translate(_Model):
+    offset: Vec3 | None = None  # m, in all, over the hold
+    velocity: Vec3 | None = None  # m/s
+
+
+class _Motion(_Model):
+    rotate: _Rotate | None = None
+    translate: _Translate | None = None
+    scale: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 1.0
+    ease: Literal["smooth", "linear", "smooth-in", "smooth-out"] = "smooth"
+    pivot: Vec3 | None = None
+
+
 class _Formation(_Model):
     name: Str = Field(min_length=1)
     at: Pos
@@ -115,6 +134,7 @@ class _Formation(_Model):
     drones: Int | None = Field(None, ge=1, le=MAX_DRONES)
     parts: list[_Part] | None = Field(None, min_length=1, max_length=64)
     transition: _Transition | None = None
+    motion: _Motion | None = None
     center: Vec3 = (0.0, 0.0, 50.0)
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
@@ -148,6 +168,9 @@ PLACES: dict[type[_Model], str] = {
     _Parking: "in parking",
     _Transition: "in a formation's transition (or landing)",
     _Spread: "in a transition's spread",
+    _Motion: "in a formation's motion",
+    _Rotate: "in motion.rotate",
+    _Translate: "in motion.translate",
 }
 
 
