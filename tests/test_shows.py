@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from showc.choreography import formation_size
 from showc.pipeline import compile_show
 
 SHOWS = sorted((Path(__file__).resolve().parents[1] / "shows").glob("*.yaml"))
@@ -19,9 +20,10 @@ def test_bundled_show_is_safe(path):
     assert compiled.positions.shape == (len(compiled.times), n, 3)
     assert compiled.colors.shape == (len(compiled.times), n, 4)
     assert compiled.report.ok, compiled.report.summary()
-    # Every formation's targets are exactly N points, spaced at least min_separation.
-    for t in compiled.targets:
-        assert t.points.shape == (n, 3)
+    # Every formation's targets are exactly the drones it uses (N, or its K), spaced at
+    # least min_separation.
+    for f, t in zip(compiled.show.formations, compiled.targets, strict=True):
+        assert t.points.shape == (formation_size(compiled.show, f), 3)
         assert t.spacing >= compiled.limits.min_separation
     # Drone ids are stable: each transition is a permutation.
     for tr in compiled.transitions:
