@@ -373,3 +373,123 @@ def test_bad_parking_values_are_positioned(tmp_path: Path):
     with pytest.raises(InputError) as e:
         load_show(p)
     assert str(e.value).startswith(f"{p}:9:")
+
+
+# ------------------------------------------------------------------ moving formations
+def _movement(degrees=90.0, scale=1.0, offset=(0.0, 0.0, 0.0), hold=10.0):
+    from showc.model.plan import Movement
+
+    rng = np.random.default_rng(5)
+    base = rng.uniform(-10, 10, (20, 3)) + [0, 0, 30]
+    moving = np.ones(20, dtype=bool)
+    moving[-3:] = False  # parked drones stay put
+    return Movement(
+        0,
+        1,
+        10.0,
+        10.0 + hold,
+        base,
+        moving,
+        np.array([0.0, 0.0, 30.0]),
+        np.array([0.0, 0.0, 1.0]),
+        degrees,
+        np.asarray(offset, dtype=float),
+        scale,
+    )
+
+
+def test_movement_positions_match_an_independent_rotation():
+    from scipy.spatial.transform import Rotation
+
+    from showc.model.plan import movement_positions
+
+    m = _movement(degrees=90.0, scale=1.5, offset=(3.0, 0.0, 2.0))
+    end = movement_positions(m, m.t1)
+    rot = Rotation.from_euler("z", 90.0, degrees=True).as_matrix()
+    want = m.pivot + m.offset + 1.5 * (m.base - m.pivot) @ rot.T
+    assert np.allclose(end[m.moving], want[m.moving], atol=1e-9)
+    assert np.array_equal(end[~m.moving], m.base[~m.moving])
+    # rigid when not scaled: every pairwise distance is kept all along
+    r = _movement(degrees=200.0)
+    d0 = np.linalg.norm(r.base[:, None] - r.base[None], axis=2)
+    for t in np.linspace(r.t0, r.t1, 7):
+        p = movement_positions(r, float(t))
+        mv = r.moving
+        d = np.linalg.norm(p[mv][:, None] - p[mv][None], axis=2)
+        assert np.allclose(d, d0[np.ix_(mv, mv)], atol=1e-9)
+
+
+def test_too_fast_motion_is_a_finding_with_the_peak_speed():
+    from showc.choreography.motion import motion_findings
+    from showc.model import FlightPlan
+
+    m = _movement(degrees=360.0, hold=10.0)
+    plan = FlightPlan(
+        np.array([0.0, 10.0, 20.0]),
+        np.stack([m.base, m.base, m.base]),
+        np.zeros((3, 20, 4), np.uint8),
+        ("home", "spin", "spin"),
+        movements=(m,),
+    )
+    fast_ok = Limits(max_acceleration=100.0)  # so that the speed limit is the one that binds
+    show = Show("m", 20, (_grid_formation("spin", 10.0, 10.0),), 40.0, limits=fast_ok)
+    (f,) = motion_findings(show, plan)
+    # independent truth: the quintic's peak rate 1.875 x the mean angular speed, times radius
+    r = np.hypot(*(m.base[m.moving] - m.pivot)[:, :2].T)
+    peak = 1.875 * np.radians(360.0) / 10.0 * r.max()
+    assert f.check == "max_speed_xy" and f.value == pytest.approx(peak, rel=2e-3)
+    assert f.planning and f.where == "spin"
+    slow = replace_motion(m, 30.0)
+    plan2 = FlightPlan(plan.times, plan.positions, plan.colors, plan.labels, movements=(slow,))
+    assert motion_findings(show, plan2) == []
+
+
+def replace_motion(m, degrees):
+    import dataclasses
+
+    return dataclasses.replace(m, degrees=degrees)
+
+
+def test_moving_formation_is_flown_and_checked_along_the_whole_motion(tmp_path: Path):
+    p = tmp_path / "m.yaml"
+    p.write_text(
+        """show: spin
+drones: 16
+formations:
+  - name: ring
+    at: 25
+    hold: 10
+    shape: {circle: {radius: 8}}
+    center: [0, 0, 20]
+    motion: {rotate: {axis: y, degrees: 60}, translate: {offset: [4, 0, 0]}}
+land: 60
+"""
+    )
+    from showc.pipeline import compile_show
+
+    c = compile_show(p)
+    assert c.report.ok, c.report.summary()
+    plan = c.plan
+    assert len(plan.movements) == 1 and plan.labels.count("ring") == 21  # every 0.5 s
+    arrival = next(x for x in c.report.checks if x.name == "arrival")
+    assert arrival.value < c.limits.arrival_tolerance  # held to the moving targets
+    # the recorded positions really move: at the end each drone sits on the rotated ring
+    from showc.model.plan import movement_positions
+
+    end = movement_positions(plan.movements[0], 35.0)
+    k = int(np.searchsorted(c.times, 35.0))
+    assert np.max(np.linalg.norm(c.positions[k] - end, axis=1)) < 0.1
+
+
+def test_readme_choreography_example_parses(tmp_path: Path):
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = re.search(r"```yaml\n(parking: .*?)```", readme, re.S).group(1)
+    p = tmp_path / "r.yaml"
+    p.write_text("show: readme\ndrones: 300\n" + block)
+    show = load_show(p)
+    f0, f1 = show.formations
+    assert [q.drones for q in f0.parts] == [64, 90] and f1.drones == 200
+    assert f0.transition.order == "height" and f1.motion.scale == 1.15
+    assert show.parking.plane == "xz" and show.landing.profile == "linear"
