@@ -330,3 +330,21 @@ def test_plan_references_is_deterministic():
     for a, b in zip(r1, r2, strict=True):
         for x, y in ((a.profile.state, b.profile.state), (a.profile.jerk, b.profile.jerk)):
             assert (x is None and y is None) or x.tobytes() == y.tobytes()
+
+
+def test_hopeless_transition_gets_a_closed_form_duration_without_a_search(monkeypatch):
+    """A window far below the bang-bang bound is not searched (each NLP solve ~0.5 s): the
+    quintic's closed form is returned, and a profile does fit in it."""
+    import math
+
+    from showc.fly import references
+    from showc.fly.profiles import QUINTIC_PEAK_ACCEL, QUINTIC_PEAK_RATE, RateBounds
+
+    def boom(*a, **k):
+        raise AssertionError("searched")
+
+    monkeypatch.setattr(references, "shortest_duration", boom)
+    b = RateBounds({"max_speed_xy": 8.0 / 90000.0}, 4.0 / 90000.0)
+    t = references.bounded_shortest(b, 2.0, 48)
+    assert t == max(QUINTIC_PEAK_RATE / b.max_rate, math.sqrt(QUINTIC_PEAK_ACCEL / b.accel))
+    assert design_profile(0.0, t * 1.0001, b) is not None

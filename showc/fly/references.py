@@ -20,6 +20,7 @@ from showc.fly.profiles import (
     QUINTIC_PEAK_ACCEL,
     QUINTIC_PEAK_RATE,
     Profile,
+    RateBounds,
     bang_bang_duration,
     design_profile,
     rate_bounds,
@@ -58,9 +59,7 @@ def plan_references(
             plan.positions[k], plan.positions[k + 1]
         ):
             full = rate_bounds(plan.positions[k], plan.positions[k + 1], limits)
-            tmin = shortest_duration(
-                full.scaled(*settings.margins[-1]), intervals=settings.intervals
-            )
+            tmin = bounded_shortest(full.scaled(*settings.margins[-1]), 0.0, settings.intervals)
             where = plan.segment_label(k)
             check = min(full.rate, key=lambda c: full.rate[c])
             findings.append(
@@ -98,11 +97,36 @@ def plan_references(
                 TransitionReference(k, prof, True, bang_bang_duration(last.max_rate, last.accel))
             )
             continue
-        tmin = shortest_duration(last, intervals=settings.intervals)
+        tmin = bounded_shortest(last, t1 - t0, settings.intervals)
         prof = Profile(t0, t1, "quintic")
         refs.append(TransitionReference(k, prof, False, tmin))
         findings.extend(_timing_findings(plan, k, t0, t1, x, g, limits, tmin))
     return refs, findings
+
+
+HOPELESS = 0.1
+"""A window shorter than this fraction of the bang-bang lower bound is far from flyable: its
+shortest duration is not searched for (each NLP solve costs ~0.5 s, and a small file can
+hold hundreds of such transitions) but given in closed form by the quintic, which always
+fits in ``quintic_duration`` s: advice that works when followed, at most ~2x the optimum."""
+
+
+def quintic_duration(bounds: RateBounds) -> float:
+    """Shortest window (s) in which the quintic fits ``bounds`` (closed form)."""
+    t_rate = QUINTIC_PEAK_RATE / bounds.max_rate if bounds.max_rate > 0 else math.inf
+    t_acc = math.sqrt(QUINTIC_PEAK_ACCEL / bounds.accel) if bounds.accel > 0 else math.inf
+    return max(t_rate, t_acc)
+
+
+def bounded_shortest(bounds: RateBounds, window: float, intervals: int) -> float:
+    """The shortest feasible duration (s) for a transition given ``window`` s: searched with
+    the NLP (``shortest_duration``) when the window is near it, the quintic's closed form when
+    the window is under ``HOPELESS`` x the bang-bang lower bound (the search is bounded before
+    it starts: distance / speed first)."""
+    lo = bang_bang_duration(bounds.max_rate, bounds.accel)
+    if not math.isfinite(lo) or window < HOPELESS * lo:
+        return quintic_duration(bounds)
+    return shortest_duration(bounds, intervals=intervals)
 
 
 _MOVES = {  # limit -> (what the drone does, unit)
