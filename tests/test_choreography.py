@@ -493,3 +493,36 @@ def test_readme_choreography_example_parses(tmp_path: Path):
     assert [q.drones for q in f0.parts] == [64, 90] and f1.drones == 200
     assert f0.transition.order == "height" and f1.motion.scale == 1.15
     assert show.parking.plane == "xz" and show.landing.profile == "linear"
+
+
+def test_ground_parking_flown_end_to_end(tmp_path: Path):
+    """parking: ground through the whole compiler: drones not needed yet never leave the
+    ground (recorded z stays 0), parked drones are dark in the exported colours, and the
+    show passes the check."""
+    p = tmp_path / "g.yaml"
+    p.write_text(
+        """show: ground
+drones: 25
+formations:
+  - {name: few, at: 20, hold: 4, drones: 9, shape: {circle: {radius: 5}}, center: [0, 0, 15]}
+  - {name: more, at: 40, hold: 4, drones: 16, shape: {circle: {radius: 8}}, center: [0, 0, 15]}
+land: 70
+parking: ground
+"""
+    )
+    from showc.pipeline import compile_show
+
+    c = compile_show(p)
+    assert c.report.ok, c.report.summary()
+    z = c.positions[:, :, 2]
+    kf = c.plan.labels.index("more")
+    never = np.all(c.plan.positions[1 : kf + 2, :, 2] == 0.0, axis=0)
+    assert int(never.sum()) == 25 - 16
+    # (the consensus term leaks micrometres from neighbours in flight into grounded drones)
+    assert np.all(np.abs(z[:, never]) < 1e-4)
+    xy = c.positions[:, never, :2] - c.positions[0, never, :2]
+    assert np.all(np.linalg.norm(xy, axis=2) < 1e-4)
+    k = int(np.searchsorted(c.times, 22.0))
+    grounded = np.abs(z[k]) < 1e-3
+    assert int(grounded.sum()) == 25 - 9
+    assert np.all(c.colors[k][grounded] == DARK)
