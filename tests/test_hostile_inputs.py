@@ -185,10 +185,10 @@ def test_formations_times_drones_is_bounded(tmp_path):
     [
         (  # the key exists elsewhere: say where, never suggest the key itself
             "    at: 30",
-            "    at: 30\n    drones: 3",
-            "formations[0].drones: unknown key 'drones' in formations[0] ('drones' belongs at "
+            "    at: 30\n    seed: 3",
+            "formations[0].seed: unknown key 'seed' in formations[0] ('seed' belongs at "
             "the top level of the show); valid keys here: name, at, hold, shape, center, size, "
-            "rotate, color",
+            "rotate, color, drones, parts, transition, motion",
         ),
         (  # not close to anything: no suggestion, the valid keys
             "seed: 0",

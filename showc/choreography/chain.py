@@ -19,7 +19,7 @@ from showc.assign import Assignment, assign
 from showc.choreography.motion import keyframes, movement
 from showc.choreography.parking import PARKED_RGBA, air_slots, goals_for
 from showc.choreography.stagger import Conflicts, StaggerPlan, plan_stagger
-from showc.model import FlightPlan, Show, TransitionSpec
+from showc.model import FlightPlan, Formation, Show, TransitionSpec
 from showc.model.plan import Movement, Stagger
 from showc.shapes import Targets
 
@@ -82,7 +82,7 @@ def build_plan(
                 f.at,
                 f.transition,
                 show.limits.min_separation,
-                np.asarray(f.center, dtype=float),
+                _centre(f, t.points),
             )
             staggers.append(sp.stagger)
             tr = Transition(tr.label, a, tr.helpers, sp, f.transition)
@@ -117,7 +117,7 @@ def build_plan(
             show.land,
             show.landing,
             show.limits.min_separation,
-            np.asarray(show.formations[-1].center, dtype=float),
+            _centre(show.formations[-1], targets[-1].points),
         )
         staggers.append(sp.stagger)
         tr = Transition(tr.label, a, (), sp, show.landing)
@@ -135,6 +135,13 @@ def build_plan(
         movements=tuple(movements),
     )
     return plan, tuple(transitions)
+
+
+def _centre(f: Formation, points: np.ndarray) -> np.ndarray:
+    """The formation's centre (3,) m: its ``center``, or for parts their bounding box's."""
+    if f.parts:
+        return 0.5 * (points.min(axis=0) + points.max(axis=0))
+    return np.asarray(f.center, dtype=float)
 
 
 __all__ = ["STANDBY_RGBA", "Conflicts", "Transition", "build_plan"]

@@ -131,14 +131,15 @@ class _Formation(_Model):
     at: Pos
     hold: NonNeg = 0.0
     shape: dict[str, Any] | None = None  # required unless the formation has parts
-    drones: Int | None = Field(None, ge=1, le=MAX_DRONES)
-    parts: list[_Part] | None = Field(None, min_length=1, max_length=64)
-    transition: _Transition | None = None
-    motion: _Motion | None = None
     center: Vec3 = (0.0, 0.0, 50.0)
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
     color: Any = None  # checked by parse_color: one message for every wrong form
+    # choreography (issue 15)
+    drones: Int | None = Field(None, ge=1, le=MAX_DRONES)
+    parts: list[_Part] | None = Field(None, min_length=1, max_length=64)
+    transition: _Transition | None = None
+    motion: _Motion | None = None
 
 
 class _Show(_Model):
