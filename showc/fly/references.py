@@ -20,6 +20,7 @@ from showc.fly.profiles import (
     QUINTIC_PEAK_ACCEL,
     QUINTIC_PEAK_RATE,
     Profile,
+    RateBounds,
     bang_bang_duration,
     design_profile,
     rate_bounds,
@@ -27,6 +28,7 @@ from showc.fly.profiles import (
 )
 from showc.fly.settings import ReferenceSettings
 from showc.model import Finding, FlightPlan, Limits
+from showc.model.plan import Stagger, ease_peaks, movement_state, stagger_positions
 
 
 @dataclass(frozen=True)
@@ -57,9 +59,7 @@ def plan_references(
             plan.positions[k], plan.positions[k + 1]
         ):
             full = rate_bounds(plan.positions[k], plan.positions[k + 1], limits)
-            tmin = shortest_duration(
-                full.scaled(*settings.margins[-1]), intervals=settings.intervals
-            )
+            tmin = bounded_shortest(full.scaled(*settings.margins[-1]), 0.0, settings.intervals)
             where = plan.segment_label(k)
             check = min(full.rate, key=lambda c: full.rate[c])
             findings.append(
@@ -79,6 +79,12 @@ def plan_references(
         if hold:
             continue
         x, g = plan.positions[k], plan.positions[k + 1]
+        if plan.movements and plan.moving_segment(k):  # flown by the movement itself
+            continue
+        st = plan.stagger(k)
+        if st is not None:  # per-drone windows: each drone's own line within the limits
+            findings.extend(stagger_timing_findings(plan, st, limits))
+            continue
         full = rate_bounds(x, g, limits)
         prof = None
         for ms, ma in settings.margins:
@@ -91,11 +97,36 @@ def plan_references(
                 TransitionReference(k, prof, True, bang_bang_duration(last.max_rate, last.accel))
             )
             continue
-        tmin = shortest_duration(last, intervals=settings.intervals)
+        tmin = bounded_shortest(last, t1 - t0, settings.intervals)
         prof = Profile(t0, t1, "quintic")
         refs.append(TransitionReference(k, prof, False, tmin))
         findings.extend(_timing_findings(plan, k, t0, t1, x, g, limits, tmin))
     return refs, findings
+
+
+HOPELESS = 0.1
+"""A window shorter than this fraction of the bang-bang lower bound is far from flyable: its
+shortest duration is not searched for (each NLP solve costs ~0.5 s, and a small file can
+hold hundreds of such transitions) but given in closed form by the quintic, which always
+fits in ``quintic_duration`` s: advice that works when followed, at most ~2x the optimum."""
+
+
+def quintic_duration(bounds: RateBounds) -> float:
+    """Shortest window (s) in which the quintic fits ``bounds`` (closed form)."""
+    t_rate = QUINTIC_PEAK_RATE / bounds.max_rate if bounds.max_rate > 0 else math.inf
+    t_acc = math.sqrt(QUINTIC_PEAK_ACCEL / bounds.accel) if bounds.accel > 0 else math.inf
+    return max(t_rate, t_acc)
+
+
+def bounded_shortest(bounds: RateBounds, window: float, intervals: int) -> float:
+    """The shortest feasible duration (s) for a transition given ``window`` s: searched with
+    the NLP (``shortest_duration``) when the window is near it, the quintic's closed form when
+    the window is under ``HOPELESS`` x the bang-bang lower bound (the search is bounded before
+    it starts: distance / speed first)."""
+    lo = bang_bang_duration(bounds.max_rate, bounds.accel)
+    if not math.isfinite(lo) or window < HOPELESS * lo:
+        return quintic_duration(bounds)
+    return shortest_duration(bounds, intervals=intervals)
 
 
 _MOVES = {  # limit -> (what the drone does, unit)
@@ -185,6 +216,53 @@ def _timing_findings(
     ]
 
 
+def stagger_timing_findings(plan: FlightPlan, st: Stagger, limits: Limits) -> list[Finding]:
+    """One Finding when some drone of staggered segment ``st.k`` cannot fly its line in its
+    own window within the limits: the drone whose need is largest against its limit, its
+    peak, and how much longer its window must be. Vectorised over drones."""
+    k = st.k
+    x, g = plan.positions[k], plan.positions[k + 1]
+    disp = g - x
+    T = np.maximum(st.arrive - st.depart, 1e-12)
+    rate, acc = ease_peaks(st.profile)
+    dist = {
+        "max_speed_xy": np.hypot(disp[:, 0], disp[:, 1]),
+        "max_speed_up": np.maximum(disp[:, 2], 0.0),
+        "max_speed_down": np.maximum(-disp[:, 2], 0.0),
+    }
+    need = {c: d * rate / T for c, d in dist.items()}
+    need["max_acceleration"] = np.linalg.norm(disp, axis=1) * acc / (T * T)
+    ratio = {c: v / float(getattr(limits, c)) for c, v in need.items()}
+    check = max(ratio, key=lambda c: float(ratio[c].max(initial=0.0)))
+    i = int(np.argmax(ratio[check]))
+    r = float(ratio[check][i])
+    if r <= 1.0 + 1e-9:
+        return []
+    lim = float(getattr(limits, check))
+    longer = float(T[i]) * (math.sqrt(r) if check == "max_acceleration" else r)
+    unit = "m/s^2" if check == "max_acceleration" else "m/s"
+    where = plan.segment_label(k)
+    t0, t1 = float(plan.times[k]), float(plan.times[k + 1])
+    return [
+        Finding(
+            check=check,
+            message=(
+                f"staggered transition {where}: drone {i} needs {need[check][i]:.2f} {unit} "
+                f"in its {T[i]:.2f} s window ({st.depart[i]:.2f}-{st.arrive[i]:.2f} s), over "
+                f"{check} {lim:g} {unit}: it needs {_ceil2(longer):.2f} s; give the "
+                "transition a smaller spread or more time"
+            ),
+            time=t0,
+            end=t1,
+            drones=(i,),
+            value=float(need[check][i]),
+            limit=lim,
+            where=where,
+            planning=True,
+        )
+    ]
+
+
 def _floor2(x: float) -> float:
     return math.floor(x * 100.0 + 1e-6) / 100.0
 
@@ -215,6 +293,17 @@ class PlanReference:
         if len(plan.times) < 2:
             return plan.positions[0], self._zero, None
         k = self.segment(t)
+        mv = plan.movement(t) if plan.movements else None
+        if mv is not None:  # a moving formation: its motion, velocity and acceleration
+            r, rv, _ = movement_state(mv, t)
+            _, _, ra = movement_state(mv, t + 0.5 * h)
+            return r, rv, ra
+        st = plan.stagger(k) if plan.staggers else None
+        if st is not None:  # per-drone windows (a staggered or eased transition)
+            x, g = plan.positions[k], plan.positions[k + 1]
+            r, rv, _ = stagger_positions(x, g, st, t)
+            _, _, ra = stagger_positions(x, g, st, t + 0.5 * h)
+            return r, rv, ra
         prof = self.profiles.get(k)
         if prof is None:  # hold (or a zero-length segment): sit on the later keyframe
             kk = k if t < plan.times[k + 1] else k + 1

@@ -16,9 +16,13 @@ from showc.model.show import (
     Cue,
     Formation,
     HomeGrid,
+    Motion,
     Music,
+    Parking,
+    Part,
     ShapeSpec,
     Show,
+    TransitionSpec,
     Vec3,
 )
 
@@ -35,10 +39,14 @@ __all__ = [
     "InputError",
     "Limits",
     "Location",
+    "Motion",
     "Music",
+    "Parking",
+    "Part",
     "ShapeSpec",
     "Show",
     "ShowcError",
+    "TransitionSpec",
     "Vec3",
     "escaped",
 ]
