@@ -116,7 +116,7 @@ def compile_show(source: str | Path | Show, *, progress: Progress | None = None)
     except InputError as e:  # e.g. a show too long for memory: name the show file
         raise InputError(e.where or (str(show.path) if show.path else None), e.message) from None
     positions = np.asarray(flight.positions, dtype=np.float32)
-    colors = colors_at(plan, flight.times)
+    colors = colors_at(plan, flight.times, show=show)
     say("verify", 0.0)
     findings = [*planning, *flight.findings]
     report = verify(

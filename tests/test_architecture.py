@@ -18,6 +18,7 @@ PKG = Path(__file__).resolve().parents[1] / "showc"
 # Old module paths kept as re-export shims sit in the stage of what they re-export.
 STAGES: list[tuple[str, ...]] = [
     ("showc.model", "showc.show"),
+    ("showc.audio",),
     ("showc.parse",),
     ("showc.shapes",),
     ("showc.assign",),

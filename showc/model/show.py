@@ -92,6 +92,35 @@ class ShapeSpec:
 
 
 @dataclass(frozen=True)
+class LightEffect:
+    """One light effect (``lights:`` of a formation), layered over the colours below it.
+
+    ``kind`` is ``solid``, ``fade``, ``gradient``, ``image``, ``sparkle``, ``twinkle``,
+    ``pulse`` or ``strobe``; ``params`` holds its checked settings (colours as (r, g, b)
+    sRGB 0-255 tuples, times and durations in s, an image's ``file`` as an absolute Path).
+    It is lit over ``[start, end)`` s of show time. Nothing in it names a formation, so the
+    same record can light a part of one or a transition.
+    """
+
+    kind: str
+    start: float
+    end: float
+    params: dict[str, Any] = field(default_factory=dict)
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
+class ResolvedTime:
+    """A time written in the show file as a beat, bar, cue or ``"m:ss"`` and the seconds
+    it resolved to (``showc times`` prints them)."""
+
+    key: str  # the key path, e.g. "formations[1].at"
+    written: str  # as written, e.g. "{beat: 64}"
+    seconds: float
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
 class Formation:
     """One timed formation of the show."""
 
@@ -104,6 +133,9 @@ class Formation:
     rotate: Vec3 = (0.0, 0.0, 0.0)  # degrees about x, then y, then z
     color: RGB | None = None  # overrides the shape's own colours
     where: Location | None = None  # the formation's entry in the show file
+    # --- light effects (showc.lights) ---
+    lights: tuple[LightEffect, ...] = ()  # layered in order over the hold
+    lights_in: str = "blend"  # how colours change in the transition into it: blend, dim, keep
 
     @property
     def end(self) -> float:
@@ -156,6 +188,7 @@ class Show:
     assets: tuple[Path, ...] = ()  # every asset file the show uses (absolute)
     music: Music | None = None  # the soundtrack, if the show has one
     cues: tuple[Cue, ...] = ()  # named moments, in time order
+    times: tuple[ResolvedTime, ...] = ()  # every time not written as plain seconds, resolved
 
     @property
     def base_dir(self) -> Path:
