@@ -31,6 +31,8 @@ from showc.model import (
 from showc.model.budget import check_size
 from showc.parse.colors import parse_color
 from showc.parse.errors import validation_error
+from showc.parse.lights import with_lights
+from showc.parse.music import parse_timing
 from showc.parse.schema import _Controller, _Limits, _Show
 from showc.parse.shape import SIZED_KINDS, shape_spec
 from showc.parse.yaml import Positions, load_yaml, plain, read_text
@@ -46,6 +48,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     if not isinstance(doc, CommentedMap):
         raise InputError(pos.loc(()), "a show file must be a mapping of keys (show, drones, ...)")
     data = plain(doc)
+    timing = parse_timing(data, pos, base_dir)  # music, cues; beat/bar/cue times -> seconds
     try:
         m = _Show.model_validate(data)
     except ValidationError as e:
@@ -62,7 +65,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     controller = _controller(m.controller, m.limits, pos)
     limits = _limits(m.limits, pos)
     _check_cost(m, pos)
-    return Show(
+    show = Show(
         name=m.show,
         drones=m.drones,
         formations=formations,
@@ -75,6 +78,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
         controller=controller,
         assets=tuple(dict.fromkeys(assets)),
     )
+    return with_lights(show, data, pos, base_dir, timing)  # effects, music, cues, times
 
 
 def _formations(

@@ -81,6 +81,9 @@ class _Formation(_Model):
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
     color: Any = None  # checked by parse_color: one message for every wrong form
+    # --- light effects: checked by showc.parse.lights ---
+    lights: list[Any] | None = None
+    lights_in: Literal["blend", "dim", "keep"] = "blend"
 
 
 class _Show(_Model):
@@ -94,6 +97,9 @@ class _Show(_Model):
     controller: _Controller = _Controller()
     formations: list[_Formation] = Field(min_length=1, max_length=MAX_FORMATIONS)
     land: Pos
+    # --- music and cues: checked (and times resolved) by showc.parse.music ---
+    music: Any = None
+    cues: Any = None
 
 
 # Where each model sits, for "'drones' belongs at the top level of the show".
