@@ -61,7 +61,7 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
     step = max(1, CHUNK // max(plan.n_drones, 1))
     for a in range(0, len(times), step):
         t = times[a : a + step]
-        out[a : a + step] = _base(t, kt, keycols, modes)
+        out[a : a + step] = _base(t, kt, plan.colors, keycols, modes)
         for f, _, scene in lit:
             sel = np.flatnonzero((t >= f.at) & (t <= f.end))
             if len(sel):
@@ -70,8 +70,16 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
     return out
 
 
-def _base(times: np.ndarray, kt: np.ndarray, keycols: np.ndarray, modes: list[str]) -> np.ndarray:
-    """(T, N, 4) uint8: the keyframe colours through holds and transitions."""
+def _base(
+    times: np.ndarray,
+    kt: np.ndarray,
+    plancols: np.ndarray,
+    keycols: np.ndarray,
+    modes: list[str],
+) -> np.ndarray:
+    """(T, N, 4) uint8: the plan's colours through each hold (``plancols`` (K, N, 4)), and
+    through each transition from what the drones showed to what they will show
+    (``keycols`` (K, N, 4): the plan's colours with the steady effects at that moment)."""
     out = np.empty((len(times), keycols.shape[1], 4), dtype=np.uint8)
     cols = keycols.astype(np.float32)
     seg = np.clip(np.searchsorted(kt, times, side="right") - 1, 0, len(kt) - 1)
@@ -79,6 +87,9 @@ def _base(times: np.ndarray, kt: np.ndarray, keycols: np.ndarray, modes: list[st
         idx = np.flatnonzero(seg == k)
         if k == len(kt) - 1 or kt[k + 1] <= kt[k]:
             out[idx] = keycols[k]
+            continue
+        if modes[k] == "hold":
+            out[idx] = plancols[k]
             continue
         w = np.clip((times[idx] - kt[k]) / (kt[k + 1] - kt[k]), 0.0, 1.0)
         if modes[k] == "keep":
@@ -139,6 +150,6 @@ def _modes(plan: FlightPlan, show: Show | None) -> list[str]:
     into = {f.name: f.lights_in for f in show.formations} if show is not None else {}
     labels = plan.labels
     return [
-        into.get(labels[k + 1], "blend") if labels[k + 1] != labels[k] else "blend"
+        into.get(labels[k + 1], "blend") if labels[k + 1] != labels[k] else "hold"
         for k in range(len(labels) - 1)
     ] + ["blend"]
