@@ -1,8 +1,12 @@
 """Beats and onsets of a track, a beat grid from a tempo, and the beat F-measure.
 
 Detection is librosa's (the standard music-analysis library, well kept, numba already a
-dependency of showc): an onset-strength envelope, a tempo estimate and Ellis' dynamic-
-programming beat tracker. ``f_measure`` is the beat-tracking F-measure as mir_eval
+dependency of showc): the tempo is estimated on librosa's onset strength (spectral flux of
+the log-power mel spectrogram, where every event counts), and Ellis' dynamic-programming
+beat tracker then places the beats on the spectral flux of the *linear*-power mel
+spectrogram, where loud events (kick, bass) outweigh quiet broadband ones: on the log
+envelope alone the tracker locks onto off-beat hi-hats of a synthetic track (F = 0; see
+benchmarks/beats.py). ``f_measure`` is the beat-tracking F-measure as mir_eval
 defines it: estimated and reference beats matched one to one within +-70 ms (a maximum
 bipartite matching), F = 2PR / (P + R).
 """
@@ -38,13 +42,39 @@ def analyse(samples: np.ndarray, rate: int) -> BeatAnalysis:
         y = librosa.resample(y, orig_sr=rate, target_sr=sr, res_type="soxr_hq")
     hop = 256
     env = librosa.onset.onset_strength(y=y, sr=sr, hop_length=hop)
-    _, frames = librosa.beat.beat_track(onset_envelope=env, sr=sr, hop_length=hop, trim=False)
+    bpm = float(librosa.feature.tempo(onset_envelope=env, sr=sr, hop_length=hop)[0])
+    mel = librosa.feature.melspectrogram(y=y, sr=sr, hop_length=hop)
+    loud = np.concatenate([[0.0], np.maximum(0.0, np.diff(mel, axis=1)).sum(axis=0)])
+    frames = _metrical_level(librosa, loud, sr, hop, bpm)
     beats = librosa.frames_to_time(frames, sr=sr, hop_length=hop)
     onsets = librosa.onset.onset_detect(
         onset_envelope=env, sr=sr, hop_length=hop, units="time", backtrack=False
     )
     tempo = 60.0 / float(np.median(np.diff(beats))) if len(beats) > 1 else 0.0
     return BeatAnalysis(tempo, np.asarray(beats, float), np.asarray(onsets, float), len(y) / sr)
+
+
+def _metrical_level(librosa, loud: np.ndarray, sr: int, hop: int, bpm: float) -> np.ndarray:
+    """Beat frames at the metrical level the loud events mark: beats are tracked at half,
+    once and twice the estimated tempo, and the fastest level whose quieter beats (the 25th
+    percentile of the flux at its beats) are at least 30 % as loud as the loudest level's
+    wins: accented downbeats pass, off-beat hi-hats and silence do not. (A tempo estimate counts quiet
+    off-beats too, doubling a slow tempo; it can also halve a fast one.)"""
+    from scipy.ndimage import maximum_filter1d
+
+    peak = maximum_filter1d(loud, 5)
+    levels = []
+    for c in (bpm / 2, bpm, bpm * 2):
+        if not 30.0 <= c <= 300.0:
+            continue
+        _, frames = librosa.beat.beat_track(
+            onset_envelope=loud, sr=sr, hop_length=hop, trim=False, bpm=c
+        )
+        score = float(np.percentile(peak[frames], 25)) if len(frames) else 0.0
+        levels.append((c, score, frames))
+    best = max(score for _, score, _ in levels)
+    fastest = max((lv for lv in levels if lv[1] >= 0.3 * best), key=lambda lv: lv[0])
+    return fastest[2]
 
 
 def grid(bpm: float, first_beat: float, duration: float) -> np.ndarray:
