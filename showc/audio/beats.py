@@ -1,12 +1,13 @@
 """Beats and onsets of a track, a beat grid from a tempo, and the beat F-measure.
 
-Detection is librosa's (the standard music-analysis library, well kept, numba already a
-dependency of showc): the tempo is estimated on librosa's onset strength (spectral flux of
-the log-power mel spectrogram, where every event counts), and Ellis' dynamic-programming
-beat tracker then places the beats on the spectral flux of the *linear*-power mel
-spectrogram, where loud events (kick, bass) outweigh quiet broadband ones: on the log
-envelope alone the tracker locks onto off-beat hi-hats of a synthetic track (F = 0; see
-benchmarks/beats.py). ``f_measure`` is the beat-tracking F-measure as mir_eval
+Detection is librosa's (the standard music-analysis library, well kept; numba, its
+heaviest dependency, is already one of showc's): the onset envelope is the spectral flux of
+the *linear*-power mel spectrogram, where loud events (kick, bass) outweigh quiet broadband
+ones (librosa's default log-power flux makes the tracker lock onto off-beat hi-hats of a
+synthetic track, F = 0); the tempo is librosa's estimate on it, per 8 s window when it
+changes; Ellis' dynamic-programming tracker places the beats at half, once and twice that
+tempo and the metrical level the loud events mark is kept (``_metrical_level``). Figures:
+benchmarks/beats.py and the README. ``f_measure`` is the beat-tracking F-measure as mir_eval
 defines it: estimated and reference beats matched one to one within +-70 ms (a maximum
 bipartite matching), F = 2PR / (P + R).
 """
@@ -42,9 +43,9 @@ def analyse(samples: np.ndarray, rate: int) -> BeatAnalysis:
         y = librosa.resample(y, orig_sr=rate, target_sr=sr, res_type="soxr_hq")
     hop = 256
     env = librosa.onset.onset_strength(y=y, sr=sr, hop_length=hop)
-    bpm = float(librosa.feature.tempo(onset_envelope=env, sr=sr, hop_length=hop)[0])
     mel = librosa.feature.melspectrogram(y=y, sr=sr, hop_length=hop)
     loud = np.concatenate([[0.0], np.maximum(0.0, np.diff(mel, axis=1)).sum(axis=0)])
+    bpm = _tempo_curve(librosa, loud, sr, hop)
     frames = _metrical_level(librosa, loud, sr, hop, bpm)
     beats = librosa.frames_to_time(frames, sr=sr, hop_length=hop)
     onsets = librosa.onset.onset_detect(
@@ -54,24 +55,43 @@ def analyse(samples: np.ndarray, rate: int) -> BeatAnalysis:
     return BeatAnalysis(tempo, np.asarray(beats, float), np.asarray(onsets, float), len(y) / sr)
 
 
-def _metrical_level(librosa, loud: np.ndarray, sr: int, hop: int, bpm: float) -> np.ndarray:
+def _tempo_curve(librosa, env: np.ndarray, sr: int, hop: int) -> np.ndarray | float:
+    """The tempo (bpm) per onset frame: librosa's local estimate (8 s windows), steadied by
+    a 4 s median; a single number when it hardly changes (within 4 %)."""
+    from scipy.ndimage import median_filter
+
+    glob = float(librosa.feature.tempo(onset_envelope=env, sr=sr, hop_length=hop)[0])
+    local = librosa.feature.tempo(
+        onset_envelope=env, sr=sr, hop_length=hop, aggregate=None, ac_size=8.0
+    )
+    local = median_filter(local, size=max(1, int(4.0 * sr / hop)), mode="nearest")
+    local = local * 2.0 ** np.round(np.log2(glob / local))  # octave flips folded back
+    if np.all(np.abs(local / glob - 1.0) < 0.04):
+        return glob
+    return local
+
+
+def _metrical_level(
+    librosa, loud: np.ndarray, sr: int, hop: int, bpm: np.ndarray | float
+) -> np.ndarray:
     """Beat frames at the metrical level the loud events mark: beats are tracked at half,
     once and twice the estimated tempo, and the fastest level whose quieter beats (the 25th
-    percentile of the flux at its beats) are at least 30 % as loud as the loudest level's
+    percentile of the flux at its beats, above the median frame's) are at least 30 % as loud as the loudest level's
     wins: accented downbeats pass, off-beat hi-hats and silence do not. (A tempo estimate counts quiet
     off-beats too, doubling a slow tempo; it can also halve a fast one.)"""
     from scipy.ndimage import maximum_filter1d
 
     peak = maximum_filter1d(loud, 5)
+    floor = float(np.median(peak))  # noise: what an arbitrary frame shows
     levels = []
     for c in (bpm / 2, bpm, bpm * 2):
-        if not 30.0 <= c <= 300.0:
+        if not 30.0 <= np.median(c) <= 300.0:
             continue
         _, frames = librosa.beat.beat_track(
             onset_envelope=loud, sr=sr, hop_length=hop, trim=False, bpm=c
         )
-        score = float(np.percentile(peak[frames], 25)) if len(frames) else 0.0
-        levels.append((c, score, frames))
+        score = float(np.percentile(peak[frames], 25)) - floor if len(frames) else 0.0
+        levels.append((float(np.median(c)), score, frames))
     best = max(score for _, score, _ in levels)
     fastest = max((lv for lv in levels if lv[1] >= 0.3 * best), key=lambda lv: lv[0])
     return fastest[2]
