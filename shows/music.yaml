@@ -33,6 +33,8 @@ formations:
     at: bridge                         # bar 18 = 34.5 s
     hold: {bars: 3}
     lights_in: keep
+    transition_lights:                 # on the way from the ring
+      - pulse: {beats: 2, duty: 0.5, low: 0.15}
     shape: {sphere: {radius: 12}}
     center: [0, 0, 35]
     lights:

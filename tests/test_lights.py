@@ -206,3 +206,14 @@ def test_flicker_effects_do_not_set_the_transition_colours():
     c = rgb(_show(e), [5.0, 25.0])
     assert c[0, 0].tolist() == np.rint(np.array(STANDBY) + 0.5 * (np.array(BASE) - 48)).tolist()
     assert (c[1] == c[0]).all()
+
+
+def test_transition_lights_layer_over_the_transition_only():
+    f = _show().formations[0]
+    way = (fx("solid", start=0.0, end=10.0, color=(255, 0, 255)),)
+    show = _show()
+    show = type(show)("t", N, (type(f)(**{**f.__dict__, "transition_lights": way}),), 30.0)
+    c = rgb(show, [0.0, 5.0, 9.9, 10.0, 15.0, 25.0])
+    assert (c[:3] == (255, 0, 255)).all()
+    assert (c[3:5] == BASE).all()
+    assert (c[5] == rgb(_show(), [25.0])[0]).all()  # the landing is not the transition into 'a'

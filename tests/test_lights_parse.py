@@ -136,3 +136,25 @@ def test_lights_in_modes(folder):
         InputError, match=r":8:16: formations\[0\]\.lights_in: should be 'blend', 'dim' or 'keep'"
     ):
         load_show(p)
+
+
+def test_transition_lights_lie_in_the_transition(folder):
+    p = folder / "show.yaml"
+    text = SHOW.replace("LIGHTS", "      - solid: white")
+    p.write_text(
+        text.replace(
+            "    lights:", "    transition_lights:\n      - strobe: {hz: 2, end: 10}\n    lights:"
+        )
+    )
+    e = load_show(p).formations[0].transition_lights
+    assert [(x.kind, x.start, x.end) for x in e] == [("strobe", 0.0, 10.0)]
+    p.write_text(
+        text.replace(
+            "    lights:", "    transition_lights:\n      - strobe: {hz: 2, end: 21}\n    lights:"
+        )
+    )
+    with pytest.raises(
+        InputError,
+        match=r":11:17: formations\[0\]\.transition_lights\[0\]\.strobe: the effect runs 0 s to 21 s; it must lie in the transition into 'a', 0 s to 20 s",
+    ):
+        load_show(p)

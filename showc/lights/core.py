@@ -8,7 +8,9 @@ light, the next colours coming up from black) or ``keep`` (the old colours until
 Over each formation's hold its ``lights`` are layered in order in linear-light RGB. The
 steady effects (solid, fade, gradient, image) also set the colours a transition starts
 from and arrives at, so a transition ramps from what the drones showed to what they will
-show; the flickering ones (sparkle, twinkle, pulse, strobe) do not.
+show; the flickering ones (sparkle, twinkle, pulse, strobe) do not. A formation's
+``transition_lights`` are layered over the transition into it (after ``lights_in``), on
+the targets the drones fly to.
 
 Loops run over time chunks, keyframe segments, formations and effects, never over drones.
 """
@@ -54,7 +56,7 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
     keycols = np.array(plan.colors, dtype=np.uint8)
     for f, k, scene in lit:  # what the steady effects show at arrival and departure
         for j in (k, k + 1) if f.hold > 0 else (k,):
-            row = _layer(keycols[j][None], kt[j : j + 1], f, scene, steady=True)
+            row = _layer(keycols[j][None], kt[j : j + 1], f.lights, scene, steady=True)
             keycols[j] = row[0]
     modes = _modes(plan, show)
     out = np.empty((len(times), plan.n_drones, 4), dtype=np.uint8)
@@ -62,11 +64,14 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
     for a in range(0, len(times), step):
         t = times[a : a + step]
         out[a : a + step] = _base(t, kt, plan.colors, keycols, modes)
-        for f, _, scene in lit:
+        block = out[a : a + step]
+        for f, k, scene in lit:
             sel = np.flatnonzero((t >= f.at) & (t <= f.end))
-            if len(sel):
-                block = out[a : a + step]
-                block[sel] = _layer(block[sel], t[sel], f, scene, steady=False)
+            if len(sel) and f.lights:
+                block[sel] = _layer(block[sel], t[sel], f.lights, scene, steady=False)
+            way = np.flatnonzero((t >= kt[k - 1]) & (t < f.at)) if k > 0 else []
+            if len(way) and f.transition_lights:
+                block[way] = _layer(block[way], t[way], f.transition_lights, scene, steady=False)
     return out
 
 
@@ -108,10 +113,16 @@ def _base(
 
 
 def _layer(
-    block: np.ndarray, times: np.ndarray, f: Formation, scene: Scene, *, steady: bool
+    block: np.ndarray,
+    times: np.ndarray,
+    effects: tuple[LightEffect, ...],
+    scene: Scene,
+    *,
+    steady: bool,
 ) -> np.ndarray:
-    """``block`` (T, N, 4) uint8 with ``f``'s effects layered over it, at ``times`` (T,)."""
-    effects = [e for e in f.lights if (e.kind in STEADY) or not steady]
+    """``block`` (T, N, 4) uint8 with ``effects`` layered over it in order, at ``times``
+    (T,); only the steady kinds when ``steady``."""
+    effects = tuple(e for e in effects if (e.kind in STEADY) or not steady)
     if not effects:
         return block
     rgb = to_linear(block[..., :3])
@@ -133,7 +144,7 @@ def _lit(plan: FlightPlan, show: Show | None) -> list[tuple[Formation, int, Scen
     beats = show.music.beats if show.music is not None else np.zeros(0)
     out = []
     for f in show.formations:
-        if not f.lights or f.name not in plan.labels:
+        if not (f.lights or f.transition_lights) or f.name not in plan.labels:
             continue
         k = plan.labels.index(f.name)
         points = np.asarray(plan.positions[k], dtype=float)

@@ -136,6 +136,7 @@ class Formation:
     # --- light effects (showc.lights) ---
     lights: tuple[LightEffect, ...] = ()  # layered in order over the hold
     lights_in: str = "blend"  # how colours change in the transition into it: blend, dim, keep
+    transition_lights: tuple[LightEffect, ...] = ()  # layered over that transition
 
     @property
     def end(self) -> float:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from showc.model import Formation, InputError, Location, Show
+from showc.model import InputError, Location, Show
 from showc.model.show import LightEffect
 from showc.parse.colors import COLOR_FORMS, parse_color
 from showc.parse.errors import shown_value, unknown_key_message
@@ -45,10 +45,15 @@ NAMED = {"black": (0, 0, 0), "white": (255, 255, 255)}
 
 
 def parse_lights(
-    raw: Any, f: Formation, i: int, pos: Positions, base_dir: Path, timing: Timing
+    raw: Any,
+    window: tuple[float, float, str],
+    fpath: tuple,
+    pos: Positions,
+    base_dir: Path,
+    timing: Timing,
 ) -> tuple[tuple[LightEffect, ...], list[Path]]:
-    """Formation ``f`` (index ``i``)'s ``lights`` list -> its effects and the image files."""
-    fpath = ("formations", i, "lights")
+    """A ``lights`` list at ``fpath`` -> its effects and the image files. ``window`` is
+    (from, to, what): the times the effects must lie in (a hold, a transition)."""
     if not isinstance(raw, list) or len(raw) > MAX_EFFECTS:
         raise InputError(
             pos.loc(fpath), f"lights should be a list of at most {MAX_EFFECTS} effects"
@@ -80,8 +85,8 @@ def parse_lights(
                     pos.loc((*path, k), key=True),
                     unknown_key_message(k, list(KEYS[kind] + WINDOW), keypath(path)),
                 )
-        start, end = _window(settings, f, path, pos, timing, kind)
-        params = _params(kind, settings, here, base_dir, f, start, end)
+        start, end = _window(settings, window, path, pos, timing, kind)
+        params = _params(kind, settings, here, base_dir, start, end)
         if kind == "image":
             assets.append(params["file"])
         effects.append(LightEffect(kind, start, end, params, pos.loc(path)))
@@ -108,9 +113,10 @@ class _Fixed(_Here):
         return self.where
 
 
-def _window(s: dict, f: Formation, path: tuple, pos: Positions, timing: Timing, kind: str):
-    """(start, end) s of the effect, inside the formation's hold."""
-    start = resolve(s, "start", (*path, "start"), pos, timing) if "start" in s else f.at
+def _window(s: dict, window: tuple, path: tuple, pos: Positions, timing: Timing, kind: str):
+    """(start, end) s of the effect, inside ``window`` (from, to, what)."""
+    lo, hi, what = window
+    start = resolve(s, "start", (*path, "start"), pos, timing) if "start" in s else lo
     end = resolve(s, "end", (*path, "end"), pos, timing) if "end" in s else None
     for key, v in (("start", start), ("end", end)):
         if v is not None and (not is_plain(v) or not math.isfinite(v)):
@@ -122,12 +128,12 @@ def _window(s: dict, f: Formation, path: tuple, pos: Positions, timing: Timing, 
         s["duration"] = float(d)
         if end is None and kind != "fade":
             end = start + d
-    end = f.end if end is None else end
-    if not f.at - 1e-9 <= start <= end <= f.end + 1e-9:
+    end = hi if end is None else end
+    if not lo - 1e-9 <= start <= end <= hi + 1e-9:
         raise InputError(
             pos.loc(path),
-            f"the effect runs {start:g} s to {end:g} s; it must lie in formation {f.name!r}'s "
-            f"hold, {f.at:g} s to {f.end:g} s (start <= end)",
+            f"the effect runs {start:g} s to {end:g} s; it must lie in {what}, "
+            f"{lo:g} s to {hi:g} s (start <= end)",
         )
     return float(start), float(end)
 
@@ -152,7 +158,7 @@ def _num(s: dict, key: str, here: _Here, lo: float, hi: float, default: Any) -> 
     return float(v)
 
 
-def _params(kind, s, here, base_dir, f, start, end) -> dict[str, Any]:
+def _params(kind, s, here, base_dir, start, end) -> dict[str, Any]:
     p: dict[str, Any] = {}
     if kind in ("solid", "sparkle", "twinkle", "pulse", "strobe"):
         default = None if kind in ("pulse", "strobe") else (255, 255, 255)
@@ -267,12 +273,23 @@ def with_lights(show: Show, data: dict, pos: Positions, base_dir: Path, timing: 
     times (a show without them comes back equal to itself)."""
     formations, assets = [], list(show.assets)
     raw = data.get("formations", [])
+    prev_end = 0.0
     for i, f in enumerate(show.formations):
         entry = raw[i] if i < len(raw) and isinstance(raw[i], dict) else {}
         if entry.get("lights") is not None:
-            effects, images = parse_lights(entry["lights"], f, i, pos, base_dir, timing)
+            hold = (f.at, f.end, f"formation {f.name!r}'s hold")
+            fpath = ("formations", i, "lights")
+            effects, images = parse_lights(entry["lights"], hold, fpath, pos, base_dir, timing)
             assets.extend(images)
             f = replace(f, lights=effects)
+        if entry.get("transition_lights") is not None:
+            way = (prev_end, f.at, f"the transition into {f.name!r}")
+            fpath = ("formations", i, "transition_lights")
+            raw_way = entry["transition_lights"]
+            effects, images = parse_lights(raw_way, way, fpath, pos, base_dir, timing)
+            assets.extend(images)
+            f = replace(f, transition_lights=effects)
+        prev_end = f.end
         if entry.get("lights_in", "blend") != "blend":
             f = replace(f, lights_in=entry["lights_in"])
         formations.append(f)

@@ -84,6 +84,7 @@ class _Formation(_Model):
     # --- light effects: checked by showc.parse.lights ---
     lights: list[Any] | None = None
     lights_in: Literal["blend", "dim", "keep"] = "blend"
+    transition_lights: list[Any] | None = None
 
 
 class _Show(_Model):
