@@ -217,3 +217,21 @@ def test_transition_lights_layer_over_the_transition_only():
     assert (c[:3] == (255, 0, 255)).all()
     assert (c[3:5] == BASE).all()
     assert (c[5] == rgb(_show(), [25.0])[0]).all()  # the landing is not the transition into 'a'
+
+
+def test_srgb_encoding_by_table_is_exact():
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.random(1_000_000), np.linspace(0, 1, 1_000_001)]).astype(np.float32)
+    assert np.array_equal(to_srgb(x), enc(x.astype(np.float64)).astype(np.uint8))
+
+
+def test_gradient_stops_match_numpy_interp():
+    from showc.lights.gradient import colors
+
+    stops = ((0.0, (255, 0, 0)), (0.3, (0, 255, 0)), (0.3, (0, 0, 255)), (1.0, (9, 9, 9)))
+    u = np.random.default_rng(1).random(1000)
+    got = colors(u, stops).astype(np.float64)
+    lin = dec(np.array([s[1] for s in stops]))
+    at = [s[0] for s in stops]
+    want = np.stack([np.interp(u, at, lin[:, c]) for c in range(3)], axis=-1)
+    assert np.allclose(got, want, atol=1e-6)
