@@ -37,13 +37,9 @@ def colors(u: np.ndarray, stops: tuple[tuple[float, tuple[int, int, int]], ...])
     """(..., ) positions -> (..., 3) float32 linear light, stops interpolated per channel
     (held beyond the first and last stop)."""
     at = np.array([s[0] for s in stops], dtype=float)
-    lin = np.stack([linear(s[1]) for s in stops]).astype(np.float32)
-    u = np.clip(np.asarray(u, dtype=float), at[0], at[-1])
-    i = np.clip(np.searchsorted(at, u, side="right") - 1, 0, len(at) - 2)
-    span = at[i + 1] - at[i]
-    w = np.where(span > 0, (u - at[i]) / np.where(span > 0, span, 1.0), 1.0)
-    w = w.astype(np.float32)[..., None]
-    return lin[i] + w * (lin[i + 1] - lin[i])
+    lin = np.stack([linear(s[1]) for s in stops]).astype(np.float64)
+    out = np.stack([np.interp(u, at, lin[:, c]) for c in range(3)], axis=-1)
+    return out.astype(np.float32)
 
 
 def apply(rgb: np.ndarray, times: np.ndarray, scene: Scene, e: LightEffect) -> np.ndarray:
