@@ -196,7 +196,7 @@ def test_formations_times_drones_is_bounded(tmp_path):
             "spin: unknown key 'spin' in the show; valid keys here: show, drones, seed, "
             "timestep, export_rate, home, limits, controller, formations, land",
         ),
-        ("seed: 0", "seed: 0\nlights: off", "unknown key 'lights' in the show; valid keys"),
+        ("seed: 0", "seed: 0\nlamps: off", "unknown key 'lamps' in the show; valid keys"),
         (
             "    at: 30",
             "    at: 30\n    hodl: 2",

@@ -158,3 +158,12 @@ def test_transition_lights_lie_in_the_transition(folder):
         match=r":11:17: formations\[0\]\.transition_lights\[0\]\.strobe: the effect runs 0 s to 21 s; it must lie in the transition into 'a', 0 s to 20 s",
     ):
         load_show(p)
+
+
+def test_lights_at_the_top_level_says_where_it_belongs(folder):
+    p = folder / "show.yaml"
+    p.write_text(SHOW.replace("LIGHTS", "      - solid: white") + "lights: []\n")
+    with pytest.raises(
+        InputError, match=r"unknown key 'lights' in the show \('lights' belongs in each formation\)"
+    ):
+        load_show(p)
