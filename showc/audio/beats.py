@@ -42,8 +42,8 @@ def analyse(samples: np.ndarray, rate: int) -> BeatAnalysis:
     if rate != sr:
         y = librosa.resample(y, orig_sr=rate, target_sr=sr, res_type="soxr_hq")
     hop = 256
-    env = librosa.onset.onset_strength(y=y, sr=sr, hop_length=hop)
-    mel = librosa.feature.melspectrogram(y=y, sr=sr, hop_length=hop)
+    mel = _mel(librosa, y, sr, hop)
+    env = librosa.onset.onset_strength(S=librosa.power_to_db(mel), sr=sr, hop_length=hop)
     loud = np.concatenate([[0.0], np.maximum(0.0, np.diff(mel, axis=1)).sum(axis=0)])
     bpm = _tempo_curve(librosa, loud, sr, hop)
     frames = _metrical_level(librosa, loud, sr, hop, bpm)
@@ -55,15 +55,44 @@ def analyse(samples: np.ndarray, rate: int) -> BeatAnalysis:
     return BeatAnalysis(tempo, np.asarray(beats, float), np.asarray(onsets, float), len(y) / sr)
 
 
+BLOCK_FRAMES = 4096  # mel frames computed at once (47 s at hop 256): bounded memory
+
+
+def _mel(librosa, y: np.ndarray, sr: int, hop: int, n_fft: int = 2048) -> np.ndarray:
+    """librosa's mel power spectrogram of ``y`` (centred frames), computed BLOCK_FRAMES
+    frames at a time so that a long track never holds its whole STFT: (128, F) float32."""
+    pad = np.pad(y, n_fft // 2)
+    frames = 1 + len(y) // hop
+    out = []
+    for f0 in range(0, frames, BLOCK_FRAMES):
+        f1 = min(frames, f0 + BLOCK_FRAMES)
+        seg = pad[f0 * hop : (f1 - 1) * hop + n_fft]
+        out.append(
+            librosa.feature.melspectrogram(y=seg, sr=sr, n_fft=n_fft, hop_length=hop, center=False)
+        )
+    return np.concatenate(out, axis=1)
+
+
 def _tempo_curve(librosa, env: np.ndarray, sr: int, hop: int) -> np.ndarray | float:
     """The tempo (bpm) per onset frame: librosa's local estimate (8 s windows), steadied by
-    a 4 s median; a single number when it hardly changes (within 4 %)."""
+    a 4 s median, octave flips folded to the whole track's estimate; a single number when
+    it hardly changes (within 4 %). The tempogram is computed in blocks (bounded memory)."""
     from scipy.ndimage import median_filter
 
-    glob = float(librosa.feature.tempo(onset_envelope=env, sr=sr, hop_length=hop)[0])
-    local = librosa.feature.tempo(
-        onset_envelope=env, sr=sr, hop_length=hop, aggregate=None, ac_size=8.0
-    )
+    win = int(round(8.0 * sr / hop))
+    block, margin = BLOCK_FRAMES * 4, win
+    parts, total = [], np.zeros(win)
+    for f0 in range(0, len(env), block):  # blocks with 8 s of context each side
+        lo, hi = max(0, f0 - margin), min(len(env), f0 + block + margin)
+        tg = librosa.feature.tempogram(
+            onset_envelope=env[lo:hi], sr=sr, hop_length=hop, win_length=win
+        )
+        core = tg[:, f0 - lo : f0 - lo + min(block, len(env) - f0)]
+        total += core.sum(axis=1)
+        parts.append(librosa.feature.tempo(tg=core, sr=sr, hop_length=hop, aggregate=None))
+    local = np.concatenate(parts)
+    mean_tg = (total / max(len(env), 1))[:, None]
+    glob = float(librosa.feature.tempo(tg=mean_tg, sr=sr, hop_length=hop)[0])
     local = median_filter(local, size=max(1, int(4.0 * sr / hop)), mode="nearest")
     local = local * 2.0 ** np.round(np.log2(glob / local))  # octave flips folded back
     if np.all(np.abs(local / glob - 1.0) < 0.04):
