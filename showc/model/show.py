@@ -173,6 +173,35 @@ class Motion:
 
 
 @dataclass(frozen=True)
+class LightEffect:
+    """One light effect (``lights:`` of a formation), layered over the colours below it.
+
+    ``kind`` is ``solid``, ``fade``, ``gradient``, ``image``, ``sparkle``, ``twinkle``,
+    ``pulse`` or ``strobe``; ``params`` holds its checked settings (colours as (r, g, b)
+    sRGB 0-255 tuples, times and durations in s, an image's ``file`` as an absolute Path).
+    It is lit over ``[start, end)`` s of show time. Nothing in it names a formation, so the
+    same record can light a part of one or a transition.
+    """
+
+    kind: str
+    start: float
+    end: float
+    params: dict[str, Any] = field(default_factory=dict)
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
+class ResolvedTime:
+    """A time written in the show file as a beat, bar, cue or ``"m:ss"`` and the seconds
+    it resolved to (``showc times`` prints them)."""
+
+    key: str  # the key path, e.g. "formations[1].at"
+    written: str  # as written, e.g. "{beat: 64}"
+    seconds: float
+    where: Location | None = None
+
+
+@dataclass(frozen=True)
 class Formation:
     """One timed formation of the show."""
 
@@ -190,6 +219,10 @@ class Formation:
     parts: tuple[Part, ...] = ()  # composite formation: shapes placed at the same time
     transition: TransitionSpec | None = None  # how the drones fly into this formation
     motion: Motion | None = None  # how it moves during its hold (None: it holds still)
+    # --- light effects (showc.lights) ---
+    lights: tuple[LightEffect, ...] = ()  # layered in order over the hold
+    lights_in: str = "blend"  # how colours change in the transition into it: blend, dim, keep
+    transition_lights: tuple[LightEffect, ...] = ()  # layered over that transition
 
     @property
     def end(self) -> float:
@@ -245,6 +278,7 @@ class Show:
     # ---- choreography (issue 15)
     parking: Parking = Parking()  # where drones a formation leaves out wait
     landing: TransitionSpec | None = None  # how the last formation lands (None: lockstep)
+    times: tuple[ResolvedTime, ...] = ()  # every time not written as plain seconds, resolved
 
     @property
     def base_dir(self) -> Path:

@@ -38,6 +38,8 @@ from showc.parse.choreo import (
 )
 from showc.parse.colors import parse_color
 from showc.parse.errors import validation_error
+from showc.parse.lights import with_lights
+from showc.parse.music import parse_timing
 from showc.parse.schema import _Controller, _Limits, _Show
 from showc.parse.shape import SIZED_KINDS
 from showc.parse.yaml import Positions, load_yaml, plain, read_text
@@ -53,6 +55,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     if not isinstance(doc, CommentedMap):
         raise InputError(pos.loc(()), "a show file must be a mapping of keys (show, drones, ...)")
     data = plain(doc)
+    timing = parse_timing(data, pos, base_dir)  # music, cues; beat/bar/cue times -> seconds
     try:
         m = _Show.model_validate(data)
     except ValidationError as e:
@@ -70,7 +73,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
     limits = _limits(m.limits, pos)
     _check_cost(m, pos)
     last_end = formations[-1].end
-    return Show(
+    show = Show(
         name=m.show,
         drones=m.drones,
         formations=formations,
@@ -85,6 +88,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
         parking=parking_spec(m, pos, limits),
         landing=transition_spec(m.landing, ("landing",), m.land - last_end, pos),
     )
+    return with_lights(show, data, pos, base_dir, timing)  # effects, music, cues, times
 
 
 def _formations(

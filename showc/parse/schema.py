@@ -140,6 +140,10 @@ class _Formation(_Model):
     parts: list[_Part] | None = Field(None, min_length=1, max_length=64)
     transition: _Transition | None = None
     motion: _Motion | None = None
+    # --- light effects: checked by showc.parse.lights ---
+    lights: list[Any] | None = None
+    lights_in: Literal["blend", "dim", "keep"] = "blend"
+    transition_lights: list[Any] | None = None
 
 
 class _Show(_Model):
@@ -155,6 +159,9 @@ class _Show(_Model):
     land: Pos
     parking: Literal["ground"] | _Parking | None = None  # choreography (issue 15)
     landing: _Transition | None = None  # choreography (issue 15)
+    # --- music and cues: checked (and times resolved) by showc.parse.music ---
+    music: Any = None
+    cues: Any = None
 
 
 # Where each model sits, for "'drones' belongs at the top level of the show".
