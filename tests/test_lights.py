@@ -235,3 +235,29 @@ def test_gradient_stops_match_numpy_interp():
     at = [s[0] for s in stops]
     want = np.stack([np.interp(u, at, lin[:, c]) for c in range(3)], axis=-1)
     assert np.allclose(got, want, atol=1e-6)
+
+
+def test_parked_drones_stay_dark_under_every_effect():
+    """Drone 3 is left out of 'a' (parked, dark keyframes): no layered effect may light it,
+    in the hold or in a transition to or from its parked keyframes; the others are lit."""
+    import dataclasses
+
+    plan = _plan()
+    dark = np.zeros((4, N), dtype=bool)
+    dark[[1, 2], 3] = True
+    cols = plan.colors.copy()
+    cols[[1, 2], 3, :3] = 0
+    plan = dataclasses.replace(plan, colors=cols, dark=dark)
+    show = _show(
+        fx("solid", color=(0, 0, 255)),
+        fx("sparkle", color=(255, 255, 255), density=1.0, rate=4.0, seed=1),
+        fx("gradient", stops=((0.0, (255, 0, 0)), (1.0, (0, 255, 0))), axis="x"),
+    )
+    t = np.linspace(0.0, 30.0, 301)
+    out = colors_at(plan, t, show=show)[..., :3].astype(int)
+    hold = (t >= 10) & (t <= 20)
+    assert (out[hold, 3] == 0).all()
+    assert (out[hold, :3].sum(axis=-1) > 0).all()
+    # on the way in and out it ramps from / to dark, never to an effect's colour
+    way_in = (t > 0) & (t < 10)
+    assert (np.diff(out[way_in, 3].sum(axis=-1)) <= 0).all()

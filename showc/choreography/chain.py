@@ -59,6 +59,7 @@ def build_plan(
     transitions: list[Transition] = []
     staggers: list[Stagger] = []
     movements: list[Movement] = []
+    darks: list[np.ndarray] = [np.zeros(n, dtype=bool) for _ in times]  # parked per keyframe
     partial = any(len(t.points) < n for t in targets)
     air = None
     if partial and show.parking.mode == "air":
@@ -104,6 +105,7 @@ def build_plan(
             times.append(float(w))
             pos.append(p)
             cols.append(colors)
+            darks.append(parked)
             labels.append(f.name)
     a = assign(current, home)
     tr = Transition(f"{labels[-1]} -> land", a)
@@ -125,6 +127,7 @@ def build_plan(
     times.append(show.land)
     pos.append(final)
     cols.append(standby)
+    darks.append(np.zeros(n, dtype=bool))
     labels.append("land")
     plan = FlightPlan(
         times=np.asarray(times),
@@ -133,6 +136,7 @@ def build_plan(
         labels=tuple(labels),
         staggers=tuple(staggers),
         movements=tuple(movements),
+        dark=np.stack(darks) if partial else None,
     )
     return plan, tuple(transitions)
 

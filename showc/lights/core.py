@@ -58,6 +58,9 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
         for j in (k, k + 1) if f.hold > 0 else (k,):
             row = _layer(keycols[j][None], kt[j : j + 1], f.lights, scene, steady=True)
             keycols[j] = row[0]
+    dark = plan.dark
+    if dark is not None:  # parked drones stay dark whatever the effects say
+        keycols[dark, :3] = 0
     modes = _modes(plan, show)
     out = np.empty((len(times), plan.n_drones, 4), dtype=np.uint8)
     step = max(1, CHUNK // max(plan.n_drones, 1))
@@ -72,6 +75,11 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
             way = np.flatnonzero((t >= kt[k - 1]) & (t < f.at)) if k > 0 else []
             if len(way) and f.transition_lights:
                 block[way] = _layer(block[way], t[way], f.transition_lights, scene, steady=False)
+        if dark is not None:  # parked at a keyframe, or through a segment dark at both ends
+            k0 = np.clip(np.searchsorted(kt, t, side="right") - 1, 0, len(kt) - 1)
+            k1 = np.minimum(k0 + 1, len(kt) - 1)
+            off = dark[k0] & (dark[k1] | (t == kt[k0])[:, None])
+            block[..., :3][off] = 0
     return out
 
 

@@ -55,6 +55,9 @@ class FlightPlan:
     each keyframe. ``labels`` (K,) names each keyframe ("home", a formation name,
     or "land"). Segment k runs from keyframe k to k + 1. ``staggers``: per-drone departure
     and arrival times of the segments that are not flown in lockstep (:class:`Stagger`).
+    ``dark`` (K, N) bool or None: True where drone i is parked at keyframe k (left out of
+    the formation, in the parking area or on the ground); its LEDs stay off whatever light
+    effects the formation layers on (None: every drone takes part everywhere).
     """
 
     times: np.ndarray
@@ -64,6 +67,7 @@ class FlightPlan:
     # ---- choreography (issue 15): per-drone timing of some transitions (none: lockstep)
     staggers: tuple[Stagger, ...] = ()
     movements: tuple[Movement, ...] = ()  # formations that move during their hold
+    dark: np.ndarray | None = None  # (K, N) bool: parked drones, kept dark
 
     def movement(self, t: float) -> Movement | None:
         """The movement under way at time ``t`` (s), if any (``t0 <= t < t1``)."""
