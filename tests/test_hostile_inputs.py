@@ -95,13 +95,14 @@ class Budget:
 # =========================================================================== numbers
 
 
-def test_seed_of_900k_hex_digits_is_refused_at_its_place_in_a_second(tmp_path):
-    # before: > 60 s (numpy's SeedSequence on a 3.6-million-bit integer is quadratic)
-    p = show_with(tmp_path, SHOW.replace("seed: 0", "seed: 0x" + "f" * 900_000))
+def test_seed_of_250k_hex_digits_is_refused_at_its_place_in_a_second(tmp_path):
+    # before: > 60 s for 900k digits (numpy's SeedSequence on a huge integer is quadratic);
+    # the file cap (256 KiB) now refuses that one by size, this one by its length
+    p = show_with(tmp_path, SHOW.replace("seed: 0", "seed: 0x" + "f" * 250_000))
     with Budget(memory=False) as b:
         msg = error(p)
     assert msg.endswith(
-        "show.yaml:3:7: a number written with 900,002 characters (at most 100); quote it if it is text"
+        "show.yaml:3:7: a number written with 250,002 characters (at most 100); quote it if it is text"
     )
     assert b.seconds < 10
 
