@@ -2,7 +2,7 @@
 
 Every drone i goes to one goal ``perm[i]`` (goals used at most once) so that the sum of squared
 distances is minimal. The result carries dual potentials ``u`` (N,) and ``v`` (M,) in m^2 and
-``certify`` checks them against *all* N x M pairs in blocks: with reduced costs
+``certify`` checks them against *all* N x M pairs by brute force: with reduced costs
 ``c_ij - u_i - v_j >= 0`` everywhere and ``= 0`` on matched pairs the matching is optimal (LP
 duality for the assignment polytope). The certificate is phrased as a lower bound on the optimum,
 ``sum_i min_j (c_ij - v_j) + sum_j v_j``, and the gap between the matching's cost and that bound.

@@ -113,7 +113,12 @@ def augment(indptr, indices, cost, v, col_of_row, row_of_col, mcost, free_rows):
                         touched[ntouch] = j
                         ntouch += 1
                     dist[j], pred[j], pcost[j] = nd, i, cost[e]
+                    if nd <= base and row_of_col[j] < 0:
+                        found, reach = j, nd  # a free column as near as any: the path ends
+                        break
                     size = heap_push(hd, hj, hpos, size, nd, j)
+            if found >= 0:
+                break
             if size == 0:
                 break
             j, base, size = heap_pop(hd, hj, hpos, size)

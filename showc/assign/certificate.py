@@ -3,8 +3,9 @@
 For any column potentials v (M,) (with v <= 0 when M > N, the duals of "each goal at most once")
 the value ``sum_i min_j (c_ij - v_j) + sum_j v_j`` is a lower bound on the cost of every
 assignment, c_ij = |a_i - g_j|^2 in m^2. A matching whose cost exceeds that bound by at most the
-tolerance is optimal. The row minima (the c-transform of v) are computed by brute force in
-blocks, independently of the kd tree the solvers use, so the certificate does not trust them.
+tolerance is optimal. The row minima (the c-transform of v) are computed by brute force in a
+compiled double loop, independently of the kd tree the solvers use: the certificate does not
+trust them.
 """
 
 from __future__ import annotations
@@ -12,11 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 
 from showc.assign.frame import EPS, centre, extent, pair_cost, validate
-
-#: Entries of one block of the all-pairs certificate check (64 MB of float64).
-_BLOCK_ENTRIES = 1 << 23
 
 
 @dataclass(frozen=True)
@@ -37,27 +36,42 @@ def _refused(reason: str) -> Certificate:
     return Certificate(False, np.nan, np.nan, np.inf, 0.0, reason)
 
 
+@njit(cache=True)
+def _row_minima(a, g, v, out, arg):  # pragma: no cover - compiled
+    """``out[i] = min_j (|a_i - g_j|^2 - v_j)`` and its first argmin, every pair visited."""
+    for i in range(a.shape[0]):
+        x0, x1, x2 = a[i, 0], a[i, 1], a[i, 2]
+        best, bj = np.inf, 0
+        for j in range(g.shape[0]):
+            d0, d1, d2 = x0 - g[j, 0], x1 - g[j, 1], x2 - g[j, 2]
+            w = d0 * d0 + d1 * d1 + d2 * d2 - v[j]
+            if w < best:
+                best, bj = w, j
+        out[i], arg[i] = best, bj
+
+
 def c_transform(
     a: np.ndarray, g: np.ndarray, v: np.ndarray, *, with_argmin: bool = False
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """``min_j (|a_i - g_j|^2 - v_j)`` for every row, scanning all N x M pairs in row blocks.
+    """``min_j (|a_i - g_j|^2 - v_j)`` for every row, by brute force over all N x M pairs.
 
-    a (N, 3), g (M, 3) in m, v (M,) in m^2; returns (N,) in m^2 (and the (N,) argmin when asked).
-    Memory stays at one block of about 8M float64 entries.
+    a (N, 3), g (M, 3) in m, v (M,) in m^2; returns (N,) in m^2 (and the (N,) first argmin when
+    asked). A compiled double loop (no kd tree, no pruning), so memory stays O(N + M) and the
+    cost is about a nanosecond per pair (0.4 s for 20,000 x 20,000).
     """
     n = len(a)
     out = np.empty(n)
-    arg = np.empty(n, dtype=np.int64)
-    gsq_v = np.einsum("ij,ij->i", g, g) - v
-    gt = np.ascontiguousarray((-2.0 * g).T)
-    step = max(1, _BLOCK_ENTRIES // max(len(g), 1))
-    for lo in range(0, n, step):
-        blk = a[lo : lo + step]
-        r = blk @ gt
-        r += gsq_v
-        j = np.argmin(r, axis=1)
-        out[lo : lo + step] = r[np.arange(len(blk)), j] + np.einsum("ij,ij->i", blk, blk)
-        arg[lo : lo + step] = j
+    arg = np.zeros(n, dtype=np.int64)
+    if n and len(g):
+        _row_minima(
+            np.ascontiguousarray(a, dtype=np.float64),
+            np.ascontiguousarray(g, dtype=np.float64),
+            np.ascontiguousarray(v, dtype=np.float64),
+            out,
+            arg,
+        )
+    else:
+        out[:] = np.inf
     return (out, arg) if with_argmin else out
 
 
@@ -107,7 +121,7 @@ def certify(
 
     Weak LP duality: for any v (with v <= 0 when M > N) the value
     ``sum_i min_j (c_ij - v_j) + sum_j v_j`` is a lower bound on every assignment's cost, with
-    c_ij = |starts_i - goals_j|^2 checked over all N x M pairs in blocks. ``ok`` when the
+    c_ij = |starts_i - goals_j|^2 checked over all N x M pairs. ``ok`` when the
     matching's cost exceeds that bound by at most ``rtol * cost`` plus float64 rounding.
     starts (N, 3), goals (M, 3) in m; ``v`` in the caller's coordinates (as ``Assignment.v``).
     """

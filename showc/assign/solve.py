@@ -10,6 +10,7 @@ from showc.assign.candidates import c_min
 from showc.assign.certificate import certify_centred
 from showc.assign.dense import dense_duals, dense_perm
 from showc.assign.frame import centre, validate
+from showc.assign.lowrank import rank_one
 from showc.assign.sparse import sparse_solve
 
 #: Problems up to this many drones are solved by dense ``linear_sum_assignment``.
@@ -79,8 +80,8 @@ def assign(
     shortest augmenting paths on candidate graphs chosen by dual potentials, grown until the
     duals hold for all pairs (see ``showc.assign``). Either way the returned potentials are
     certified over all N x M pairs (``certified``; ``gap`` <= ``rtol * cost`` plus rounding).
-    Deterministic; raises ``InputError`` on malformed input or M < N. Memory: O((N + M) k) plus
-    64 MB check blocks (and the dense (N, M) matrix up to ``dense_limit``).
+    Deterministic; raises ``InputError`` on malformed input or M < N. Memory: O((N + M) k)
+    (and the dense (N, M) matrix up to ``dense_limit``).
     """
     a0, g0 = validate(starts, goals)
     n, m = len(a0), len(g0)
@@ -88,8 +89,13 @@ def assign(
         empty = np.zeros(0, dtype=np.int64)
         return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = centre(a0, g0)
-    perm, u, v, log = _multiscale(a, g, dense_limit, 2)
-    cert = certify_centred(a, g, perm, v, rtol)
+    flat = rank_one(a, g) if n > dense_limit else None
+    cert = certify_centred(a, g, flat[0], flat[2], rtol) if flat is not None else None
+    if flat is not None and cert is not None and cert.ok:  # e.g. a vertical formation landing
+        (perm, u, v), log = flat, [f"rank-one sort {n}x{m}"]
+    else:
+        perm, u, v, log = _multiscale(a, g, dense_limit, 2)
+        cert = certify_centred(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)
     v_out = v - 2.0 * (g @ d)

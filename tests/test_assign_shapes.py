@@ -1,0 +1,81 @@
+"""Assignment on the instances shows are made of: lattices in planes, take-off and landing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial.distance import cdist
+
+from showc.assign import assign, certify
+from showc.assign.certificate import certify_centred
+from showc.assign.lowrank import rank_one
+
+
+def _hex_disk(n: int, spacing: float) -> np.ndarray:
+    """n points of a hexagonal lattice, the n nearest the centre (2D, m)."""
+    k = int(np.ceil(np.sqrt(n))) + 4
+    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")
+    p = np.column_stack([(i + 0.5 * j).ravel(), (j * np.sqrt(3) / 2).ravel()]) * spacing
+    return p[np.argsort(np.hypot(*p.T), kind="stable")[:n]]
+
+
+def _grid(n: int, spacing: float) -> np.ndarray:
+    k = int(np.ceil(np.sqrt(n)))
+    i, j = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
+    return np.column_stack([i.ravel(), j.ravel()])[:n] * spacing
+
+
+def _dense_cost(a: np.ndarray, g: np.ndarray) -> float:
+    c = cdist(a, g, "sqeuclidean")
+    r, k = linear_sum_assignment(c)
+    return float(c[r, k].sum())
+
+
+N = 1200  # above DENSE_LIMIT: the sparse and rank-one paths, still checkable densely
+
+
+def _landing() -> tuple[np.ndarray, np.ndarray]:
+    """A vertical (xz) hexagonal disk 40 m up and the square home grid on the ground (xy)."""
+    d = _hex_disk(N, 2.0)
+    a = np.column_stack([d[:, 0], np.full(N, 5.0), 40.0 + d[:, 1]])
+    h = _grid(N, 3.0)
+    return a, np.column_stack([h[:, 0], h[:, 1], np.zeros(N)])
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_landing_and_take_off_are_optimal_and_certified(reverse: bool) -> None:
+    a, g = _landing()
+    if reverse:
+        a, g = g, a
+    res = assign(a, g)
+    assert "rank-one" in res.method
+    assert res.certified and certify(a, g, res.perm, res.v).ok
+    assert sorted(res.perm) == list(range(N))
+    truth = _dense_cost(a, g)
+    assert res.cost == pytest.approx(truth, rel=1e-9, abs=1e-6)
+
+
+def test_rank_one_is_refused_when_planes_share_two_directions() -> None:
+    a, g = _landing()
+    tilt = g @ np.array([[1, 0, 0], [0, np.cos(0.3), np.sin(0.3)], [0, -np.sin(0.3), np.cos(0.3)]])
+    a0, g0 = a - a.mean(0), tilt - tilt.mean(0)
+    assert rank_one(a0, g0) is None
+    res = assign(a, tilt)
+    assert "rank-one" not in res.method and res.certified
+    assert res.cost == pytest.approx(_dense_cost(a, tilt), rel=1e-9)
+
+
+def test_rank_one_pairs_in_projection_order() -> None:
+    """The 1D solution by hand: a vertical line onto a line on the ground along x."""
+    rng = np.random.default_rng(3)
+    x = rng.permutation(50).astype(float)
+    a = np.column_stack([np.zeros(50), np.zeros(50), 10.0 + x])  # vertical: cross term 0
+    g = np.column_stack([rng.permutation(50) * 2.0, np.zeros(50), np.zeros(50)])
+    out = rank_one(a - a.mean(0), g - g.mean(0))
+    assert out is not None  # every matching costs the same: any perm is optimal
+    b = np.column_stack([x, np.zeros(50), 30.0 + np.zeros(50)])  # along x: sort both
+    perm, _, v = rank_one(b - b.mean(0), g - g.mean(0))
+    assert np.all(np.argsort(g[perm, 0]) == np.argsort(b[:, 0]))
+    bc, gc = b - b.mean(0), g - g.mean(0)
+    assert certify_centred(bc, gc, perm, v, 1e-9).ok
