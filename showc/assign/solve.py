@@ -10,6 +10,7 @@ from showc.assign.candidates import c_min
 from showc.assign.certificate import certify_centred
 from showc.assign.dense import dense_duals, dense_perm
 from showc.assign.frame import centre, validate
+from showc.assign.kdtree import tree_build
 from showc.assign.lowrank import rank_one
 from showc.assign.sparse import sparse_solve
 
@@ -39,6 +40,15 @@ class Assignment:
     method: str = "dense"
 
 
+def _stratified(p: np.ndarray, k: int) -> np.ndarray:
+    """k of the points p (M, 3), spread evenly: every (M/k)-th point in kd-tree order (sorted
+    indices). A random subsample of a lattice has Poisson holes and clumps whose potentials
+    are wrong by a spacing or more; an even one keeps the density, so its duals are close."""
+    order = tree_build(np.ascontiguousarray(p), 2)[0]
+    pick = np.floor(np.arange(k) * (len(p) / k)).astype(np.int64)
+    return np.sort(order[pick])
+
+
 def _multiscale(
     a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
@@ -55,11 +65,9 @@ def _multiscale(
         perm = dense_perm(a, g)
         u, v, rounds = dense_duals(a, g, perm)
         return perm, u, v, [f"dense {n}x{m} ({rounds} dual rounds)"]
-    rng = np.random.default_rng([n, m])
     nc = max(1, n // factor)
     mc = min(m, max(nc, int(round(m * nc / n))))
-    ia = np.sort(rng.choice(n, nc, replace=False))
-    ig = np.sort(rng.choice(m, mc, replace=False))
+    ia, ig = _stratified(a, nc), _stratified(g, mc)
     _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
     v0, _ = c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
     u0, _ = c_min(a, g, v0)
