@@ -1,15 +1,24 @@
-"""Benchmark showc.assign against dense scipy linear_sum_assignment.
+"""Benchmark showc.assign on the instances shows are made of, beside dense scipy.
 
-    python benchmarks/assign.py [--sizes 1000 5000 10000 20000] [--dense-max 5000]
+    python benchmarks/assign.py [--sizes 1000 5000 20000 50000] [--families svg_fill home ...]
+        [--pairs svg_fill:home home:sphere ...] [--dense-max 5000] [--timeout 600]
 
-Three instance families: random clouds far apart, a ground grid -> a sphere 60 m up, one
-formation -> a shifted and scaled copy. Each case runs in a fresh subprocess so that the peak
-resident memory (ru_maxrss, including the ~100 MB interpreter + numpy/scipy baseline) is its own.
+Families (each sized for about 2 m spacing at N drones, formations in the vertical xz plane as
+shows place them): ``svg_fill`` and ``svg_outline`` (shows/logo.svg), ``mesh_surface`` and
+``mesh_volume`` (shows/rocket.glb, FCC lattice), ``text_fill`` (hexagonal lattice), the
+primitives ``sphere`` (surface) and ``disk`` (filled, hexagonal), and ``home`` (the square home
+grid on the ground). By default every ordered pair of the chosen families runs (both
+directions), or only the given ``--pairs``. Each case runs in a fresh subprocess: CPU seconds
+(process time: the machine is shared), wall seconds and peak resident memory (ru_maxrss,
+including the ~150 MB interpreter + numpy/scipy/numba baseline) are its own; building the
+shapes is not timed. ``--legacy`` adds the old synthetic families (clouds, grid_sphere,
+scaled_copy).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import resource
 import subprocess
@@ -20,11 +29,46 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-FAMILIES = ("clouds", "grid_sphere", "scaled_copy")
+#: family -> (shape mapping, size coefficient, exponent): size = coef * N ** exponent (m).
+SHAPES = {
+    "svg_fill": ("{svg: logo.svg, mode: fill}", 3.3, 0.5),
+    "svg_outline": ("{svg: logo.svg, mode: outline}", 0.22, 1.0),
+    "mesh_surface": ("{mesh: rocket.glb, fill: surface}", 2.2, 0.5),
+    "mesh_volume": ("{mesh: rocket.glb, fill: volume}", 5.5, 1 / 3),
+    "text_fill": ('{text: "SHOWC", mode: fill}', 7.6, 0.5),
+    "sphere": ("{sphere: {radius: %.3f}}", 0.57, 0.5),
+    "disk": ("{circle: {radius: %.3f}, mode: fill}", 1.05, 0.5),
+}
+FAMILIES = (*SHAPES, "home")
+_ONE = "formations:\n  - name: f\n    at: 60.0\n    shape: %s\n%s    center: [0, 0, %.3f]\nland: 120.0\n"
+LEGACY = ("clouds", "grid_sphere", "scaled_copy")
 
 
-def instance(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) starts and goals in metres, spacing about 2 m."""
+def formation(family: str, n: int) -> np.ndarray:
+    """(N, 3) targets in m for one show family, through the show parser and shape sampler."""
+    from showc.parse import parse_show
+    from showc.shapes import sample_formation
+
+    if family in LEGACY:
+        raise ValueError(family)
+    base = f"show: bench\ndrones: {n}\nseed: 0\nhome: {{spacing: 3.0}}\n"
+    base += "limits: {min_separation: 0.5, max_altitude: 100000.0}\n"
+    if family == "home":
+        return parse_show(base + _ONE % ("{sphere: {radius: 50}}", "", 80.0)).home.positions(n)
+    spec, coef, expo = SHAPES[family]
+    size = coef * n**expo
+    if "%" in spec:
+        spec, sized = spec % size, ""
+    else:
+        sized = f"    size: {size:.3f}\n"
+    z = 20.0 + (2 * size if family in ("sphere", "disk") else size) / 2
+    show = parse_show(base + _ONE % (spec, sized, z), base_dir=ROOT / "shows")
+    f = show.formations[0]
+    return sample_formation(f, n, limits=show.limits, rng=show.rng(1)).points
+
+
+def legacy(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The old synthetic families, (N, 3) starts and goals in metres, spacing about 2 m."""
     rng = np.random.default_rng(n)
     side = 2.0 * n ** (1 / 3)
     if family == "clouds":
@@ -45,13 +89,26 @@ def instance(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
     return a, 1.25 * a + [40.0, 10.0, 20.0]
 
 
+def instance(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) starts and goals in m: a legacy family, or "SRC:DST" of two show families."""
+    if family in LEGACY:
+        return legacy(family, n)
+    src, dst = family.split(":")
+    return formation(src, n), formation(dst, n)
+
+
 def run_case(family: str, n: int, method: str) -> dict:
     sys.path.insert(0, str(ROOT))
     a, g = instance(family, n)
-    t0 = time.perf_counter()
+    from scipy.spatial import cKDTree
+
+    spacing = [float(cKDTree(p).query(p, 2)[0][:, 1].min()) for p in (a, g)]
     if method == "showc":
         from showc.assign import assign
 
+        assign(a[:1500], g[:1500])  # load the compiled kernels outside the timing
+    c0, t0 = time.process_time(), time.perf_counter()
+    if method == "showc":
         res = assign(a, g)
         out = {"cost": res.cost, "certified": res.certified, "gap": res.gap, "how": res.method}
     else:
@@ -61,8 +118,10 @@ def run_case(family: str, n: int, method: str) -> dict:
         c = cdist(a - a.mean(0), g - g.mean(0), "sqeuclidean")
         r, k = linear_sum_assignment(c)
         out = {"cost": float(np.sum((a[r] - g[k]) ** 2))}
+    out["cpu"] = time.process_time() - c0
     out["seconds"] = time.perf_counter() - t0
     out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    out["spacing"] = spacing
     return out
 
 
@@ -77,7 +136,10 @@ def spawn(family: str, n: int, method: str, timeout: float) -> dict | None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000, 10000, 20000])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000, 20000, 50000])
+    ap.add_argument("--families", nargs="+", choices=FAMILIES, default=list(FAMILIES))
+    ap.add_argument("--pairs", nargs="+", metavar="SRC:DST", help="only these ordered pairs")
+    ap.add_argument("--legacy", action="store_true", help="also the old synthetic families")
     ap.add_argument("--dense-max", type=int, default=5000)
     ap.add_argument("--timeout", type=float, default=600.0)
     ap.add_argument("--case", nargs=3, metavar=("FAMILY", "N", "METHOD"))
@@ -85,28 +147,37 @@ def main() -> None:
     if args.case:
         print(json.dumps(run_case(args.case[0], int(args.case[1]), args.case[2])))
         return
+    cases = args.pairs or [f"{s}:{d}" for s, d in itertools.permutations(args.families, 2)]
+    if args.legacy:
+        cases = [*cases, *LEGACY]
     print(
         time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "| 2 shared cores, other jobs running"
     )
-    head = "| family | N | showc s | showc peak MB | showc cost m^2 | certified (gap m^2) | dense s | dense peak MB | dense cost m^2 | rel diff |"
+    head = (
+        "| transition | N | spacing m | showc CPU s | wall s | peak MB | certified (gap m^2) "
+        "| solver | dense CPU s | wall s | peak MB | rel diff |"
+    )
     print(head)
     print("|---" * (head.count("|") - 1) + "|")
-    for family in FAMILIES:
+    for family in cases:
         for n in args.sizes:
             s = spawn(family, n, "showc", args.timeout)
             d = spawn(family, n, "dense", args.timeout) if n <= args.dense_max else None
-            sc = (
-                f"{s['seconds']:.2f} | {s['peak_mb']:.0f} | {s['cost']:.6e} | "
-                f"{s['certified']} ({s['gap']:.1e})"
-                if s
-                else "timeout | | |"
-            )
+            if s:
+                how = "rank-one sort" if "rank-one" in s["how"] else s["how"].split("; ")[-1]
+                sp = "/".join(f"{x:.1f}" for x in s["spacing"])
+                sc = (
+                    f"{sp} | {s['cpu']:.2f} | {s['seconds']:.2f} | {s['peak_mb']:.0f} | "
+                    f"{s['certified']} ({s['gap']:.1e}) | {how}"
+                )
+            else:
+                sc = "| timeout | | | | |"
             if d:
                 rel = (s["cost"] - d["cost"]) / d["cost"] if s else float("nan")
-                dc = f"{d['seconds']:.2f} | {d['peak_mb']:.0f} | {d['cost']:.6e} | {rel:.1e}"
+                dc = f"{d['cpu']:.2f} | {d['seconds']:.2f} | {d['peak_mb']:.0f} | {rel:.1e}"
             else:
                 dc = "- | - | - | -" if n > args.dense_max else "timeout | | |"
-            print(f"| {family} | {n} | {sc} | {dc} |", flush=True)
+            print(f"| {family.replace(':', ' -> ')} | {n} | {sc} | {dc} |", flush=True)
 
 
 if __name__ == "__main__":
