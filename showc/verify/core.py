@@ -15,6 +15,10 @@ from showc.verify.records import _CHECKS, Check, Report, Series, VerifyOptions, 
 from showc.verify.schedule import _flight_time, _schedule, _windows
 from showc.verify.separation import _separation
 
+#: m: a coordinate farther than this from the origin (10,000 km; every show length is at most
+#: MAX_EXTENT = 100 km) fails the ``finite`` check like NaN does, and is clipped for the others.
+FAR = 1e7
+
 
 def verify(
     times: np.ndarray,
@@ -67,11 +71,15 @@ def verify(
     checks: dict[str, Check] = {}
 
     finite = np.ones(positions.shape[1], dtype=bool)
+    near = np.ones(positions.shape[1], dtype=bool)
     for f0 in range(0, positions.shape[0], 256):
         # a sum over frames is NaN/inf exactly when a term is (float64: no overflow)
         tot = positions[f0 : f0 + 256].sum(axis=0, dtype=np.float64)
         finite &= np.isfinite(tot).all(axis=1)
-    bad = np.flatnonzero(~finite)
+        # |x| <= FAR (NaN compares False: counted above, not here)
+        near &= ~(np.abs(positions[f0 : f0 + 256]) > FAR).any(axis=(0, 2))
+    far = np.flatnonzero(finite & ~near)
+    bad = np.flatnonzero(~(finite & near))
     checks["finite"] = Check(
         "finite",
         bad.size == 0,
@@ -87,15 +95,20 @@ def verify(
         out.append(
             Finding(
                 "finite",
-                f"{bad.size} drone(s) have NaN/inf positions",
+                f"{bad.size} drone(s) have NaN/inf positions"
+                + (f" or coordinates beyond {FAR:g} m ({far.size})" if far.size else ""),
                 drones=tuple(int(i) for i in bad),
                 value=float(bad.size),
                 limit=0.0,
             )
         )
     # Non-finite positions fail above; replace them so the remaining checks still run.
+    # Coordinates beyond FAR are clipped to it: a float32 square of 3e38 overflows, which made
+    # every separation epoch one frame long and a 4-drone check run for minutes.
     if bad.size:
         positions = np.nan_to_num(positions, nan=0.0, posinf=1e9, neginf=-1e9)
+        if far.size:
+            np.clip(positions, -FAR, FAR, out=positions)
 
     sep = _separation(times, positions, limits.min_separation, horizon, options)
     checks["min_separation"] = sep.check
