@@ -79,3 +79,17 @@ def test_rank_one_pairs_in_projection_order() -> None:
     assert np.all(np.argsort(g[perm, 0]) == np.argsort(b[:, 0]))
     bc, gc = b - b.mean(0), g - g.mean(0)
     assert certify_centred(bc, gc, perm, v, 1e-9).ok
+
+
+def test_take_off_to_a_3d_shape_is_solved_in_the_ground_plane() -> None:
+    """Home grid (flat) -> a sphere surface: projected to 2D, same optimum as dense on 3D costs."""
+    h = _grid(N, 3.0)
+    a = np.column_stack([h[:, 0], h[:, 1], np.zeros(N)])
+    t = np.arange(N) + 0.5
+    phi, th = np.arccos(1 - 2 * t / N), np.pi * (1 + 5**0.5) * t
+    g = 20.0 * np.column_stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi), np.cos(phi)])
+    g += [0.0, 0.0, 60.0]
+    res = assign(a, g)
+    assert "projected to 2D" in res.method and res.certified
+    assert certify(a, g, res.perm, res.v).ok
+    assert res.cost == pytest.approx(_dense_cost(a, g), rel=1e-9)

@@ -77,3 +77,13 @@ def rank_one(a: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
     d = a - g[perm]
     u = np.einsum("ij,ij->i", d, d) - v[perm]
     return perm, u, v
+
+
+def flat_basis(a: np.ndarray, g: np.ndarray) -> np.ndarray | None:
+    """Orthonormal basis Q (3, r), r < 3, of the flatter cloud's span (centred a (N, 3), g (M, 3)),
+    or ``None`` when both are fully 3D. With a (or g) in span(Q), ``a . g = (Q^T a) . (Q^T g)``:
+    the problem in the r projected coordinates has the same optimal matchings (the costs differ
+    by a constant per row and per column). Take-off from the ground grid is such a problem."""
+    pa, pg = _span(a)[0], _span(g)[0]
+    q = pa if pa.shape[1] <= pg.shape[1] else pg
+    return q if q.shape[1] < 3 else None

@@ -11,7 +11,7 @@ from showc.assign.certificate import certify_centred
 from showc.assign.dense import dense_duals, dense_perm
 from showc.assign.frame import centre, validate
 from showc.assign.kdtree import tree_build
-from showc.assign.lowrank import rank_one
+from showc.assign.lowrank import flat_basis, rank_one
 from showc.assign.sparse import sparse_solve
 
 #: Problems up to this many drones are solved by dense ``linear_sum_assignment``.
@@ -75,6 +75,23 @@ def _multiscale(
     return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
 
 
+def _projected(a: np.ndarray, g: np.ndarray, dense_limit: int, rtol: float) -> tuple:
+    """Solve centred a (N, 3), g (M, 3) in the coordinates of the flatter cloud's plane (see
+    ``lowrank.flat_basis``): (perm, u, v, log, certificate on the full costs), or Nones."""
+    q = flat_basis(a, g)
+    if q is None:
+        return (None,) * 5
+    a2 = np.zeros_like(a)
+    g2 = np.zeros_like(g)
+    a2[:, : q.shape[1]], g2[:, : q.shape[1]] = a @ q, g @ q
+    perm, _, v2, log = _multiscale(a2, g2, dense_limit, 2)
+    v = v2 + np.einsum("ij,ij->i", g, g) - np.einsum("ij,ij->i", g2, g2)
+    d = a - g[perm]
+    u = np.einsum("ij,ij->i", d, d) - v[perm]
+    cert = certify_centred(a, g, perm, v, rtol)
+    return perm, u, v, [f"projected to {q.shape[1]}D", *log], cert
+
+
 def assign(
     starts: np.ndarray,
     goals: np.ndarray,
@@ -102,8 +119,12 @@ def assign(
     if flat is not None and cert is not None and cert.ok:  # e.g. a vertical formation landing
         (perm, u, v), log = flat, [f"rank-one sort {n}x{m}"]
     else:
-        perm, u, v, log = _multiscale(a, g, dense_limit, 2)
-        cert = certify_centred(a, g, perm, v, rtol)
+        perm, u, v, log, cert = (
+            _projected(a, g, dense_limit, rtol) if dense_limit < n == m else (None,) * 5
+        )
+        if cert is None or not cert.ok:
+            perm, u, v, log = _multiscale(a, g, dense_limit, 2)
+            cert = certify_centred(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)
     v_out = v - 2.0 * (g @ d)
