@@ -12,9 +12,11 @@ cloud adds the same constant to every perfect matching. Both clouds are centred 
 the cost values small and well conditioned. For M > N only a common shift is allowed.
 
 Solvers: up to ``DENSE_LIMIT`` drones dense ``linear_sum_assignment`` (exact), its duals recovered
-by relaxation on the residual graph. Above, coarse to fine: a random half of the problem is
-solved first, and its potentials (which for uniform clouds do not depend on the point count)
-seed the full problem. Each level keeps, per drone, the k goals with the smallest reduced cost
+by relaxation on the residual graph. Above, the plane structure of shows first (``lowrank``):
+a rank-one cross term (a vertical formation and the ground grid) is solved by sorting, and a
+flat cloud's problem in that plane's coordinates. Then coarse to fine: an evenly spread half of
+the problem (every second point in kd-tree order) is solved first, and its potentials (which for
+uniform clouds do not depend on the point count) seed the full problem. Each level keeps, per drone, the k goals with the smallest reduced cost
 ``c_ij - v_j`` and, per goal, the k best drones (an exact power-distance query on a kd tree whose
 nodes bound ``v`` by a plane, so pruning stays tight however far the formations move), and runs
 Jonker-Volgenant shortest augmenting paths (Dijkstra on reduced costs, compiled with numba) from
@@ -31,6 +33,7 @@ Modules, each importing only those above it:
 - ``augment``: the compiled indexed heap and shortest augmenting paths.
 - ``candidates``: candidate edge sets chosen by reduced cost.
 - ``dense``: scipy's exact matching and the recovery of its duals.
+- ``lowrank``: rank-one problems by sorting, and the flat cloud's plane.
 - ``sparse``: augmenting paths on a candidate graph grown until no pair beats it.
 - ``solve``: ``assign``, ``Assignment`` and the coarse-to-fine driver.
 """

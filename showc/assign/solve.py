@@ -52,13 +52,13 @@ def _stratified(p: np.ndarray, k: int) -> np.ndarray:
 def _multiscale(
     a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """Solve centred a (N, 3), g (M, 3) by coarse-to-fine: duals of a random 1/factor subsample
+    """Solve centred a (N, 3), g (M, 3) by coarse-to-fine: duals of an even 1/factor subsample
     guess the full duals. Returns (perm (N,), u (N,), v (M,) m^2, one log line per level).
 
     Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
     coarse u, extended to every goal by its c-transform, seeds the candidate graph and the
-    potentials of the full problem. The subsample is drawn from a generator seeded by the sizes
-    only, so results are deterministic.
+    potentials of the full problem. The subsample (``_stratified``) depends on the points only,
+    so results are deterministic.
     """
     n, m = len(a), len(g)
     if n <= dense_limit:
