@@ -165,6 +165,7 @@ def main() -> None:
             d = spawn(family, n, "dense", args.timeout) if n <= args.dense_max else None
             if s:
                 how = "rank-one sort" if "rank-one" in s["how"] else s["how"].split("; ")[-1]
+                how = ("2D plane; " + how) if s["how"].startswith("projected") else how
                 sp = "/".join(f"{x:.1f}" for x in s["spacing"])
                 sc = (
                     f"{sp} | {s['cpu']:.2f} | {s['seconds']:.2f} | {s['peak_mb']:.0f} | "
