@@ -10,6 +10,8 @@ from showc.assign.candidates import c_min
 from showc.assign.certificate import certify_centred
 from showc.assign.dense import dense_duals, dense_perm
 from showc.assign.frame import centre, validate
+from showc.assign.kdtree import tree_build
+from showc.assign.lowrank import flat_basis, rank_one
 from showc.assign.sparse import sparse_solve
 
 #: Problems up to this many drones are solved by dense ``linear_sum_assignment``.
@@ -38,32 +40,56 @@ class Assignment:
     method: str = "dense"
 
 
+def _stratified(p: np.ndarray, k: int) -> np.ndarray:
+    """k of the points p (M, 3), spread evenly: every (M/k)-th point in kd-tree order (sorted
+    indices). A random subsample of a lattice has Poisson holes and clumps whose potentials
+    are wrong by a spacing or more; an even one keeps the density, so its duals are close."""
+    order = tree_build(np.ascontiguousarray(p), 2)[0]
+    pick = np.floor(np.arange(k) * (len(p) / k)).astype(np.int64)
+    return np.sort(order[pick])
+
+
 def _multiscale(
     a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """Solve centred a (N, 3), g (M, 3) by coarse-to-fine: duals of a random 1/factor subsample
+    """Solve centred a (N, 3), g (M, 3) by coarse-to-fine: duals of an even 1/factor subsample
     guess the full duals. Returns (perm (N,), u (N,), v (M,) m^2, one log line per level).
 
     Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
     coarse u, extended to every goal by its c-transform, seeds the candidate graph and the
-    potentials of the full problem. The subsample is drawn from a generator seeded by the sizes
-    only, so results are deterministic.
+    potentials of the full problem. The subsample (``_stratified``) depends on the points only,
+    so results are deterministic.
     """
     n, m = len(a), len(g)
     if n <= dense_limit:
         perm = dense_perm(a, g)
         u, v, rounds = dense_duals(a, g, perm)
         return perm, u, v, [f"dense {n}x{m} ({rounds} dual rounds)"]
-    rng = np.random.default_rng([n, m])
     nc = max(1, n // factor)
     mc = min(m, max(nc, int(round(m * nc / n))))
-    ia = np.sort(rng.choice(n, nc, replace=False))
-    ig = np.sort(rng.choice(m, mc, replace=False))
+    ia, ig = _stratified(a, nc), _stratified(g, mc)
     _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
     v0, _ = c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
     u0, _ = c_min(a, g, v0)
     perm, u, v, rounds = sparse_solve(a, g, u0, v0)
     return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
+
+
+def _projected(a: np.ndarray, g: np.ndarray, dense_limit: int, rtol: float) -> tuple:
+    """Solve centred a (N, 3), g (M, 3) in the coordinates of the flatter cloud's plane (see
+    ``lowrank.flat_basis``): (perm, u, v, log, certificate on the full costs), or Nones."""
+    q = flat_basis(a, g)
+    if q is None:
+        return (None,) * 5
+    a2 = np.zeros_like(a)
+    g2 = np.zeros_like(g)
+    a2[:, : q.shape[1]], g2[:, : q.shape[1]] = a @ q, g @ q
+    perm, _, v2, log = _multiscale(a2, g2, dense_limit, 2)
+    v = v2 + np.einsum("ij,ij->i", g, g) - np.einsum("ij,ij->i", g2, g2)
+    d = a - g[perm]
+    u = np.einsum("ij,ij->i", d, d) - v[perm]
+    cert = certify_centred(a, g, perm, v, rtol)
+    return perm, u, v, [f"projected to {q.shape[1]}D", *log], cert
 
 
 def assign(
@@ -79,8 +105,8 @@ def assign(
     shortest augmenting paths on candidate graphs chosen by dual potentials, grown until the
     duals hold for all pairs (see ``showc.assign``). Either way the returned potentials are
     certified over all N x M pairs (``certified``; ``gap`` <= ``rtol * cost`` plus rounding).
-    Deterministic; raises ``InputError`` on malformed input or M < N. Memory: O((N + M) k) plus
-    64 MB check blocks (and the dense (N, M) matrix up to ``dense_limit``).
+    Deterministic; raises ``InputError`` on malformed input or M < N. Memory: O((N + M) k)
+    (and the dense (N, M) matrix up to ``dense_limit``).
     """
     a0, g0 = validate(starts, goals)
     n, m = len(a0), len(g0)
@@ -88,8 +114,17 @@ def assign(
         empty = np.zeros(0, dtype=np.int64)
         return Assignment(empty, 0.0, 0.0, 0.0, True, np.zeros(0), np.zeros(m), 0.0)
     a, g, d = centre(a0, g0)
-    perm, u, v, log = _multiscale(a, g, dense_limit, 2)
-    cert = certify_centred(a, g, perm, v, rtol)
+    flat = rank_one(a, g) if n > dense_limit else None
+    cert = certify_centred(a, g, flat[0], flat[2], rtol) if flat is not None else None
+    if flat is not None and cert is not None and cert.ok:  # e.g. a vertical formation landing
+        (perm, u, v), log = flat, [f"rank-one sort {n}x{m}"]
+    else:
+        perm, u, v, log, cert = (
+            _projected(a, g, dense_limit, rtol) if dense_limit < n == m else (None,) * 5
+        )
+        if cert is None or not cert.ok:
+            perm, u, v, log = _multiscale(a, g, dense_limit, 2)
+            cert = certify_centred(a, g, perm, v, rtol)
     # Potentials back to the caller's frame: c_orig_ij = c_ij + (2 a_i.d + |d|^2) - 2 g_j.d.
     u_out = u + 2.0 * (a @ d) + float(d @ d)
     v_out = v - 2.0 * (g @ d)
