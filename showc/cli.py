@@ -11,7 +11,6 @@ import io
 import json
 import os
 import sys
-import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -158,9 +157,11 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 def _skyc(args: argparse.Namespace, data, show) -> None:
     if args.skyc:  # a Skybrush show file (.skyc) beside the other outputs
+        from showc.io.skyc_check import curves_pass  # refit until the curves pass too
         from showc.io.skyc_write import write_skyc
 
-        print(write_skyc(args.skyc, data, show=show, tolerance=args.tolerance))
+        judge = curves_pass(data.limits) if getattr(data, "ok", None) is not False else None
+        print(write_skyc(args.skyc, data, show=show, tolerance=args.tolerance, accept=judge))
 
 
 def _print_planning(compiled) -> None:
@@ -179,19 +180,6 @@ def _print_planning(compiled) -> None:
             print(_escape(f"  - {f.check}{where}: {f.message}"))
         if len(missing) > 10:
             print(f"  ... and {len(missing) - 10} more")
-
-
-def _merge_junit(parts: list[tuple[str, str]]) -> str:
-    """Combine each report's JUnit XML into one <testsuites> document."""
-    root = ET.Element("testsuites", name="showc check")
-    for file, xml in parts:
-        doc = ET.fromstring(xml)
-        suites = [doc] if doc.tag == "testsuite" else list(doc.iter("testsuite"))
-        for s in suites:
-            s.set("file", file)
-            root.append(s)
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -217,8 +205,9 @@ def cmd_check(args: argparse.Namespace) -> int:
             print(report.summary())
     if args.junit:
         from showc.io.atomic import write_text
+        from showc.render.junit import merge_junit
 
-        write_text(Path(args.junit), _merge_junit([(p, r.to_junit()) for p, _, r in results]))
+        write_text(Path(args.junit), merge_junit([(p, r.to_junit()) for p, _, r in results]))
     if args.plot:
         if len(results) != 1:
             raise ShowcError("--plot takes a single show")

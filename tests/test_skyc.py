@@ -187,10 +187,9 @@ def test_audio_cues_and_geofence(hello, tmp_path):
     assert back.geofence.polygon == fence.polygon
     wav = tmp_path / "song.wav"
     wav.write_bytes(b"RIFF")
-    from showc.model import InputError
-
-    with pytest.raises(InputError, match="MP3"):
-        skyc_document(hello, show=replace(show, music=Music(file=wav)))
+    # a track Skybrush cannot play is left out, and the writer says so (the show still flies)
+    doc, _fit, _err, note = skyc_document(hello, show=replace(show, music=Music(file=wav)))
+    assert "media" not in doc and "song.wav" in note and "MP3" in note
 
 
 def test_preview_dispatches_a_skyc(hello_skyc, monkeypatch):
@@ -243,3 +242,28 @@ def test_refused_export_leaves_no_file_and_never_overwrites_the_input(hello, tmp
     before = mcap.read_bytes()
     assert main(["export", str(mcap), "--skyc", str(mcap)]) == 2
     assert mcap.read_bytes() == before
+
+
+def test_writer_refits_until_the_judge_accepts_the_curves(hello, tmp_path):
+    """The exporter checks its curves before writing: a fit the judge refuses (music.yaml's
+    5 cm fit overshot max_speed_up between frames) is redone at half the tolerance."""
+    from showc.io.skyc_check import curves_pass
+
+    seen = []
+
+    def judge(text):
+        seen.append(len(text))
+        return len(seen) >= 3  # refuse twice
+
+    stats = write_skyc(tmp_path / "a.skyc", hello, tolerance=0.08, accept=judge)
+    assert len(seen) == 3 and stats.certified and stats.deviation <= 0.02 + 1e-9
+    never = write_skyc(tmp_path / "b.skyc", hello, accept=lambda _t: False, refits=1)
+    assert never.certified is False and "FAIL" in str(never)
+    assert curves_pass(hello.limits)((tmp_path / "a.skyc").exists() and _text(tmp_path / "a.skyc"))
+
+
+def _text(path):
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        return z.read("show.json").decode()

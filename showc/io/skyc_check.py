@@ -11,7 +11,9 @@ and ``max_flight_time``.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -105,4 +107,18 @@ def check_flown(flown: Flown, limits: Limits | None = None) -> tuple[Recording, 
     return rec, report
 
 
-__all__ = ["CURVE_CHECKS", "check_flown", "frames_of", "sample_times"]
+def curves_pass(limits: Limits) -> Callable[[str], bool]:
+    """A judge for :func:`showc.io.skyc_write.write_skyc`: True when the curves of a
+    just-written ``show.json`` text pass every check against ``limits``, exactly as
+    ``showc check OUT.skyc`` will check them (curves a fit made overshoot a speed near
+    its limit between frames are refitted)."""
+    from showc.io.skyc_read import flown_from_json
+
+    def judge(text: str) -> bool:
+        _rec, report = check_flown(flown_from_json(json.loads(text)), limits)
+        return bool(report.ok)
+
+    return judge
+
+
+__all__ = ["CURVE_CHECKS", "check_flown", "curves_pass", "frames_of", "sample_times"]

@@ -333,6 +333,14 @@ def read_skyc(path: str | os.PathLike[str]) -> Flown:
         raise InputError(str(p), f"lights: {e}") from None
 
 
+def flown_from_json(spec: Any) -> Flown:
+    """The show in an already parsed ``show.json`` (no ``$ref``s), e.g. one just written."""
+    try:
+        return _flown(spec)
+    except _Bad as e:
+        raise InputError(None, f"show.json: {e}") from None
+
+
 def _flown(spec: Any) -> Flown:
     if not isinstance(spec, dict):
         raise _Bad("show.json should be an object")

@@ -25,6 +25,7 @@ import json
 import math
 import os
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -47,7 +48,7 @@ ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 class SkycStats:
     """What was written: ``size`` bytes, ``points`` per drone, ``frames``, certified
     ``deviation`` (m) of the curves from the verified frames, ``light_error`` (levels),
-    ``audio`` (file name or "")."""
+    ``audio`` (file name, a note why the track was left out, or "")."""
 
     size: int
     points: int
@@ -56,6 +57,7 @@ class SkycStats:
     light_error: float
     audio: str = ""
     path: str = ""
+    certified: bool | None = None  # the curves pass showc check (None: not checked)
 
     def __str__(self) -> str:
         return (
@@ -63,6 +65,7 @@ class SkycStats:
             f"for {self.frames} frames, curves within {100 * self.deviation:.1f} cm of the "
             f"verified frames, lights within {self.light_error:.1f} levels"
             + (f", audio {self.audio}" if self.audio else "")
+            + ("" if self.certified is not False else "; the curves FAIL the show's limits")
         )
 
 
@@ -142,8 +145,8 @@ def _audio(show: Any) -> tuple[dict | None, str]:
     if music is None:
         return None, ""
     path = Path(music.file)
-    if path.suffix.lower() != ".mp3":
-        raise InputError(None, f"{path.name}: Skybrush plays MP3 audio only (audio/mpeg)")
+    if path.suffix.lower() != ".mp3":  # the show still flies; say why it is silent
+        return None, f"not {path.name} (Skybrush plays MP3 only: convert the track to embed it)"
     size = path.stat().st_size
     if size > MAX_AUDIO_BYTES:
         raise InputError(None, f"{path.name}: {size} bytes of audio, more than {MAX_AUDIO_BYTES}")
@@ -255,17 +258,44 @@ def skyc_bytes(text: str) -> bytes:
 
 
 def write_skyc(
-    path: str | os.PathLike[str], frames: Frames, *, show: Any = None, tolerance: float = 0.05
+    path: str | os.PathLike[str],
+    frames: Frames,
+    *,
+    show: Any = None,
+    tolerance: float = 0.05,
+    accept: Callable[[str], bool] | None = None,
+    refits: int = 3,
 ) -> SkycStats:
     """Write ``frames`` (a compiled or recorded show) as a ``.skyc`` at ``path``
     (atomically); ``show`` (the :class:`showc.model.Show`, if known) adds its cues and
-    music. ``tolerance`` (m) bounds the curves' deviation from the verified frames."""
-    text, fit, light_err, audio = skyc_text(frames, show=show, tolerance=tolerance)
+    music. ``tolerance`` (m) bounds the curves' deviation from the verified frames.
+
+    ``accept(show_json_text) -> bool`` (see :func:`showc.io.skyc_check.curves_pass`)
+    judges the fitted curves before anything is written; while it refuses them, the fit
+    is redone with half the tolerance, at most ``refits`` times (5 cm -> 0.625 cm), and
+    ``SkycStats.certified`` tells whether the written curves were accepted."""
+    tol = float(tolerance)
+    ok = None
+    for attempt in range(refits + 1):
+        text, fit, light_err, audio = skyc_text(frames, show=show, tolerance=tol)
+        if accept is None:
+            break
+        ok = bool(accept(text))
+        if ok or attempt == refits:
+            break
+        tol /= 2.0
     data = skyc_bytes(text)
     del text
     write_bytes(Path(path), data)
     return SkycStats(
-        len(data), len(fit.knots), len(frames.times), fit.deviation, light_err, audio, str(path)
+        len(data),
+        len(fit.knots),
+        len(frames.times),
+        fit.deviation,
+        light_err,
+        audio,
+        str(path),
+        certified=ok,
     )
 
 

@@ -127,3 +127,16 @@ def to_junit(report: Report) -> str:
     # legal in XML 1.0, and CI's JUnit readers reject the whole report.
     body = _XML_INVALID.sub("\ufffd", ET.tostring(root, encoding="unicode"))
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + body + "\n"
+
+
+def merge_junit(parts: list[tuple[str, str]]) -> str:
+    """Combine each report's JUnit XML into one <testsuites> document."""
+    root = ET.Element("testsuites", name="showc check")
+    for file, xml in parts:
+        doc = ET.fromstring(xml)
+        suites = [doc] if doc.tag == "testsuite" else list(doc.iter("testsuite"))
+        for s in suites:
+            s.set("file", file)
+            root.append(s)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
