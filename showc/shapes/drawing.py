@@ -14,8 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from showc.shapes import planar
-from showc.shapes.curves import sample_curves
+from showc.shapes import spread
 from showc.shapes.polyline import Polyline, nearest_owner
 
 WHITE = (255, 255, 255, 255)
@@ -108,7 +107,7 @@ def sample_outline(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     if not lines:
         raise DrawingError("no visible strokes or filled shapes to outline")
     merged = _merge(lines)
-    pts = sample_curves(merged, n)
+    pts = spread.best_on_curves(merged, n)
     owner = nearest_owner(pts, lines)
     colors = np.array(
         [(items[k].stroke or items[k].fill or WHITE) for k in range(len(items))], dtype=np.uint8
@@ -186,7 +185,7 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
         )
     union = shapely.union_all([r for r, _ in pairs])
     try:
-        pts = planar.fill_region(union, n)
+        pts = spread.best_in_region(union, n)
     except ValueError:
         raise DrawingError("the filled regions have no area") from None
     colors = np.tile(np.array(pairs[0][1], dtype=np.uint8), (n, 1))

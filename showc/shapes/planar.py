@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from showc.shapes.curves import sample_curves
 from showc.shapes.lattice import hex_lattice, lattice_fit
 from showc.shapes.polyline import Polyline, curve_length
 from showc.shapes.quality import min_spacing
@@ -56,20 +55,28 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     lines = boundary_lines(region)
     perimeter = sum(curve_length(ln) for ln in lines)
 
+    boundary = region.boundary
+    shapely.prepare(boundary)
+    parts = [g for g in shapely.get_parts(region) if not g.is_empty]
+
     def interior(a: float) -> np.ndarray:
-        inner = region.buffer(-INSET * a)
-        if inner.is_empty:
-            return np.zeros((0, 2))
-        shapely.prepare(inner)
-        p = hex_lattice(inner.bounds, a)
-        return p[shapely.contains_xy(inner, p[:, 0], p[:, 1])]
+        # the lattice inside the region and INSET * a clear of its outline: one point
+        # query per lattice point (no buffering), lattices per part (not over the whole
+        # bounding box), refused when larger than the budget
+        p = _part_lattices(parts, a, n)
+        if len(p) == 0:
+            return p
+        p = p[shapely.contains_xy(region, p[:, 0], p[:, 1])]
+        return p[~shapely.dwithin(boundary, shapely.points(p), INSET * a)]
 
     def count(a: float) -> int:
         return len(interior(a)) + max(len(lines), int(round(perimeter / a)))
 
     lo, hi = ideal / 2.0, ideal * 2.0
-    while count(lo) < n and lo > 1e-9 * ideal:
+    while count(lo) < n:
         lo /= 2.0
+        if lo < ideal / 64.0:
+            raise LatticeBudget("the region is too thin for a lattice")
     # With at least one drone per outline ring, count() never drops below len(lines): stop
     # growing once the spacing exceeds the whole outline (the lattice-only fallback follows).
     while count(hi) >= n and hi < 2.0 * perimeter + ideal:
@@ -87,11 +94,12 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     if ring_n < max(1, len(lines)) or not lines:
         # too few points for an outline: the plain lattice, trimmed along the rim
         return lattice_only(region, n)
-    ring = sample_curves(lines, ring_n)
+    from showc.shapes.spread import best_on_curves
+
+    ring = best_on_curves(lines, ring_n)
     pts = np.vstack([ring, inner_pts])
     if iterations <= 0 or n < 3:
         return pts
-    boundary = region.boundary
 
     def project(p: np.ndarray) -> np.ndarray:
         out = ~shapely.contains_xy(region, p[:, 0], p[:, 1])
@@ -104,13 +112,50 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     return relax(pts, project, lo, iterations=iterations, target=1.0, omega=0.8)
 
 
+class LatticeBudget(ValueError):
+    """A lattice at the needed spacing would exceed its point budget (thin or scattered
+    region): the caller samples the region by farthest points instead."""
+
+
+LATTICE_BUDGET = 64  # lattice points per drone at most (over the parts' bounding boxes)
+
+
+def _part_lattices(parts: list[shapely.Geometry], a: float, n: int) -> np.ndarray:
+    """Hexagonal lattices of spacing ``a`` over each part's bounding box, stacked (M, 2).
+
+    Raises LatticeBudget when they would hold more than ``LATTICE_BUDGET * n + 10**5``
+    points (checked before allocating)."""
+    bounds = np.array([g.bounds for g in parts], dtype=float).reshape(-1, 4)
+    w = bounds[:, 2] - bounds[:, 0] + 2 * a
+    h = bounds[:, 3] - bounds[:, 1] + 2 * a
+    cells = float(np.sum((w / a + 5) * (h / (a * 0.866) + 5)))
+    if not np.isfinite(cells) or cells > LATTICE_BUDGET * n + 10**5:
+        raise LatticeBudget("lattice over budget")
+    if len(bounds) == 1:
+        return hex_lattice(tuple(bounds[0]), a)
+    if len(bounds) == 0:
+        return np.zeros((0, 2))
+    # one lattice phase for all parts, so that lattices of overlapping boxes coincide
+    ox, oy = bounds[:, 0].min(), bounds[:, 1].min()
+    dy = a * np.sqrt(3.0) / 2.0
+    out = []
+    for xmin, ymin, xmax, ymax in bounds:
+        j = np.arange(np.floor((ymin - oy) / dy) - 1, np.ceil((ymax - oy) / dy) + 2)
+        i = np.arange(np.floor((xmin - ox) / a) - 2, np.ceil((xmax - ox) / a) + 2)
+        ii, jj = np.meshgrid(i, j)
+        out.append(np.column_stack([(ii + 0.5 * (jj % 2)).ravel(), jj.ravel()]))
+    ij = np.unique(np.vstack(out), axis=0)
+    return np.column_stack([ox + ij[:, 0] * a, oy + ij[:, 1] * dy])
+
+
 def lattice_only(region: shapely.Geometry, n: int) -> np.ndarray:
     """Exactly ``n`` hexagonal-lattice points (n, 2) inside ``region`` (surplus dropped on the rim)."""
     shapely.prepare(region)
     boundary = region.boundary
     ideal = float(np.sqrt(2.0 * region.area / (np.sqrt(3.0) * n)))
+    parts = [g for g in shapely.get_parts(region) if not g.is_empty]
     return lattice_fit(
-        lambda a: hex_lattice(region.bounds, a),
+        lambda a: _part_lattices(parts, a, n),
         lambda p: shapely.contains_xy(region, p[:, 0], p[:, 1]),
         n,
         ideal,

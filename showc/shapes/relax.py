@@ -72,3 +72,58 @@ def relax(
         if fixed is not None:
             p[fixed] = points[fixed]
     return best.copy() if keep_best else p
+
+
+def relax_along(
+    points: np.ndarray,
+    project: Callable[[np.ndarray], np.ndarray],
+    direction: Callable[[np.ndarray], np.ndarray],
+    spacing: float,
+    *,
+    iterations: int = 60,
+    target: float = 1.0,
+    omega: float = 0.7,
+    neighbours: int = 8,
+    margin: float = 0.15,
+) -> np.ndarray:
+    """Spread ``points`` (N, D) apart by sliding each along its curve; best iterate (N, D).
+
+    ``direction(points (N, D)) -> (N, D)`` unit tangents of the curve at each point. For a
+    pair closer than ``target * spacing`` the slide is the exact one that opens the pair
+    to that distance while keeping its across-the-curve offset ``g`` (``sqrt(want^2 - g^2)``
+    along the tangent instead of the tangent's share of a straight push), so drones on
+    two parallel strokes stagger instead of pushing against each other. ``project`` puts
+    the moved points back onto the curves. The iterate with the largest minimum
+    nearest-neighbour distance (ties: best evenness) is returned.
+    """
+    p = np.asarray(points, dtype=float).copy()
+    n = len(p)
+    if n < 3:
+        return p
+    k = min(neighbours, n - 1)
+    best, best_score = p, (-1.0, -1.0)
+    ids = np.arange(n)[:, None]
+    for it in range(iterations + 1):
+        d, j = cKDTree(p).query(p, k=k + 1)
+        d, j = d[:, 1:], j[:, 1:]
+        nn = d[:, 0]
+        sc = (round(float(nn.min()), 12), float(nn.min() / nn.mean()) if nn.mean() > 0 else 0.0)
+        if sc > best_score:
+            best, best_score = p, sc
+        # work on the closest pairs only: slides for pairs already wider than the
+        # current minimum by a margin would only shuffle the others
+        want = min(target * spacing, (1.0 + margin) * float(nn.min()))
+        close = d < want
+        if it == iterations or not close.any():
+            break
+        t = direction(p)
+        u = p[:, None, :] - p[j]
+        x = np.einsum("nkd,nd->nk", u, t)
+        g2 = np.maximum(d * d - x * x, 0.0)
+        need = np.sqrt(np.maximum(want * want - g2, 0.0)) - np.abs(x)
+        need = np.where(close, np.clip(need, 0.0, want), 0.0)
+        sign = np.where(x != 0, np.sign(x), np.where(ids < j, 1.0, -1.0))
+        step = 0.5 * omega * (need * sign).sum(axis=1)
+        step = np.clip(step, -0.5 * want, 0.5 * want)
+        p = project(p + step[:, None] * t)
+    return best.copy()
