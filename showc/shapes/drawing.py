@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from showc.shapes import spread
+from showc.shapes import pack, spread
 from showc.shapes.polyline import Polyline, nearest_owner
 
 WHITE = (255, 255, 255, 255)
@@ -107,7 +107,7 @@ def sample_outline(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     if not lines:
         raise DrawingError("no visible strokes or filled shapes to outline")
     merged = _merge(lines)
-    pts = spread.best_on_curves(merged, n)
+    pts = pack.best_on_curves(merged, n)
     owner = nearest_owner(pts, lines)
     colors = np.array(
         [(items[k].stroke or items[k].fill or WHITE) for k in range(len(items))], dtype=np.uint8
@@ -132,16 +132,68 @@ def winding_numbers(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
     return w
 
 
-def item_region(it: Item) -> shapely.Geometry:
-    """The filled region of ``it`` under its fill rule (shapely geometry, maybe empty)."""
+MAX_CROSSINGS = 20_000  # pairs of crossing edges in one filled shape (each makes faces)
+MAX_WINDING_WORK = 400_000_000  # faces x edges for the fill-rule test
+
+
+def _simplified_rings(it: Item, tolerance: float) -> list[np.ndarray]:
     rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
+    if tolerance > 0 and rings:
+        simple = shapely.simplify(
+            [shapely.LineString(np.vstack([r, r[:1]])) for r in rings], tolerance
+        )
+        rings = [c[:-1] for c in (shapely.get_coordinates(g) for g in simple) if len(c) >= 4]
+    return rings
+
+
+def _crossings_over(lines: shapely.Geometry, limit: int) -> bool:
+    """True when the edges of ``lines`` cross more than ``limit`` times (counted in
+    chunks, so that the count itself stays bounded)."""
+    segs = []
+    for g in shapely.get_parts(lines):
+        c = shapely.get_coordinates(g)
+        segs.append(np.stack([c[:-1], c[1:]], axis=1))
+    seg = np.vstack(segs)
+    geoms = shapely.linestrings(seg)
+    tree = shapely.STRtree(geoms)
+    found = 0
+    step = max(1, 2_000_000 // max(len(seg), 1))
+    for s in range(0, len(seg), step):
+        a, b = tree.query(geoms[s : s + step], predicate="intersects")
+        a = a + s
+        # neighbours along a ring share an end point: not crossings
+        shared = (np.abs(seg[a, 0] - seg[b, 1]).max(axis=1) == 0) | (
+            np.abs(seg[a, 1] - seg[b, 0]).max(axis=1) == 0
+        )
+        found += int(np.count_nonzero((a < b) & ~shared))
+        if found > limit:
+            return True
+    return False
+
+
+def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
+    """The filled region of ``it`` under its fill rule (shapely geometry, maybe empty).
+
+    The outline is simplified to ``tolerance`` (drawing units) first. Raises
+    DrawingError for a shape whose edges cross too often to split into faces quickly.
+    """
+    rings = _simplified_rings(it, tolerance)
     if not rings:
         return shapely.Polygon()
-    if sum(len(r) for r in rings) > MAX_FILL_VERTICES:
+    vertices = sum(len(r) for r in rings)
+    if vertices > MAX_FILL_VERTICES:
         raise DrawingError(
             f"a filled shape has over {MAX_FILL_VERTICES} vertices; simplify it or use mode: outline"
         )
     lines = shapely.MultiLineString([np.vstack([r, r[:1]]) for r in rings])
+    if not shapely.is_simple(lines) and (
+        _crossings_over(lines, MAX_CROSSINGS)
+        or _crossings_over(lines, MAX_WINDING_WORK // max(vertices, 1))
+    ):
+        raise DrawingError(
+            f"a filled shape crosses itself over {MAX_CROSSINGS} times (or too often for its "
+            f"{vertices} vertices); simplify it or use mode: outline"
+        )
     faces = shapely.polygonize(list(shapely.node(lines).geoms))
     polys = [g for g in faces.geoms if g.area > 0]
     if not polys:
@@ -153,14 +205,36 @@ def item_region(it: Item) -> shapely.Geometry:
     return shapely.union_all(chosen) if chosen else shapely.Polygon()
 
 
-def _stroke_region(it: Item) -> shapely.Geometry:
+def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
+    """The painted area of ``it``'s strokes (curves simplified to ``tolerance`` first)."""
     parts = []
     for p, closed in it.subpaths:
         if len(p) < 2:
             continue
         q = np.vstack([p, p[:1]]) if closed else p
-        parts.append(shapely.LineString(q).buffer(max(it.stroke_width, 1e-9) / 2.0))
+        line = shapely.LineString(q)
+        if tolerance > 0:
+            line = shapely.simplify(line, tolerance)
+        parts.append(line.buffer(max(it.stroke_width, 1e-9) / 2.0, quad_segs=4))
     return shapely.union_all(parts) if parts else shapely.Polygon()
+
+
+SIMPLIFY_ABOVE = 20_000  # vertices; smaller drawings are filled exactly
+DETAIL = 0.003  # simplify away detail below this fraction of the widest spacing n allows
+
+
+def detail_tolerance(items: list[Item], n: int) -> float:
+    """Simplification tolerance (drawing units) for ``n`` drones: ``DETAIL`` times the
+    spacing ``n`` points would have over the drawing's whole bounding box (an upper bound
+    of any spacing they can reach, so the detail removed is far below the drones' spacing);
+    0 for drawings of at most ``SIMPLIFY_ABOVE`` vertices."""
+    pts = [p for it in items for p, _ in it.subpaths if len(p)]
+    if not pts or sum(len(p) for p in pts) <= SIMPLIFY_ABOVE:
+        return 0.0  # a drawing of modest size is used exactly
+    a = np.vstack(pts)
+    w, h = np.ptp(a, axis=0)
+    area = max(float(w) * float(h), float(max(w, h)) ** 2 * 1e-6)
+    return DETAIL * float(np.sqrt(area / max(n, 1)))
 
 
 def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -169,11 +243,12 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     Items with a fill are used; when none has one, the strokes' painted areas are
     filled instead. A point takes the colour of the topmost item covering it.
     """
+    tol = detail_tolerance(items, n)
     painted = [(it, it.fill) for it in items if it.fill is not None]
-    regions = [item_region(it) for it, _ in painted]
+    regions = [item_region(it, tol) for it, _ in painted]
     if not any(not r.is_empty for r in regions):
         painted = [(it, it.stroke) for it in items if it.stroke is not None]
-        regions = [_stroke_region(it) for it, _ in painted]
+        regions = [_stroke_region(it, tol) for it, _ in painted]
     pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]
     if not pairs:
         raise DrawingError("no filled regions to fill (use mode: outline)")

@@ -94,7 +94,7 @@ def fill_region(region: shapely.Geometry, n: int, *, iterations: int = 30) -> np
     if ring_n < max(1, len(lines)) or not lines:
         # too few points for an outline: the plain lattice, trimmed along the rim
         return lattice_only(region, n)
-    from showc.shapes.spread import best_on_curves
+    from showc.shapes.pack import best_on_curves
 
     ring = best_on_curves(lines, ring_n)
     pts = np.vstack([ring, inner_pts])
