@@ -36,6 +36,23 @@ def _start(cand: np.ndarray) -> int:
     return int(np.argmax(np.linalg.norm(cand - cand.mean(axis=0), axis=1)))
 
 
+def best_fps(cand: np.ndarray, n: int) -> np.ndarray:
+    """FPS pick (n, D) of ``cand`` (M, D); for small ``n``, whose spacing depends most on
+    the first pick, the best of several extremal starts."""
+    from showc.shapes.quality import min_spacing
+
+    starts = [_start(cand)]
+    if n <= 200:
+        starts += [0, *np.argmin(cand, axis=0).tolist(), *np.argmax(cand, axis=0).tolist()]
+    best, score = None, -1.0
+    for s in dict.fromkeys(int(i) for i in starts):
+        p = cand[farthest_point_indices(cand, n, s)]
+        sc = float(min_spacing(p))
+        if sc > score:
+            best, score = p, sc
+    return best
+
+
 def curve_step(lines: list[Polyline], n: int) -> float:
     """Candidate step along ``lines`` for ``n`` points: ``total / budget``, finer where
     the curves pack an area densely (hatching: the spacing is then bounded by the area,
@@ -93,7 +110,7 @@ def spread_on_curves(lines: list[Polyline], n: int, *, iterations: int = 40) -> 
     cand = curve_candidates(lines, n)
     if len(cand) < n:
         raise ValueError("not enough candidate points")
-    pts = cand[farthest_point_indices(cand, n, _start(cand))]
+    pts = best_fps(cand, n)
     project, tangent = curve_projector(lines, curve_step(lines, n))
     if iterations <= 0 or n < 3:
         return pts
@@ -272,8 +289,8 @@ def best_on_curves(lines: list[Polyline], n: int) -> np.ndarray:
     if len(cand) < n:
         raise ValueError("not enough candidate points")
     if n < 3:
-        return cand[farthest_point_indices(cand, n, _start(cand))]
-    fps_min = float(min_spacing(cand[farthest_point_indices(cand, n, _start(cand))]))
+        return best_fps(cand, n)
+    fps_min = float(min_spacing(best_fps(cand, n)))
     packed = pack_on_curves(lines, n)
     if packed is not None and len(packed) == n and float(min_spacing(packed)) >= fps_min:
         return packed

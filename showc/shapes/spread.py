@@ -15,8 +15,7 @@ from collections.abc import Callable
 import numpy as np
 import shapely
 
-from showc.shapes.fps import farthest_point_indices
-from showc.shapes.pack import _budget, _polish, _start
+from showc.shapes.pack import _budget, _polish, best_fps
 from showc.shapes.polyline import resample
 
 
@@ -75,7 +74,7 @@ def spread_in_region(region: shapely.Geometry, n: int, *, iterations: int = 40) 
     """Exactly ``n`` points (n, 2) in ``region``, spaced at least as far apart as
     farthest-point sampling of it."""
     cand = region_candidates(region, n)
-    pts = cand[farthest_point_indices(cand, n, _start(cand))]
+    pts = best_fps(cand, n)
     return _polish(pts, region_projector(region), None, iterations)
 
 
@@ -100,7 +99,7 @@ def best_in_region(region: shapely.Geometry, n: int) -> np.ndarray:
             return lattice
         return spread_in_region(region, n)
     cand = region_candidates(region, n)
-    fps = cand[farthest_point_indices(cand, n, _start(cand))]
+    fps = best_fps(cand, n)
     fps_min = float(min_spacing(fps))
     if lattice is not None:
         lat_min = float(min_spacing(lattice))
