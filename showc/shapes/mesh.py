@@ -187,8 +187,28 @@ def surface_sample(m, n: int, rng: np.random.Generator):
     # apart only the pairs still closer than 0.82 x, which raises the minimum
     pts = relax(project(start), project, spacing, iterations=40, target=0.9, tangent=tangent)
     pts = relax(pts, project, spacing, iterations=20, target=0.82, tangent=tangent)
+    pts = _at_least_fps(pts, cand, project, tangent, spacing)
     _, i = tree.query(pts)
     return pts, face[i], bary[i]
+
+
+def _at_least_fps(pts, cand, project, tangent, spacing: float) -> np.ndarray:
+    """``pts`` (n, 3), unless greedy farthest-point sampling of the candidates (M, 3)
+    spaces n points wider: then FPS relaxed on the surface (best iterate kept, so never
+    below the FPS spacing)."""
+    from showc.shapes.fps import farthest_point_indices
+    from showc.shapes.quality import min_spacing
+
+    n = len(pts)
+    if n < 3:
+        return pts
+    start = int(np.argmax(np.linalg.norm(cand - cand.mean(axis=0), axis=1)))
+    fps = cand[farthest_point_indices(cand, n, start)]
+    if min_spacing(pts) >= min_spacing(fps):
+        return pts
+    q = relax(fps, project, spacing, iterations=40, target=0.9, tangent=tangent)
+    q = relax(q, project, spacing, iterations=20, target=0.82, tangent=tangent)
+    return q if min_spacing(q) > min_spacing(pts) else pts
 
 
 def closest_point_on_triangles(tri: np.ndarray, p: np.ndarray) -> np.ndarray:
