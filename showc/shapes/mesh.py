@@ -13,6 +13,9 @@ pixels (before decoding) and the files a glTF/OBJ/DAE refers to.
 
 from __future__ import annotations
 
+import contextlib
+import logging
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -55,10 +58,13 @@ def load_mesh(path: Path, where: Any = None):
     if size == 0:
         raise InputError(where, f"{name}: mesh file is empty")
     mesh_guard.check_file(path, ext, where, name)
-    try:
-        scene = trimesh.load_scene(str(path), process=False, resolver=mesh_guard.resolver(path))
-    except Exception as exc:  # trimesh raises many kinds; report them as one line
-        raise InputError(where, f"{name}: cannot read mesh: {_first_line(exc)}") from None
+    with _quiet_trimesh():
+        try:
+            scene = trimesh.load_scene(str(path), process=False, resolver=mesh_guard.resolver(path))
+        except InputError:
+            raise
+        except Exception as exc:  # trimesh raises many kinds; report them as one line
+            raise InputError(where, f"{name}: cannot read mesh: {_first_line(exc)}") from None
     mesh_guard.check_scene(scene, where, name)
     try:
         loaded = scene.to_mesh()  # what trimesh.load(force="mesh") returns
@@ -86,6 +92,22 @@ def load_mesh(path: Path, where: Any = None):
     if loaded.area <= 0:
         raise InputError(where, f"{name}: the mesh has zero surface area")
     return loaded
+
+
+@contextlib.contextmanager
+def _quiet_trimesh() -> Iterator[None]:
+    """trimesh logs tracebacks (e.g. 'failed to extract face_normals') while it falls back
+    between readers; the library never prints, so its records are dropped while loading."""
+    log = logging.getLogger("trimesh")
+    handler = logging.NullHandler()
+    propagate = log.propagate
+    log.addHandler(handler)
+    log.propagate = False
+    try:
+        yield
+    finally:
+        log.removeHandler(handler)
+        log.propagate = propagate
 
 
 def _first_line(exc: Exception) -> str:
