@@ -503,3 +503,168 @@ def test_a_changed_summary_byte_fails_the_summary_crc(tmp_path, base):
     bad.write_bytes(bytes(data))
     with pytest.raises(InputError, match="summary section CRC mismatch"):
         read_mcap(bad)
+
+
+# --------------------------------------------------------------------------- confinement
+# A glTF's buffers and images and an SVG's <image> / <use> may only reach files inside the
+# show's folder. Every file the process opens while loading is recorded by an audit hook
+# (it sees builtins.open, io.open and os.open alike), so "never read" is observed, not
+# inferred from an error message.
+
+_OPENED: list[str] | None = None
+
+
+def _audit(event: str, args: tuple) -> None:
+    if event == "open" and _OPENED is not None and isinstance(args[0], str | bytes | Path):
+        _OPENED.append(os.fsdecode(args[0]))
+
+
+sys.addaudithook(_audit)
+
+
+def _opened_while(fn) -> tuple[object, list[str]]:
+    global _OPENED
+    _OPENED = []
+    try:
+        try:
+            result: object = fn()
+        except InputError as exc:
+            result = exc
+        return result, [os.path.realpath(p) for p in _OPENED]
+    finally:
+        _OPENED = None
+
+
+def _triangle_gltf(uri: str, image: str | None = None) -> str:
+    import json
+
+    doc = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": 44, "uri": uri}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+             "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"},
+        ],
+    }  # fmt: skip
+    if image is not None:
+        doc["images"] = [{"uri": image}]
+        doc["textures"] = [{"source": 0}]
+        doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+        doc["meshes"][0]["primitives"][0]["material"] = 0
+    return json.dumps(doc)
+
+
+_TRIANGLE = (
+    np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes()
+    + np.array([0, 1, 2, 0], np.uint16).tobytes()
+)
+
+
+@pytest.fixture
+def outside(tmp_path):
+    """(show folder, a folder beside it holding a valid buffer, texture and drawing)."""
+    show, out = tmp_path / "show", tmp_path / "out"
+    show.mkdir()
+    out.mkdir()
+    (out / "secret.bin").write_bytes(_TRIANGLE)
+    (out / "secret.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 64)
+    (out / "secret.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg"><rect id="a" width="9" height="9"/></svg>'
+    )
+    return show, out
+
+
+@pytest.mark.parametrize(
+    "uri, says",
+    [
+        ("../out/secret.bin", "a path outside the mesh's folder"),
+        ("sub/../../out/secret.bin", "a path outside the mesh's folder"),
+        ("{out}/secret.bin", "an absolute path outside"),
+        ("file://{out}/secret.bin", "only files beside the mesh are read"),
+        ("link.bin", "a link leading outside the mesh's folder"),
+    ],
+)
+def test_a_gltf_buffer_outside_the_show_folder_is_never_read(outside, uri, says):
+    from showc.shapes.mesh import load_mesh
+
+    show, out = outside
+    (show / "link.bin").symlink_to(out / "secret.bin")
+    (show / "m.gltf").write_text(_triangle_gltf(uri.format(out=out)))
+    result, opened = _opened_while(lambda: load_mesh(show / "m.gltf"))
+    assert isinstance(result, InputError), result
+    assert "m.gltf: cannot read mesh: refers to" in str(result) and says in str(result)
+    assert "\n" not in str(result)
+    assert not [p for p in opened if p.startswith(str(out.resolve()))], opened
+
+
+def test_a_gltf_buffer_beside_it_is_read_and_a_texture_outside_is_not(outside):
+    from showc.shapes.mesh import load_mesh
+
+    show, out = outside
+    (show / "ok.bin").write_bytes(_TRIANGLE)
+    (show / "m.gltf").write_text(_triangle_gltf("ok.bin", image="../out/secret.png"))
+    result, opened = _opened_while(lambda: load_mesh(show / "m.gltf"))
+    assert not isinstance(result, InputError), result
+    assert len(result.faces) == 1
+    assert str((show / "ok.bin").resolve()) in opened
+    assert not [p for p in opened if p.startswith(str(out.resolve()))], opened
+
+
+@pytest.mark.parametrize(
+    "element",
+    [
+        '<image xlink:href="../out/secret.png" width="9" height="9"/>',
+        '<image href="{out}/secret.png" width="9" height="9"/>',
+        '<image xlink:href="file://{out}/secret.png" width="9" height="9"/>',
+        '<image xlink:href="link.png" width="9" height="9"/>',
+        '<use xlink:href="../out/secret.svg#a"/>',
+        '<use href="{out}/secret.svg#a"/>',
+        '<use xlink:href="link.svg#a"/>',
+        '<style>@import url("../out/secret.svg");</style>',
+    ],
+)
+def test_an_svg_never_reads_a_file_it_refers_to(outside, element):
+    from showc.shapes.svg import load_drawing
+
+    show, out = outside
+    (show / "link.png").symlink_to(out / "secret.png")
+    (show / "link.svg").symlink_to(out / "secret.svg")
+    (show / "d.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
+        f'width="100" height="100">{element.format(out=out)}'
+        '<rect width="50" height="40" fill="red"/></svg>'
+    )
+    result, opened = _opened_while(lambda: load_drawing(show / "d.svg"))
+    assert not isinstance(result, InputError), result
+    items, warnings = result
+    assert len(items) == 1  # only the rect: nothing was pulled in from elsewhere
+    mine = [p for p in opened if p.startswith(str(show.parent.resolve()))]
+    assert mine == [str((show / "d.svg").resolve())]
+    if "<style" not in element:
+        assert any("not drawn" in w or "not followed" in w for w in warnings), warnings
+
+
+def test_a_data_uri_image_is_neither_decoded_nor_drawn(tmp_path):
+    """15 MB of base64 inside an <image>: under the file cap, dropped before svgelements."""
+    import base64
+
+    from showc.shapes.svg import load_drawing
+
+    blob = base64.b64encode(b"\x89PNG\r\n\x1a\n" + os.urandom(11 * MB)).decode()
+    (tmp_path / "d.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">'
+        f'<image href="data:image/png;base64,{blob}" width="9" height="9"/>'
+        '<rect width="50" height="40" fill="red"/></svg>'
+    )
+    t0 = time.process_time()
+    items, warnings = load_drawing(tmp_path / "d.svg")
+    assert time.process_time() - t0 < 10
+    assert len(items) == 1 and any("<image>" in w for w in warnings)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 import json
 import os
+import re
 import struct
 from collections.abc import Iterable
 from pathlib import Path
@@ -309,36 +310,56 @@ def check_scene(scene: Any, where: Any, name: str) -> None:
         )
 
 
+_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+
+
+def confined(root: Path, name: str) -> Path:
+    """The file ``name`` (as a mesh writes it: a glTF ``uri``, an OBJ ``mtllib``, a DAE
+    image) inside the folder ``root`` (already resolved), links followed. ValueError with a
+    user-facing message for a URL, an absolute path, a ``..`` escape or a link leading out."""
+    raw = name.strip()
+    if _SCHEME.match(raw) and not raw.lower().startswith("data:"):
+        raise ValueError(f"refers to {raw[:80]!r}: only files beside the mesh are read")
+    if raw.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:[\\/]", raw):
+        raise ValueError(f"refers to {raw[:80]!r}, an absolute path outside the mesh's folder")
+    full = (root / raw).resolve()
+    if not full.is_relative_to(root):
+        lexical = os.path.normpath(root / raw)
+        how = "a link leading" if Path(lexical).is_relative_to(root) else "a path"
+        raise ValueError(f"refers to {raw[:80]!r}, {how} outside the mesh's folder (refused)")
+    return full
+
+
 def resolver(path: Path) -> Any:
     """A trimesh resolver for the files a mesh refers to (glTF buffers and images, OBJ
-    materials and textures, DAE images): regular files inside the asset's folder, MAX_BYTES
-    in all. A FIFO or a device, which would block or never end, is refused."""
+    materials and textures, DAE images): regular files inside the mesh file's folder (itself
+    inside the show's folder), MAX_BYTES in all. URLs, absolute paths, ``..`` escapes and
+    links leading out of the folder are refused (:func:`confined`), whatever trimesh's own
+    policy; a FIFO or a device, which would block or never end, is refused too."""
     from trimesh.resolvers import FilePathResolver
 
     budget = [MAX_BYTES]
+    root = Path(path).resolve().parent
 
     class Bounded(FilePathResolver):
         def get(self, name: str) -> bytes:
-            for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
-                try:
-                    full = self.absolute(candidate)
-                except ValueError:
-                    continue
-                if full.exists():
-                    if not full.is_file():
-                        raise ValueError(f"{name!r} is not a regular file")
-                    size = full.stat().st_size
-                    if size > budget[0]:
-                        raise ValueError(f"{name!r} is over the {MAX_BYTES // 2**20} MiB limit")
-                    budget[0] -= size
-                    with open(full, "rb") as fh:
-                        return fh.read(size)
-            self.absolute(name)  # raises if the name leaves the folder
-            raise FileNotFoundError(name)
+            full = confined(root, name)
+            if not full.exists():  # trimesh's leniency: a texture found by its bare name
+                full = confined(root, os.path.basename(name.strip().replace("\\", "/")))
+            if not full.exists():
+                raise FileNotFoundError(f"{name.strip()[:80]!r} not found beside the mesh")
+            if not full.is_file():
+                raise ValueError(f"{name.strip()[:80]!r} is not a regular file")
+            size = full.stat().st_size
+            if size > budget[0]:
+                raise ValueError(f"{name!r} is over the {MAX_BYTES // 2**20} MiB limit")
+            budget[0] -= size
+            with open(full, "rb") as fh:
+                return fh.read(size)
 
         def namespaced(self, namespace: str) -> Bounded:
-            child = Bounded(os.path.join(self.parent, namespace))
+            child = Bounded(str(Path(path).resolve()))
             child.get = self.get  # type: ignore[method-assign]
             return child
 
-    return Bounded(str(path))
+    return Bounded(str(Path(path).resolve()))

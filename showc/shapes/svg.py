@@ -42,6 +42,7 @@ NOT_DRAWN = {
     "filter": "filters are not applied",
     "marker": "markers are not drawn",
     "pattern": "pattern fills are drawn grey",
+    "use ": "<use> of another file is not followed (only #id within the drawing)",
 }
 
 
@@ -49,16 +50,25 @@ def not_drawn(root: ElementTree.Element, name: str) -> tuple[str, ...]:
     """One warning per kind of element in the file that showc does not draw or apply."""
     counts: dict[str, int] = {}
     for el in root.iter():
-        tag = local_name(el.tag)
+        tag = "use " if _external(el) else local_name(el.tag)
         if tag in NOT_DRAWN:
             counts[tag] = counts.get(tag, 0) + 1
     return tuple(
-        f"{name}: {n} <{tag}> element{'s' if n > 1 else ''}: {NOT_DRAWN[tag]}"
+        f"{name}: {n} <{tag.strip()}> element{'s' if n > 1 else ''}: {NOT_DRAWN[tag]}"
         for tag, n in counts.items()
     )
 
 
+# never drawn by themselves, or (image, video, script...) never read at all: whatever they
+# refer to (a file, a URL, a data: URI) is never opened or decoded
 _UNRENDERED = {"mask", "marker", "clipPath", "pattern", "filter"}
+_NEVER_READ = {"image", "video", "audio", "foreignObject", "script", "iframe", "feImage"}
+
+
+def _external(el: ElementTree.Element) -> bool:
+    """A ``<use>`` whose href names another file or a URL (only ``#id`` is followed)."""
+    ref = (el.get(XLINK) or el.get("href") or "").strip()
+    return local_name(el.tag) == "use" and bool(ref) and not ref.startswith("#")
 
 
 def _drop_unrendered(root: ElementTree.Element) -> None:
@@ -70,7 +80,7 @@ def _drop_unrendered(root: ElementTree.Element) -> None:
     for parent in list(root.iter()):
         for child in list(parent):
             tag = local_name(child.tag)
-            if tag in _UNRENDERED:
+            if tag in _UNRENDERED or tag in _NEVER_READ or _external(child):
                 parent.remove(child)
             elif tag == "symbol" and local_name(parent.tag) != "defs":
                 if defs is None:
