@@ -223,18 +223,20 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
     except Exception as exc:  # svgelements raises assorted errors on malformed input
         raise InputError(where, f"{name}: cannot read SVG: {exc}") from None
     shapes = []
-    texts = 0
+    skipped = {"text": 0, "hidden": 0, "unpainted": 0}
     for el in elements:
         if isinstance(el, se.Text):
-            texts += 1
+            skipped["text"] += 1
             continue
         if not isinstance(el, se.Shape) or isinstance(el, se.SVG | se.Group | se.Use):
             continue
         if str(el.values.get("visibility", "visible")).strip() in ("hidden", "collapse"):
+            skipped["hidden"] += 1
             continue
         fill = _paint(el, "fill", gradients)
         stroke = _paint(el, "stroke", gradients)
         if fill is None and stroke is None:
+            skipped["unpainted"] += 1
             continue
         shapes.append((el, fill, stroke))
     raw = []
@@ -268,8 +270,9 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
         lo, hi = np.minimum(lo, allp.min(axis=0)), np.maximum(hi, allp.max(axis=0))
         raw.append((el, segs, lengths, fill, stroke))
     if not raw:
-        hint = " (text must be converted to paths)" if texts else ""
-        raise InputError(where, f"{name}: no drawable geometry in the SVG{hint}")
+        raise InputError(
+            where, f"{name}: no drawable geometry in the SVG{_why_empty(warnings, skipped)}"
+        )
     reach = float(np.max(np.abs(np.concatenate([lo, hi]))))
     if not reach <= MAX_COORD:
         raise InputError(
@@ -317,6 +320,28 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
             )
         )
     return items, warnings
+
+
+def _why_empty(warnings: tuple[str, ...], skipped: dict[str, int]) -> str:
+    """What a drawing without drawable geometry holds instead, as a parenthesised hint."""
+    said = " ".join(warnings)
+    hints = []
+    if skipped["text"]:
+        hints.append("text must be converted to paths")
+    for tag, what in (
+        ("image", "only embedded raster images, which are not drawn"),
+        ("foreignObject", "only foreign objects (HTML), which are not drawn"),
+        ("filter", "only filter effects, which are not applied"),
+    ):
+        if f"<{tag}>" in said:
+            hints.append(what)
+    if skipped["unpainted"]:
+        hints.append(f"{skipped['unpainted']} shape(s) with neither fill nor stroke")
+    if skipped["hidden"]:
+        hints.append(f"{skipped['hidden']} hidden shape(s)")
+    if not hints:
+        hints.append("no path or basic shape outside <defs>, masks and clip paths")
+    return f" ({'; '.join(hints)})"
 
 
 def _tag(el: Any) -> str:
