@@ -221,7 +221,7 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
         svg = se.SVG.parse(io.BytesIO(ElementTree.tostring(root)), reify=True)
         elements = list(svg.elements())
     except Exception as exc:  # svgelements raises assorted errors on malformed input
-        raise InputError(where, f"{name}: cannot read SVG: {exc}") from None
+        raise InputError(where, f"{name}: cannot read SVG: {_one_line(exc)}") from None
     shapes = []
     skipped = {"text": 0, "hidden": 0, "unpainted": 0}
     for el in elements:
@@ -249,7 +249,9 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
             p.reify()  # apply the element's full transform to its segments
             segs = _segments(p)
         except Exception as exc:
-            raise InputError(where, f"{name}: bad geometry in <{_tag(el)}>: {exc}") from None
+            raise InputError(
+                where, f"{name}: bad geometry in <{_tag(el)}>: {_one_line(exc)}"
+            ) from None
         n_segments += len(segs)
         if n_segments > svg_guard.MAX_SEGMENTS:
             raise InputError(
@@ -342,6 +344,12 @@ def _why_empty(warnings: tuple[str, ...], skipped: dict[str, int]) -> str:
     if not hints:
         hints.append("no path or basic shape outside <defs>, masks and clip paths")
     return f" ({'; '.join(hints)})"
+
+
+def _one_line(exc: Exception) -> str:
+    """An exception from svgelements as one printable line (its type when it says nothing)."""
+    lines = str(exc).strip().splitlines()
+    return escaped(lines[0][:200]) if lines else type(exc).__name__
 
 
 def _tag(el: Any) -> str:
