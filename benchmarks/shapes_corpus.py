@@ -40,7 +40,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -509,11 +509,20 @@ def main() -> None:
     jobs = [[(f, m, n, args.margin) for m in args.modes for n in args.n] for f in files]
     t0, c0 = time.perf_counter(), os.times()
     rows: list[dict] = []
+    partial = args.json.with_suffix(".partial.jsonl") if args.json else None
+    if partial:
+        partial.write_text("")
     with ThreadPoolExecutor(max(1, args.jobs)) as pool:
-        for k, res in enumerate(pool.map(lambda t: run_file(t, args.timeout, args.mem_mb), jobs)):
+        futures = [pool.submit(run_file, t, args.timeout, args.mem_mb) for t in jobs]
+        for k, fut in enumerate(as_completed(futures)):
+            res = fut.result()
             rows += res
+            if partial:  # rows as they come, so a run cut short still has its data
+                with partial.open("a") as fh:
+                    fh.writelines(json.dumps(r) + "\n" for r in res)
             if (k + 1) % 20 == 0:
                 print(f"  {k + 1}/{len(jobs)} files", file=sys.stderr, flush=True)
+    rows.sort(key=lambda r: (r["file"], r["mode"], r["n"]))
     patho: list[dict] = []
     if not args.no_patho:
         tmp = Path(tempfile.mkdtemp(prefix="showc-patho-"))
