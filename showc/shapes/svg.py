@@ -42,6 +42,7 @@ NOT_DRAWN = {
     "filter": "filters are not applied",
     "marker": "markers are not drawn",
     "pattern": "pattern fills are drawn grey",
+    "use ": "<use> of another file is not followed (only #id within the drawing)",
 }
 
 
@@ -49,16 +50,25 @@ def not_drawn(root: ElementTree.Element, name: str) -> tuple[str, ...]:
     """One warning per kind of element in the file that showc does not draw or apply."""
     counts: dict[str, int] = {}
     for el in root.iter():
-        tag = local_name(el.tag)
+        tag = "use " if _external(el) else local_name(el.tag)
         if tag in NOT_DRAWN:
             counts[tag] = counts.get(tag, 0) + 1
     return tuple(
-        f"{name}: {n} <{tag}> element{'s' if n > 1 else ''}: {NOT_DRAWN[tag]}"
+        f"{name}: {n} <{tag.strip()}> element{'s' if n > 1 else ''}: {NOT_DRAWN[tag]}"
         for tag, n in counts.items()
     )
 
 
+# never drawn by themselves, or (image, video, script...) never read at all: whatever they
+# refer to (a file, a URL, a data: URI) is never opened or decoded
 _UNRENDERED = {"mask", "marker", "clipPath", "pattern", "filter"}
+_NEVER_READ = {"image", "video", "audio", "foreignObject", "script", "iframe", "feImage"}
+
+
+def _external(el: ElementTree.Element) -> bool:
+    """A ``<use>`` whose href names another file or a URL (only ``#id`` is followed)."""
+    ref = (el.get(XLINK) or el.get("href") or "").strip()
+    return local_name(el.tag) == "use" and bool(ref) and not ref.startswith("#")
 
 
 def _drop_unrendered(root: ElementTree.Element) -> None:
@@ -70,7 +80,7 @@ def _drop_unrendered(root: ElementTree.Element) -> None:
     for parent in list(root.iter()):
         for child in list(parent):
             tag = local_name(child.tag)
-            if tag in _UNRENDERED:
+            if tag in _UNRENDERED or tag in _NEVER_READ or _external(child):
                 parent.remove(child)
             elif tag == "symbol" and local_name(parent.tag) != "defs":
                 if defs is None:
@@ -211,20 +221,22 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
         svg = se.SVG.parse(io.BytesIO(ElementTree.tostring(root)), reify=True)
         elements = list(svg.elements())
     except Exception as exc:  # svgelements raises assorted errors on malformed input
-        raise InputError(where, f"{name}: cannot read SVG: {exc}") from None
+        raise InputError(where, f"{name}: cannot read SVG: {_one_line(exc)}") from None
     shapes = []
-    texts = 0
+    skipped = {"text": 0, "hidden": 0, "unpainted": 0}
     for el in elements:
         if isinstance(el, se.Text):
-            texts += 1
+            skipped["text"] += 1
             continue
         if not isinstance(el, se.Shape) or isinstance(el, se.SVG | se.Group | se.Use):
             continue
         if str(el.values.get("visibility", "visible")).strip() in ("hidden", "collapse"):
+            skipped["hidden"] += 1
             continue
         fill = _paint(el, "fill", gradients)
         stroke = _paint(el, "stroke", gradients)
         if fill is None and stroke is None:
+            skipped["unpainted"] += 1
             continue
         shapes.append((el, fill, stroke))
     raw = []
@@ -237,7 +249,9 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
             p.reify()  # apply the element's full transform to its segments
             segs = _segments(p)
         except Exception as exc:
-            raise InputError(where, f"{name}: bad geometry in <{_tag(el)}>: {exc}") from None
+            raise InputError(
+                where, f"{name}: bad geometry in <{_tag(el)}>: {_one_line(exc)}"
+            ) from None
         n_segments += len(segs)
         if n_segments > svg_guard.MAX_SEGMENTS:
             raise InputError(
@@ -258,8 +272,9 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
         lo, hi = np.minimum(lo, allp.min(axis=0)), np.maximum(hi, allp.max(axis=0))
         raw.append((el, segs, lengths, fill, stroke))
     if not raw:
-        hint = " (text must be converted to paths)" if texts else ""
-        raise InputError(where, f"{name}: no drawable geometry in the SVG{hint}")
+        raise InputError(
+            where, f"{name}: no drawable geometry in the SVG{_why_empty(warnings, skipped)}"
+        )
     reach = float(np.max(np.abs(np.concatenate([lo, hi]))))
     if not reach <= MAX_COORD:
         raise InputError(
@@ -307,6 +322,34 @@ def load_drawing(path: Path, where: Any = None) -> tuple[list[drawing.Item], tup
             )
         )
     return items, warnings
+
+
+def _why_empty(warnings: tuple[str, ...], skipped: dict[str, int]) -> str:
+    """What a drawing without drawable geometry holds instead, as a parenthesised hint."""
+    said = " ".join(warnings)
+    hints = []
+    if skipped["text"]:
+        hints.append("text must be converted to paths")
+    for tag, what in (
+        ("image", "only embedded raster images, which are not drawn"),
+        ("foreignObject", "only foreign objects (HTML), which are not drawn"),
+        ("filter", "only filter effects, which are not applied"),
+    ):
+        if f"<{tag}>" in said:
+            hints.append(what)
+    if skipped["unpainted"]:
+        hints.append(f"{skipped['unpainted']} shape(s) with neither fill nor stroke")
+    if skipped["hidden"]:
+        hints.append(f"{skipped['hidden']} hidden shape(s)")
+    if not hints:
+        hints.append("no path or basic shape outside <defs>, masks and clip paths")
+    return f" ({'; '.join(hints)})"
+
+
+def _one_line(exc: Exception) -> str:
+    """An exception from svgelements as one printable line (its type when it says nothing)."""
+    lines = str(exc).strip().splitlines()
+    return escaped(lines[0][:200]) if lines else type(exc).__name__
 
 
 def _tag(el: Any) -> str:
