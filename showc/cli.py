@@ -233,6 +233,10 @@ def cmd_preview(args: argparse.Namespace) -> int:
             "this machine can watch the preview"
         )
     data = _load(args.show, args)
+    if args.trial is not None:  # a robustness trial, flown again from its seed
+        from showc.commands.robustness import replay_trial
+
+        data = replay_trial(data, args)
 
     def ready(url: str) -> None:
         print(f"showc preview of {data.name}: open {url}  (Ctrl-C to stop)", flush=True)
@@ -304,6 +308,10 @@ def build_parser() -> argparse.ArgumentParser:
         "it with the network",
     )
     v.add_argument("--port", type=int, default=8080)
+    v.add_argument("--trial", type=int, metavar="SEED", help="replay a robustness trial")
+    from showc.commands.robustness import add_disturbance_args
+
+    add_disturbance_args(v)
     v.set_defaults(func=cmd_preview)
 
     e = sub.add_parser("export", help="export a compiled show to CSV / NPZ")

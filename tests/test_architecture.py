@@ -27,7 +27,7 @@ STAGES: list[tuple[str, ...]] = [
     ("showc.io", "showc.export", "showc.untrusted"),
     ("showc.render",),
     ("showc.preview",),
-    ("showc.pipeline", "showc.checking"),
+    ("showc.pipeline", "showc.checking", "showc.robustness"),
     ("showc.cli", "showc.commands", "showc.__main__", "showc"),
 ]
 
@@ -44,7 +44,9 @@ HOSTS = {
     "mcap_protobuf": ("showc.io.mcap_write", "showc.io.mcap_read"),
     "foxglove": ("showc.io.mcap_write", "showc.io.mcap_read"),
     "viser": ("showc.preview",),
-    "matplotlib": ("showc.render.plot", "showc.shapes.text"),
+    "matplotlib": ("showc.render.plot", "showc.shapes.text", "showc.robustness.plot"),
+    "dask": ("showc.robustness.runner",),
+    "distributed": ("showc.robustness.runner",),
 }
 
 MAX_LINES = 420  # "under about 400 lines"

@@ -13,7 +13,7 @@ import argparse
 import importlib
 
 # In the order ``showc --help`` lists them.
-MODULES: tuple[str, ...] = ()
+MODULES: tuple[str, ...] = ("robustness",)
 
 
 def register_all(sub: argparse._SubParsersAction) -> None:

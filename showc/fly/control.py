@@ -190,3 +190,69 @@ def control(
     else:
         active = np.zeros(len(q), dtype=bool)
     return clip_norm(u, gains.max_acceleration), active
+
+
+# --------------------------------------------------------------------------- measured world
+def consensus_masked(
+    e: np.ndarray,
+    ev: np.ndarray,
+    e_b: np.ndarray,
+    ev_b: np.ndarray,
+    graph: Graph,
+    gains: Gains,
+    up: list[np.ndarray],
+) -> np.ndarray:
+    """The consensus term of a circulant graph whose edges switch: sum over offsets o of
+    up_o[i] [k1 sat(e_b[i-o] - e[i]) + k2 sat(ev_b[i-o] - ev[i])], (N, 3) m/s^2.
+
+    ``e``, ``ev`` (N, 3): each drone's own (measured) errors; ``e_b``, ``ev_b``: the errors
+    its neighbours broadcast (possibly stale); ``up`` one (N,) bool edge mask per offset.
+    """
+    u = np.zeros_like(e)
+    for k, o in enumerate(graph.offsets or ()):  # a handful of offsets, vectorised
+        dp = sat(np.roll(e_b, o, axis=0) - e, gains.sat_position) * gains.k1
+        dp += sat(np.roll(ev_b, o, axis=0) - ev, gains.sat_velocity) * gains.k2
+        dp *= up[k][:, None]
+        u += dp
+    if graph.weight_value != 1.0:
+        u *= graph.weight_value
+    return u
+
+
+def avoidance_measured(
+    v_m: np.ndarray,
+    ps: PairState,
+    q_m: np.ndarray,
+    q_b: np.ndarray,
+    gains: Gains,
+    deaf: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Avoidance on what each drone knows: (u (N, 3) m/s^2, active (N,) bool).
+
+    For each candidate pair (i, j) (listed from the true positions: who is near), drone i
+    is pushed by b dq / (rho (rho - rho_min)^2) with dq = q_m[i] - q_b[j], its own measured
+    position minus the neighbour's last broadcast one, while rho = |dq| < d; j likewise
+    with its own view. ``deaf`` (N,) bool: drones whose avoidance is off (failed ones).
+    """
+    n = len(q_m)
+    u = np.zeros((n, 3))
+    active = np.zeros(n, dtype=bool)
+    for a, c in ((ps.i, ps.j), (ps.j, ps.i)):  # each side's own view of the pair
+        dq = np.take(q_m, a, axis=0) - np.take(q_b, c, axis=0)
+        rho = row_norms(dq)
+        near = (rho < gains.d) & ~deaf[a]
+        if not np.any(near):
+            continue
+        a, dq, rho = a[near], dq[near], rho[near]
+        gap = np.maximum(rho - gains.rho_min, 0.01 * gains.rho_min)
+        f = (gains.b / (np.maximum(rho, 1e-9) * gap * gap))[:, None] * dq
+        coincident = rho < 1e-9
+        if np.any(coincident):  # push the lower id along +x, the higher along -x
+            f[coincident] = 0.0
+            f[coincident, 0] = np.where(a[coincident] < c[near][coincident], 1.0, -1.0)
+            f[coincident, 0] *= gains.b / gap[coincident] ** 2
+        for k in range(3):  # three components, vectorised over pairs
+            u[:, k] += np.bincount(a, f[:, k], minlength=n)
+        active[a] = True
+    u[active] += gains.delta * lateral(v_m[active])
+    return u, active

@@ -23,12 +23,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from showc.fly.disturbances import Disturbances
+from showc.fly.disturbed import DisturbedStepper
 from showc.fly.findings import barrier_findings, landing_findings
 from showc.fly.gains import Gains, directed_ring, resolve_gains
 from showc.fly.profiles import QUINTIC_PEAK_ACCEL
 from showc.fly.references import PlanReference, TransitionReference, plan_references
 from showc.fly.settings import SimSettings
 from showc.fly.stepper import Stepper
+from showc.fly.trial import Trial, trial_of
 from showc.model import ControllerParams, Finding, FlightPlan, InputError, Limits
 from showc.model.budget import check_size
 
@@ -45,13 +48,15 @@ class Flight:
     crossings, controller settings that cannot work, drones landed on a home slot not
     theirs (arrivals, holds and landing are the verifier's checks of the recording).
     ``stats``: resolved gains (k1, k2, b, rho_min, d, delta, ...) and run figures (steps,
-    substeps, avoidance fractions, min distance).
+    substeps, avoidance fractions, min distance). ``trial``: what a disturbed flight
+    measured of itself (None in the perfect world).
     """
 
     times: np.ndarray
     positions: np.ndarray
     findings: tuple[Finding, ...]
     stats: dict[str, float]
+    trial: Trial | None = None
 
 
 # --------------------------------------------------------------------------- time grid
@@ -102,6 +107,7 @@ def simulate(
     export_rate: float,
     progress: Callable[[float], None] | None = None,
     settings: SimSettings = SimSettings(),  # noqa: B008 (frozen)
+    disturbances: Disturbances | None = None,
 ) -> Flight:
     """Fly ``plan`` (K keyframes, N drones) and export positions at ``export_rate`` Hz.
 
@@ -109,6 +115,9 @@ def simulate(
     frame and keyframe time is hit exactly. ``progress(fraction)`` is called about every
     1 % of steps. Returns a ``Flight`` with positions (T, N, 3) float32 m (the state itself is
     integrated in float64; frames are stored at the precision the MCAP carries).
+    ``disturbances`` (None: the perfect world) flies the plan in wind, with sensor errors,
+    lossy links and faults (``showc.fly.disturbed``); ``Flight.trial`` then holds what the
+    flight measured of itself (``Trial``).
     """
     if not (timestep > 0 and math.isfinite(timestep)):
         raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
@@ -131,18 +140,27 @@ def simulate(
     ends = step_grid(
         np.concatenate([times, kf_times[(kf_times > 0) & (kf_times <= land)]]), timestep
     )
-    stepper = Stepper(
-        plan.positions[0],
-        np.zeros((n, 3)),
-        graph,
-        gains,
-        settings.skin,
-        settings.max_substeps,
-        settings.gap_fraction,
-        settings.skin_steps,
-        settings.skin_range,
-        timestep,
-    )
+    args = (settings.skin, settings.max_substeps, settings.gap_fraction, settings.skin_steps)
+    if disturbances is None:
+        stepper = Stepper(
+            plan.positions[0], np.zeros((n, 3)), graph, gains, *args, settings.skin_range, timestep
+        )
+    else:
+        stepper = DisturbedStepper(
+            plan.positions[0],
+            np.zeros((n, 3)),
+            graph,
+            gains,
+            *args,
+            settings.skin_range,
+            timestep,
+            dist=disturbances,
+            home=np.asarray(plan.positions[-1], dtype=float),
+            land=land,
+            near=disturbances.near_miss * limits.min_separation,
+            min_separation=limits.min_separation,
+        )
+        kf_step = {int(i): k for k, i in enumerate(_nearest(ends, kf_times)) if k > 0}
     # Frame lookup by step index (frames are breakpoints of the step grid).
     frame_of = dict(zip(_nearest(ends, times[1:]).tolist(), range(1, len(times)), strict=True))
     every = max(1, len(ends) // 100)
@@ -152,8 +170,13 @@ def simulate(
     for s_idx, t_end in enumerate(ends):  # the only loop: over time steps
         if seg_gains:
             stepper.set_gains(seg_gains.get(reference.segment(t), gains))
+        if disturbances is not None:
+            stepper.segment = reference.segment(t)
         stepper.step(t, float(t_end) - t, reference)
         t = float(t_end)
+        if disturbances is not None and s_idx in kf_step:
+            k = kf_step[s_idx]
+            stepper.formation_error(k, plan.positions[k])
         fi = frame_of.get(s_idx)
         if fi is not None:
             positions[fi] = stepper.q
@@ -181,7 +204,10 @@ def simulate(
         "setup_time": loop0 - wall0,
         "mean_pairs": stepper.pair_count / max(stepper.rebuilds, 1),
     }
-    return Flight(times=times, positions=positions, findings=tuple(findings), stats=stats)
+    trial = trial_of(stepper, plan) if isinstance(stepper, DisturbedStepper) else None
+    return Flight(
+        times=times, positions=positions, findings=tuple(findings), stats=stats, trial=trial
+    )
 
 
 def _infeasible_gains(

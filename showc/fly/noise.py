@@ -1,0 +1,44 @@
+"""Position and velocity measurement errors: bias, Gauss-Markov wander, white noise.
+
+error_i(t) = b_i + w_i(t) + n_i(t) per axis (vertical x ``vertical``): b_i constant per drone
+and trial, w_i a first-order Gauss-Markov process (std ``drift``, time constant
+``drift_time``), n_i white, redrawn each step (a receiver at the control rate). Model and
+parameters: ``showc.fly.disturbances.Noise``. Arrays (N, 3), m and m/s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from showc.fly.disturbances import Noise
+
+
+class Sensors:
+    """The current measurement errors: ``pos`` (N, 3) m and ``vel`` (N, 3) m/s."""
+
+    def __init__(self, noise: Noise, n: int, rng: np.random.Generator) -> None:
+        self.noise = noise
+        self.rng = rng
+        self.axis = np.array([1.0, 1.0, noise.vertical])
+        self.bias = rng.standard_normal((n, 3)) * (noise.bias * self.axis)
+        self.wander = rng.standard_normal((n, 3)) * (noise.drift * self.axis)
+        self.pos = np.zeros((n, 3))
+        self.vel = np.zeros((n, 3))
+        self.advance(0.0)
+
+    def advance(self, h: float) -> None:
+        """Move the wander on by h s and draw this step's white noise."""
+        nz, shape = self.noise, self.bias.shape
+        if nz.drift > 0 and h > 0:
+            phi = math.exp(-h / nz.drift_time)
+            self.wander *= phi
+            self.wander += self.rng.standard_normal(shape) * (
+                nz.drift * math.sqrt(1 - phi * phi) * self.axis
+            )
+        self.pos = self.bias + self.wander
+        if nz.white > 0:
+            self.pos = self.pos + self.rng.standard_normal(shape) * (nz.white * self.axis)
+        if nz.velocity > 0:
+            self.vel = self.rng.standard_normal(shape) * (nz.velocity * self.axis)
