@@ -4,9 +4,10 @@
 a piecewise-constant acceleration) with the models of ``showc.fly.disturbances``: each
 step draws the gusts, the sensor errors and the broadcasts lost; the controller sees only
 measured positions and velocities (its own, and its neighbours' last broadcasts, on the
-current switching graph); the observer's estimate is subtracted; the command is clipped to
-the thrust limit; failed drones' commands are replaced; the wind is added; drones stop at
-the ground. After each step it measures the true flight: the nearest pair (all drones and
+current switching graph); the observer's estimate is subtracted with priority (the rest of
+the command is clipped to the thrust the estimate leaves), the total clipped to the thrust
+limit; failed drones' commands are replaced; the wind is added; drones stop at
+the ground, and stay there (friction) until their thrust lifts them. After each step it measures the true flight: the nearest pair (all drones and
 healthy ones only, a k-d tree query), the pairs nearer than ``near`` per segment, and the
 healthy drones' formation errors at keyframes. Arrays (N, 3); m, s, m/s, m/s^2. No loop
 over drones or pairs: only over sub-steps.
@@ -34,6 +35,12 @@ from showc.fly.noise import Sensors
 from showc.fly.observer import DisturbanceObserver
 from showc.fly.stepper import Reference, Stepper, _half_range
 from showc.fly.wind import WindField
+
+
+def _clip_rows(u: np.ndarray, level: np.ndarray) -> np.ndarray:
+    """Rows of u (N, 3) scaled down to norms <= level (N,) (negative levels: zero)."""
+    n = np.sqrt(np.square(u).sum(axis=1))
+    return u * np.clip(level / np.maximum(n, 1e-12), 0.0, 1.0)[:, None]
 
 
 class DisturbedStepper(Stepper):
@@ -135,14 +142,20 @@ class DisturbedStepper(Stepper):
                 ua, active = avoidance_measured(v_m, self.ps, q_m, q_b, self.gains, fp.failed)
                 u += ua
                 na = int(np.count_nonzero(active))
-            if self.observer is not None:
-                u -= self.observer.estimate(v_m)
+            if self.observer is not None:  # rejecting the disturbance comes first
+                dh = self.observer.estimate(v_m)
+                u = _clip_rows(u, self.limit - np.sqrt(np.square(dh).sum(axis=1)))
+                u -= dh
             u = clip_norm(u, self.limit)
             fp.command(t, u, q_m, v_m, self.limit)
             if self.observer is not None:
                 self.observer.update(v_m, u, hs)
             if self.wind is not None:
                 u += self.wind.acceleration(self.q)
+            grounded = (self.q[:, 2] <= 0.0) & (u[:, 2] <= 0.0)  # on the ground, not lifting
+            if np.any(grounded):
+                u[grounded] = 0.0
+                self.v[grounded] = 0.0
             self.q += self.v * hs
             self.q += u * (0.5 * hs * hs)
             self.v += u * hs

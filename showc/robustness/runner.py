@@ -39,20 +39,24 @@ def run_campaign(
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     timeout: float = 30.0,
+    client=None,
 ) -> tuple[list[dict], dict[str, float]]:
     """Fly ``options.trials`` trials of ``setup`` under ``base`` with their own seeds.
 
     Returns (the ``run_trial`` dicts sorted by seed, timing: wall_s, cpu_s summed over the
     trials, workers). Raises ``InputError`` when the scheduler cannot be reached within
-    ``timeout`` s.
+    ``timeout`` s. ``client``: a ``distributed.Client`` to use (and leave open) instead.
     """
     from distributed import Client, LocalCluster, as_completed
 
     seeds = trial_seeds(options.seed, options.trials)
     cluster = None
     wall0 = time.perf_counter()
+    own = client is None
     try:
-        if scheduler is None:
+        if not own:
+            pass
+        elif scheduler is None:
             n = max(1, int(workers or os.cpu_count() or 1))
             saved = {k: os.environ.get(k) for k in THREAD_VARS}
             os.environ.update(_one_thread_env())  # inherited by the worker processes too
@@ -98,7 +102,8 @@ def run_campaign(
                 if progress is not None:
                     progress(done, len(futures))
         finally:
-            client.close()
+            if own:
+                client.close()
     finally:
         if cluster is not None:
             cluster.close()
