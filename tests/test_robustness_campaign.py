@@ -1,7 +1,7 @@
 """The campaign on Dask distributed: a local cluster, a real scheduler process, the CLI.
 
-Same campaign seed -> the same trials on 1 and on 2 local workers; ``--scheduler`` against
-a ``dask scheduler`` + ``dask worker`` started here as subprocesses on free ports; the
+Same campaign seed -> the same trials on 2 local workers and, through ``--scheduler``, on a
+``dask scheduler`` + one ``dask worker`` started here as subprocesses on a free port; the
 command's report, JSON, plot, exit codes, and its refusal of bad options in one line.
 """
 
@@ -68,19 +68,6 @@ def _strip(trials: list[dict]) -> list[dict]:
     return [{k: v for k, v in t.items() if k != "cpu_s"} for t in trials]
 
 
-def test_same_seed_same_results_on_one_and_two_workers(tiny):
-    _, setup = tiny
-    opts = CampaignOptions(trials=6, seed=3)
-    seen: list[tuple[int, int]] = []
-    one, t1 = run_campaign(setup, BASE, opts, workers=1)
-    two, t2 = run_campaign(setup, BASE, opts, workers=2, progress=lambda d, n: seen.append((d, n)))
-    assert t1["workers"] == 1 and t2["workers"] == 2
-    assert _strip(one) == _strip(two)
-    assert [t["seed"] for t in one] == sorted(trial_seeds(3, 6))
-    assert len({t["min_separation"] for t in one}) == 6  # distinct seeds, distinct flights
-    assert seen[-1] == (6, 6) and len(seen) == 6
-
-
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -127,19 +114,28 @@ def dask_cluster(tmp_path):
                 p.kill()
 
 
-def test_scheduler_address_runs_on_a_separately_started_cluster(
+def test_scheduler_address_and_same_results_on_one_and_two_workers(
     tiny, dask_cluster, tmp_path, capsys
 ):
+    """The same campaign on a 2-worker local cluster and, through ``--scheduler``, on a
+    separately started scheduler with 1 worker: the same trials, seed for seed."""
     path, setup = tiny
-    local, _ = run_campaign(setup, BASE, CampaignOptions(trials=3, seed=9), workers=1)
+    seen: list[tuple[int, int]] = []
+    local, t2 = run_campaign(
+        setup, BASE, CampaignOptions(trials=4, seed=9), workers=2,
+        progress=lambda d, n: seen.append((d, n)),
+    )  # fmt: skip
+    assert t2["workers"] == 2 and seen[-1] == (4, 4) and len(seen) == 4
+    assert [t["seed"] for t in local] == sorted(trial_seeds(9, 4))
+    assert len({t["min_separation"] for t in local}) == 4  # distinct seeds, distinct flights
     out = tmp_path / "r.json"
-    rc = main(["robustness", str(path), "--trials", "3", "--seed", "9", "--scheduler",
+    rc = main(["robustness", str(path), "--trials", "4", "--seed", "9", "--scheduler",
                dask_cluster, "--wind", "5", "--noise", "0.02", "--link-loss", "0.1",
                "--faults", "1", "--fault-modes", "freeze,land", "--json", str(out)])  # fmt: skip
     doc = json.loads(out.read_text())
     assert rc in (0, 1)
     assert doc["timing"]["workers"] == 1
-    assert _strip(doc["trials"]) == _strip(local)  # the remote cluster flew the same trials
+    assert _strip(doc["trials"]) == _strip(local)  # 1 remote worker flew the same trials
     text = capsys.readouterr().out
     assert "collision-free" in text and f"--trial {doc['worst_seed']}" in text
 

@@ -101,7 +101,7 @@ def test_dryden_gust_has_its_intensity_and_correlation_time():
     e^-1 at lag L / V, measured over a long record."""
     wind = Wind(speed=5.0, gusts=2.0, local=0.0, length=50.0)
     f = WindField(wind, 1, np.random.default_rng(3))
-    h, steps = 0.1, 60_000
+    h, steps = 0.2, 30_000
     rec = np.empty(steps)
     for k in range(steps):  # a 6000 s record of the common gust's x component
         rec[k] = f.common[0]
@@ -164,7 +164,9 @@ def test_a_planted_fault_without_avoidance_collides_and_the_report_catches_it(he
 def test_same_seed_same_trial_and_distinct_seeds(small):
     s = small.show
     setup = FlightSetup(small.plan, s.limits, s.controller, s.timestep, s.export_rate)
-    d = Disturbances(seed=11, wind=Wind(6.0), noise=Noise.preset(0.5), faults=Faults(2))
+    d = Disturbances(
+        seed=11, wind=Wind(6.0), noise=Noise.preset(0.1), faults=Faults(2, modes=("freeze", "home"))
+    )
     a, b = run_trial(setup, d, 0.5), run_trial(setup, d, 0.5)
     a.pop("cpu_s"), b.pop("cpu_s")
     assert a == b

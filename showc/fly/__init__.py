@@ -9,6 +9,10 @@ Modules, in import order (each imports only from those above it):
 ``control``     the control law: consensus, pinning, avoidance, lateral term, saturation
 ``stepper``     Verlet neighbour lists, barrier-aware sub-steps, exact integration
 ``findings``    barrier crossings, sub-step cap hits, misses at landing
+``disturbances`` the real world's records: Wind, Noise, Links, Observer, Actuators, Faults
+``wind``, ``noise``, ``links``, ``observer``, ``faults``: each model's state and its step
+``disturbed``   ``DisturbedStepper``: the stepper flying on measurements, in the real world
+``trial``       ``Trial``: what a disturbed flight measured of itself
 ``simulate``    ``simulate(plan, ...) -> Flight`` on the export / step time grid
 ``paper``       ``simulate_consensus``: the design paper's leaderless setting
 
