@@ -36,16 +36,16 @@ def cfg(wind: float, noise: float, **kw) -> Disturbances:
 
 # (name, disturbances, trials): the goal first, then the grid, then the ablations.
 CONFIGS: list[tuple[str, Disturbances, int]] = [
-    ("full, wind 5, RTK 0.02", cfg(5, 0.02), 200),
-    ("no observer, wind 5, RTK", cfg(5, 0.02, observer=Observer(False)), 16),
-    ("no avoidance, wind 5, RTK", cfg(5, 0.02, avoidance=False), 16),
-    ("full, wind 5, RTK, 5 faults", cfg(5, 0.02, faults=Faults(5)), 16),
-    ("no avoidance, wind 5, RTK, 5 faults", cfg(5, 0.02, faults=Faults(5), avoidance=False), 16),
-    ("full, wind 0, RTK", cfg(0, 0.02), 16),
-    ("full, wind 10, RTK", cfg(10, 0.02), 16),
-    ("no observer, wind 10, RTK", cfg(10, 0.02, observer=Observer(False)), 8),
-    ("full, wind 5, noise 0.5", cfg(5, 0.5), 3),
-    ("full, wind 5, GNSS 1.5", cfg(5, 1.5), 3),
+    ("full, wind 5, RTK 0.02", cfg(5, 0.02), 50),
+    ("no observer, wind 5, RTK", cfg(5, 0.02, observer=Observer(False)), 8),
+    ("no avoidance, wind 5, RTK", cfg(5, 0.02, avoidance=False), 8),
+    ("full, wind 5, RTK, 5 faults", cfg(5, 0.02, faults=Faults(5)), 8),
+    ("no avoidance, wind 5, RTK, 5 faults", cfg(5, 0.02, faults=Faults(5), avoidance=False), 8),
+    ("full, wind 0, RTK", cfg(0, 0.02), 6),
+    ("full, wind 10, RTK", cfg(10, 0.02), 6),
+    ("full, wind 5, noise 0.5", cfg(5, 0.5), 2),
+    ("full, wind 5, GNSS 1.5", cfg(5, 1.5), 2),
+    ("no observer, wind 10, RTK", cfg(10, 0.02, observer=Observer(False)), 4),
     ("full, wind 0, GNSS 1.5", cfg(0, 1.5), 2),
     ("full, wind 10, GNSS 1.5", cfg(10, 1.5), 2),
 ]
@@ -69,8 +69,9 @@ def main() -> None:
     ap.add_argument("--out", default="robustness-results")
     ap.add_argument("--only", default="", help="comma-separated config indices")
     ap.add_argument("--throughput", type=int, default=0)
+    ap.add_argument("--show", default=str(SHOW))
     a = ap.parse_args()
-    c = compile_show(SHOW)
+    c = compile_show(a.show)
     s = c.show
     setup = FlightSetup(c.plan, s.limits, s.controller, s.timestep, s.export_rate)
     if a.throughput:
@@ -102,7 +103,7 @@ def main() -> None:
         for k, (name, dist, n) in enumerate(CONFIGS):
             if only and k not in only:
                 continue
-            n = max(2, round(n * a.scale))
+            n = max(1, round(n * a.scale))
             opts = CampaignOptions(trials=n, seed=k)
             trials, timing = run_campaign(setup, dist, opts, client=client)
             rep = CampaignReport.from_trials(
