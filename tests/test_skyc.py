@@ -205,15 +205,17 @@ def test_preview_dispatches_a_skyc(hello_skyc, monkeypatch):
     assert "ring" in data.plan.labels
 
 
-@pytest.mark.parametrize("name", ["logo", "rocket"])
+@pytest.mark.parametrize("name", sorted(p.stem for p in SHOWS.glob("*.yaml") if p.stem != "hello"))
 def test_every_bundled_show_same_verdict(name, tmp_path):
-    """hello is covered above; the other bundled shows export a .skyc whose curve check
-    gives the MCAP's verdict, with the certified separation within 2 x tolerance."""
+    """hello is covered above; every other bundled show exports (as `showc compile
+    --skyc` does: curves judged before writing) a .skyc whose curve check gives the MCAP's
+    verdict, with the certified separation within 2 x tolerance."""
+    from showc.io.skyc_check import curves_pass
     from showc.pipeline import compile_show
 
     compiled = compile_show(SHOWS / f"{name}.yaml")
     out = tmp_path / f"{name}.skyc"
-    write_skyc(out, compiled, show=compiled.show)
+    write_skyc(out, compiled, show=compiled.show, accept=curves_pass(compiled.limits))
     _, report = check_flown(read_skyc(out))
     assert report.ok == compiled.report.ok
     a = report.check("min_separation").value
