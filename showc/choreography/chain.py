@@ -19,6 +19,7 @@ from showc.assign import Assignment, assign
 from showc.choreography.motion import keyframes, movement
 from showc.choreography.parking import PARKED_RGBA, air_slots, goals_for
 from showc.choreography.stagger import Conflicts, StaggerPlan, plan_stagger
+from showc.choreography.targets import part_offsets
 from showc.model import FlightPlan, Formation, Show, TransitionSpec
 from showc.model.plan import Movement, Stagger
 from showc.shapes import Targets
@@ -60,6 +61,7 @@ def build_plan(
     staggers: list[Stagger] = []
     movements: list[Movement] = []
     darks: list[np.ndarray] = [np.zeros(n, dtype=bool) for _ in times]  # parked per keyframe
+    parts_of: list[np.ndarray] = [np.full(n, -1, dtype=np.int16) for _ in times]
     partial = any(len(t.points) < n for t in targets)
     air = None
     if partial and show.parking.mode == "air":
@@ -93,6 +95,10 @@ def build_plan(
         parked = a.perm >= k
         colors = t.colors[np.minimum(a.perm, k - 1)].copy()
         colors[parked] = PARKED_RGBA
+        part_ids = np.full(n, -1, dtype=np.int16)
+        if f.parts:  # targets offsets[j]:offsets[j + 1] belong to part j
+            part_ids = (np.searchsorted(part_offsets(f), a.perm, side="right") - 1).astype(np.int16)
+            part_ids[parked] = -1
         if f.motion is not None and f.hold > 0:  # keyframes along the movement
             mv, when = movement(f, len(times), current, ~parked)
             movements.append(mv)
@@ -106,6 +112,7 @@ def build_plan(
             pos.append(p)
             cols.append(colors)
             darks.append(parked)
+            parts_of.append(part_ids)
             labels.append(f.name)
     a = assign(current, home)
     tr = Transition(f"{labels[-1]} -> land", a)
@@ -128,6 +135,7 @@ def build_plan(
     pos.append(final)
     cols.append(standby)
     darks.append(np.zeros(n, dtype=bool))
+    parts_of.append(np.full(n, -1, dtype=np.int16))
     labels.append("land")
     plan = FlightPlan(
         times=np.asarray(times),
@@ -137,6 +145,7 @@ def build_plan(
         staggers=tuple(staggers),
         movements=tuple(movements),
         dark=np.stack(darks) if partial else None,
+        part=np.stack(parts_of) if any(f.parts for f in show.formations) else None,
     )
     return plan, tuple(transitions)
 

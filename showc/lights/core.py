@@ -54,10 +54,12 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
     kt = np.asarray(plan.times, dtype=float)
     lit = _lit(plan, show)
     keycols = np.array(plan.colors, dtype=np.uint8)
-    for f, k, scene in lit:  # what the steady effects show at arrival and departure
+    for f, k, scene, layers in lit:  # what the steady effects show at arrival and departure
         for j in (k, k + 1) if f.hold > 0 else (k,):
-            row = _layer(keycols[j][None], kt[j : j + 1], f.lights, scene, steady=True)
-            keycols[j] = row[0]
+            row = keycols[j][None].copy()  # each part's own effects, then the formation's
+            for m, effects, sub in layers:
+                row[:, m] = _layer(row[:, m], kt[j : j + 1], effects, sub, steady=True)
+            keycols[j] = _layer(row, kt[j : j + 1], f.lights, scene, steady=True)[0]
     dark = plan.dark
     if dark is not None:  # parked drones stay dark whatever the effects say
         keycols[dark, :3] = 0
@@ -68,8 +70,13 @@ def colors_at(plan: FlightPlan, times: np.ndarray, *, show: Show | None = None) 
         t = times[a : a + step]
         out[a : a + step] = _base(t, kt, plan.colors, keycols, modes)
         block = out[a : a + step]
-        for f, k, scene in lit:
+        for f, k, scene, layers in lit:
             sel = np.flatnonzero((t >= f.at) & (t <= f.end))
+            for m, effects, sub in layers if len(sel) else ():  # each part's own effects,
+                part = block[sel][:, m]  # then the formation's over the whole scene
+                block[np.ix_(sel, np.flatnonzero(m))] = _layer(
+                    part, t[sel], effects, sub, steady=False
+                )
             if len(sel) and f.lights:
                 block[sel] = _layer(block[sel], t[sel], f.lights, scene, steady=False)
             way = np.flatnonzero((t >= kt[k - 1]) & (t < f.at)) if k > 0 else []
@@ -145,21 +152,30 @@ def _layer(
     return out
 
 
-def _lit(plan: FlightPlan, show: Show | None) -> list[tuple[Formation, int, Scene]]:
-    """The formations that have effects, each with its arrival keyframe and its Scene."""
+def _lit(plan: FlightPlan, show: Show | None) -> list[tuple[Formation, int, Scene, list]]:
+    """The formations that have effects, each with its arrival keyframe, its Scene and its
+    parts' own layers: ``(drone mask (N,) bool, effects, the part's Scene of those drones)``."""
     if show is None:
         return []
-    beats = show.music.beats if show.music is not None else np.zeros(0)
+    beats = np.asarray(show.music.beats if show.music is not None else np.zeros(0), float)
     out = []
     for f in show.formations:
-        if not (f.lights or f.transition_lights) or f.name not in plan.labels:
+        lit_parts = plan.part is not None and any(p.lights for p in f.parts)
+        if not (f.lights or f.transition_lights or lit_parts) or f.name not in plan.labels:
             continue
         k = plan.labels.index(f.name)
         points = np.asarray(plan.positions[k], dtype=float)
         center = np.asarray(f.center, dtype=float)
         uv = ((points - center) @ frame_matrix(f.shape.plane, f.rotate))[:, :2]
         ids = np.arange(plan.n_drones, dtype=np.int64)
-        out.append((f, k, Scene(points, uv, ids, np.asarray(beats, dtype=float), center)))
+        layers = []
+        for j, part in enumerate(f.parts if lit_parts else ()):
+            m = plan.part[k] == j
+            if part.lights and m.any():
+                pc = np.asarray(part.center, dtype=float)
+                puv = ((points[m] - pc) @ frame_matrix(part.shape.plane, part.rotate))[:, :2]
+                layers.append((m, part.lights, Scene(points[m], puv, ids[m], beats, pc)))
+        out.append((f, k, Scene(points, uv, ids, beats, center), layers))
     return out
 
 

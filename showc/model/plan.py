@@ -57,7 +57,9 @@ class FlightPlan:
     and arrival times of the segments that are not flown in lockstep (:class:`Stagger`).
     ``dark`` (K, N) bool or None: True where drone i is parked at keyframe k (left out of
     the formation, in the parking area or on the ground); its LEDs stay off whatever light
-    effects the formation layers on (None: every drone takes part everywhere).
+    effects the formation layers on (None: every drone takes part everywhere). ``part``
+    (K, N) int16 or None: which part of a composite formation drone i forms at keyframe k
+    (-1: none), so a part's own light effects reach its drones only.
     """
 
     times: np.ndarray
@@ -68,6 +70,7 @@ class FlightPlan:
     staggers: tuple[Stagger, ...] = ()
     movements: tuple[Movement, ...] = ()  # formations that move during their hold
     dark: np.ndarray | None = None  # (K, N) bool: parked drones, kept dark
+    part: np.ndarray | None = None  # (K, N) int16: part of a composite formation, -1 none
 
     def movement(self, t: float) -> Movement | None:
         """The movement under way at time ``t`` (s), if any (``t0 <= t < t1``)."""

@@ -105,6 +105,7 @@ class Part:
     color: RGB | None = None
     name: str = ""  # "part 1", or the part's ``name:``
     where: Location | None = None
+    lights: tuple[LightEffect, ...] = ()  # layered over the formation's, on this part only
 
 
 @dataclass(frozen=True)

@@ -289,6 +289,19 @@ def with_lights(show: Show, data: dict, pos: Positions, base_dir: Path, timing: 
             effects, images = parse_lights(raw_way, way, fpath, pos, base_dir, timing)
             assets.extend(images)
             f = replace(f, transition_lights=effects)
+        raw_parts = entry.get("parts") if isinstance(entry.get("parts"), list) else []
+        if f.parts and any(isinstance(r, dict) and r.get("lights") for r in raw_parts):
+            hold = (f.at, f.end, f"formation {f.name!r}'s hold")
+            parts = []
+            for j, part in enumerate(f.parts):
+                r = raw_parts[j] if j < len(raw_parts) and isinstance(raw_parts[j], dict) else {}
+                if r.get("lights") is not None:
+                    ppath = ("formations", i, "parts", j, "lights")
+                    effects, images = parse_lights(r["lights"], hold, ppath, pos, base_dir, timing)
+                    assets.extend(images)
+                    part = replace(part, lights=effects)
+                parts.append(part)
+            f = replace(f, parts=tuple(parts))
         prev_end = f.end
         if entry.get("lights_in", "blend") != "blend":
             f = replace(f, lights_in=entry["lights_in"])

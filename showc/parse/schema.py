@@ -84,6 +84,7 @@ class _Part(_Model):
     size: Pos | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
     color: Any = None
+    lights: list[Any] | None = None  # checked by showc.parse.lights
 
 
 class _Parking(_Model):
