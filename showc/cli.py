@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from showc import __version__
-from showc.io.outputs import Inputs, Output, refuse_overwriting_inputs
+from showc.io.outputs import Inputs, Output, refuse_clashing_targets, refuse_overwriting_inputs
 from showc.model import InputError, ShowcError
 
 if TYPE_CHECKING:
@@ -252,6 +252,8 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise ShowcError("nothing to export: give --csv DIR, --npz, --skyc FILE, --extract DIR")
     if args.extract and not is_mcap(args.file):
         raise ShowcError("--extract takes a compiled SHOW.mcap")
+    files, folders = {"--npz": args.npz, "--skyc": args.skyc}, {"--csv": args.csv}
+    refuse_clashing_targets(files, {**folders, "--extract": args.extract})  # before writing
     outputs = [Output(p) for p in (args.npz, args.skyc) if p]
     outputs += [Output(args.csv, csv_folder=True)] if args.csv else []
     if is_mcap(args.file):  # the frames as recorded; exporting them needs no verdict

@@ -936,3 +936,24 @@ def test_compiled_show_round_trips_through_mcap(tmp_path, hello_compiled):
     assert rec.limits == c.limits and rec.plan.labels == c.plan.labels
     write_mcap(tmp_path / "again.mcap", c)
     assert (tmp_path / "again.mcap").read_bytes() == out.read_bytes()
+
+
+def test_clashing_export_targets_are_refused_before_anything_is_written(tmp_path):
+    """`--extract D --npz D` extracted the attachments, then failed on --npz and left them
+    behind; `--csv D --npz D` likewise. Both are refused before any output exists."""
+    from showc.io.outputs import refuse_clashing_targets
+    from showc.model import InputError
+
+    d = tmp_path / "out"
+    for files, folders in (
+        ({"--npz": str(d)}, {"--extract": str(d)}),
+        ({"--npz": str(d)}, {"--csv": str(d)}),
+        ({"--npz": str(d), "--skyc": str(tmp_path / "out/../out")}, {}),
+    ):
+        with pytest.raises(InputError, match="name the same path"):
+            refuse_clashing_targets(files, folders)
+    d.mkdir()
+    with pytest.raises(InputError, match="--skyc writes a file, and this is a folder"):
+        refuse_clashing_targets({"--skyc": str(d)}, {})
+    assert list(d.iterdir()) == []
+    refuse_clashing_targets({"--npz": str(tmp_path / "a.npz")}, {"--csv": str(d)})

@@ -66,3 +66,20 @@ def refuse_overwriting_inputs(outputs: Sequence[Output], inputs: Inputs) -> None
                     f"refusing to overwrite {src.name}, {what}, with this output; "
                     "give another path",
                 )
+
+
+def refuse_clashing_targets(files: dict[str, str | None], folders: dict[str, str | None]) -> None:
+    """``InputError`` before anything is written when two outputs name the same path, or a
+    file output (``{"--npz": path}``) names an existing folder; ``folders`` are the
+    options that write into a folder (``--csv``, ``--extract``). A command that checked
+    each target only as it wrote it left the first outputs behind when a later one failed."""
+    named = [(opt, p, False) for opt, p in files.items() if p] + [
+        (opt, p, True) for opt, p in folders.items() if p
+    ]
+    for i, (opt, p, _) in enumerate(named):
+        for other, q, _ in named[:i]:
+            if Path(p).resolve() == Path(q).resolve():
+                raise InputError(p, f"{other} and {opt} name the same path; give each its own")
+    for opt, p, is_folder in named:
+        if not is_folder and Path(p).is_dir():
+            raise InputError(p, f"{opt} writes a file, and this is a folder")
