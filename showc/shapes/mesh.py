@@ -264,12 +264,37 @@ def volume_points(m, n: int, where: Any = None, name: str = "mesh") -> np.ndarra
         return d
 
     try:
-        return lattice_fit(lambda a: fcc_lattice(lo, hi, a), inside, n, a0, boundary_distance=rim)
+        pts = lattice_fit(lambda a: fcc_lattice(lo, hi, a), inside, n, a0, boundary_distance=rim)
     except ValueError:
         raise InputError(
             where,
             f"{name}: the mesh is too thin to hold {n} drones on a lattice; use fill: surface",
         ) from None
+    return _volume_at_least_fps(pts, lo, hi, a0, inside)
+
+
+FPS_VOLUME_MAX = 5_000
+"""Up to this many drones the lattice is compared with farthest-point sampling of the
+interior (a thin box of 50 drones: the lattice reached 0.72x FPS); above it the lattice's
+finite-size loss is gone (1.3x FPS at 1,000 on a box, torus and the rocket)."""
+
+
+def _volume_at_least_fps(pts: np.ndarray, lo, hi, a0: float, inside) -> np.ndarray:
+    """``pts`` (n, 3), or greedy farthest-point sampling of a fine interior lattice (about
+    27 candidates per drone) when that spaces the n drones wider."""
+    from showc.shapes.fps import farthest_point_indices
+    from showc.shapes.quality import min_spacing
+
+    n = len(pts)
+    if n < 3 or n > FPS_VOLUME_MAX:
+        return pts
+    cand = fcc_lattice(lo, hi, a0 / 3.0)
+    cand = cand[inside(cand)]
+    if len(cand) < 4 * n:
+        return pts
+    start = int(np.argmax(np.linalg.norm(cand - cand.mean(axis=0), axis=1)))
+    fps = cand[farthest_point_indices(cand, n, start)]
+    return fps if min_spacing(fps) > min_spacing(pts) else pts
 
 
 class RayParity:
