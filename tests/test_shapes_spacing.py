@@ -187,3 +187,20 @@ def test_fast_fps_is_exact_greedy():
     for dim in (2, 3):
         c = rng.random((9000, dim))
         assert np.array_equal(farthest_point_indices(c, 300), brute_fps(c, 300))
+
+
+def test_a_long_stroke_is_buffered_in_pieces_to_the_same_region():
+    """A 20,000-vertex scribble stroked wide took over 30 CPU s in fill mode as one shapely
+    buffer (benchmarks/shapes_corpus.py's pathological row); buffered in 64-segment pieces
+    it takes ~1 s. The pieces' union is the same painted region as the single buffer."""
+    import shapely
+
+    from showc.shapes.drawing import STROKE_CHUNK, Item, _stroke_region
+
+    rng = np.random.default_rng(3)
+    walk = np.cumsum(rng.normal(0, 4, (STROKE_CHUNK * 40, 2)), axis=0)
+    it = Item(((walk, False),), None, (0, 0, 0, 255), stroke_width=8.0)
+    pieces = _stroke_region(it)
+    whole = shapely.LineString(walk).buffer(4.0, quad_segs=4)
+    assert abs(pieces.area - whole.area) <= 1e-4 * whole.area
+    assert shapely.symmetric_difference(pieces, whole).area <= 1e-4 * whole.area

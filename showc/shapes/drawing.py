@@ -215,8 +215,23 @@ def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
         line = shapely.LineString(q)
         if tolerance > 0:
             line = shapely.simplify(line, tolerance)
-        parts.append(line.buffer(max(it.stroke_width, 1e-9) / 2.0, quad_segs=4))
+        half = max(it.stroke_width, 1e-9) / 2.0
+        c = shapely.get_coordinates(line)
+        if len(c) > STROKE_CHUNK * 16:  # buffering one long self-crossing line is superlinear
+            ends = list(range(0, len(c) - 1, STROKE_CHUNK)) + [len(c) - 1]
+            pieces = [
+                shapely.LineString(c[a : b + 1]) for a, b in zip(ends, ends[1:], strict=False)
+            ]
+            parts.extend(shapely.buffer(pieces, half, quad_segs=4))  # round caps = round joins
+        else:
+            parts.append(line.buffer(half, quad_segs=4))
     return shapely.union_all(parts) if parts else shapely.Polygon()
+
+
+STROKE_CHUNK = 64
+"""Segments per piece when a long stroke is buffered piecewise: a 20,000-vertex scribble
+stroked wide took over 30 CPU s in fill mode as one buffer, 0.5 s in pieces (same area to
+1e-5); strokes of at most 16 pieces are buffered whole, as before."""
 
 
 SIMPLIFY_ABOVE = 20_000  # vertices; smaller drawings are filled exactly
