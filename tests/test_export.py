@@ -957,3 +957,7 @@ def test_clashing_export_targets_are_refused_before_anything_is_written(tmp_path
         refuse_clashing_targets({"--skyc": str(d)}, {})
     assert list(d.iterdir()) == []
     refuse_clashing_targets({"--npz": str(tmp_path / "a.npz")}, {"--csv": str(d)})
+    f = tmp_path / "show.yaml"  # found by the fuzz campaign: --extract .hidden --csv show.yaml
+    f.write_text("x")
+    with pytest.raises(InputError, match="--csv writes into a folder, and this is a file"):
+        refuse_clashing_targets({}, {"--extract": str(d), "--csv": str(f)})

@@ -71,7 +71,8 @@ def refuse_overwriting_inputs(outputs: Sequence[Output], inputs: Inputs) -> None
 def refuse_clashing_targets(files: dict[str, str | None], folders: dict[str, str | None]) -> None:
     """``InputError`` before anything is written when two outputs name the same path, or a
     file output (``{"--npz": path}``) names an existing folder; ``folders`` are the
-    options that write into a folder (``--csv``, ``--extract``). A command that checked
+    options that write into a folder (``--csv``, ``--extract``), which must not name an
+    existing file. A command that checked
     each target only as it wrote it left the first outputs behind when a later one failed."""
     named = [(opt, p, False) for opt, p in files.items() if p] + [
         (opt, p, True) for opt, p in folders.items() if p
@@ -83,3 +84,5 @@ def refuse_clashing_targets(files: dict[str, str | None], folders: dict[str, str
     for opt, p, is_folder in named:
         if not is_folder and Path(p).is_dir():
             raise InputError(p, f"{opt} writes a file, and this is a folder")
+        if is_folder and Path(p).exists() and not Path(p).is_dir():
+            raise InputError(p, f"{opt} writes into a folder, and this is a file")
