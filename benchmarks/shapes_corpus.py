@@ -24,7 +24,8 @@ nearest-neighbour distance as (min, 5th percentile, median), coverage = farthest
 the geometry from any target in mean NN spacings (median, 95th percentile), and CPU
 seconds per shape (median, max). A second table times pathological drawings generated
 here (self-intersecting stars, dense hatching, thousands of tiny paths), each in its own
-worker: seconds and peak MB.
+worker: CPU and wall seconds of sample_formation and the worker's peak resident MB (the
+FPS reference is computed in a forked child, so neither figure includes it).
 """
 
 from __future__ import annotations
@@ -228,20 +229,36 @@ def candidates(items, mode: str, n: int) -> np.ndarray:
     return np.vstack([inside, _along(rings, max(1, count // 4))])
 
 
+def _reference(path: str, mode: str) -> np.ndarray:
+    from showc.shapes import svg
+
+    items, _ = svg.load_drawing(Path(path))
+    return candidates(items, mode, 1000)
+
+
+def reference_candidates(path: Path, mode: str) -> np.ndarray:
+    """:func:`candidates` of the drawing, computed in a forked child process, so that the
+    reference's own cost (the exact painted region of 400 x 400 hatching: 15 CPU s,
+    620 MB) is not counted in the worker's peak memory or CPU time."""
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        return pool.apply(_reference, (str(path), mode))
+
+
 def run_task(path: Path, mode: str, n: int, margin: float, cache: dict) -> dict:
     """One shape through sample_formation, measured against FPS (a JSON-able row)."""
     from scipy.spatial import cKDTree
 
     from showc.model import InputError
-    from showc.shapes import KINDS, evenness, place, sample_formation, svg
+    from showc.shapes import KINDS, evenness, place, sample_formation
     from showc.show import Formation, Limits, ShapeSpec
 
     row: dict = {"file": str(path), "mode": mode, "n": n}
     key = (str(path), mode)
     try:
         if key not in cache:
-            items, _ = svg.load_drawing(path)
-            cache[key] = candidates(items, mode, 1000)
+            cache[key] = reference_candidates(path, mode)
         cand = cache[key]
         lo, hi = cand.min(axis=0), cand.max(axis=0)
         d_fps, _ = fps_spacing(cand, n)

@@ -53,6 +53,11 @@ def outline_lines(items: list[Item]) -> list[Polyline]:
 MERGE_MAX_VERTICES = 200_000
 MAX_FILL_VERTICES = 200_000
 MERGE_MAX_PAIRS = 20_000
+MERGE_MAX_CROSSINGS = 5_000
+"""Edge crossings above which the outline is not noded: each crossing splits the curves
+into more pieces, and the sampler's work grows with the pieces (a 20,000-vertex scribble
+with ~29,000 crossings noded into 58,000 pieces took 21 CPU s), while it needs no
+topology (points too close on crossing or doubled curves are dropped by the packing)."""
 
 
 def _dedupe(lines: list[Polyline]) -> list[Polyline]:
@@ -85,6 +90,8 @@ def _merge(lines: list[Polyline]) -> list[Polyline]:
         return lines
     pairs = shapely.STRtree(geoms).query(geoms, predicate="intersects")
     if pairs.shape[1] > MERGE_MAX_PAIRS:
+        return lines
+    if _crossings_over(shapely.MultiLineString(geoms), MERGE_MAX_CROSSINGS):
         return lines
     try:
         merged = shapely.line_merge(shapely.union_all(geoms))
@@ -228,6 +235,59 @@ def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
     return shapely.union_all(parts) if parts else shapely.Polygon()
 
 
+STROKE_MAX_CROSSINGS = 5_000
+"""Crossings of the strokes' centre lines above which fill mode paints the strokes on a
+grid (showc.shapes.raster) instead of uniting their buffers, whose cost and vertices grow
+with the crossings (400 x 400 hatching: 160,000 crossings, 620,000 vertices, refused
+after 7 CPU s)."""
+
+
+def _strokes_cross_often(stroked: list[Item]) -> bool:
+    """True when the stroked items' centre lines cross over ``STROKE_MAX_CROSSINGS``
+    times (counted in bounded chunks) or hold over ``MAX_FILL_VERTICES`` vertices."""
+    rings = [
+        np.vstack([p, p[:1]]) if closed else np.asarray(p, dtype=float)
+        for it in stroked
+        for p, closed in it.subpaths
+        if len(p) >= 2
+    ]
+    if not rings:
+        return False
+    if sum(len(r) for r in rings) > MAX_FILL_VERTICES:
+        return True
+    return _crossings_over(shapely.MultiLineString(rings), STROKE_MAX_CROSSINGS)
+
+
+def _sample_raster_strokes(
+    items: list[Item], stroked: list[int], n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fill mode on strokes that cross too often: their painted area rasterised at the
+    resolution ``n`` drones can show, each point coloured by the nearest stroke (the
+    topmost on ties)."""
+    from showc.shapes import raster
+
+    strokes = [
+        (np.asarray(p, dtype=float), closed, items[k].stroke_width)
+        for k in stroked
+        for p, closed in items[k].subpaths
+        if len(p) >= 2
+    ]
+    region = raster.stroke_region(strokes, n)
+    try:
+        pts = spread.best_in_region(region, n)
+    except ValueError:
+        raise DrawingError("the filled regions have no area") from None
+    lines = [
+        Polyline(np.asarray(p, dtype=float), closed, k)
+        for k in stroked
+        for p, closed in items[k].subpaths
+        if len(p) >= 2
+    ]
+    owner = nearest_owner(pts, lines)
+    colors = np.array([items[k].stroke or WHITE for k in range(len(items))], dtype=np.uint8)
+    return pts, colors[owner]
+
+
 STROKE_CHUNK = 64
 """Segments per piece when a long stroke is buffered piecewise: a 20,000-vertex scribble
 stroked wide took over 30 CPU s in fill mode as one buffer, 0.5 s in pieces (same area to
@@ -263,6 +323,8 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     regions = [item_region(it, tol) for it, _ in painted]
     if not any(not r.is_empty for r in regions):
         painted = [(it, it.stroke) for it in items if it.stroke is not None]
+        if _strokes_cross_often([it for it, _ in painted]):
+            return _sample_raster_strokes(items, [k for k, it in enumerate(items) if it.stroke], n)
         regions = [_stroke_region(it, tol) for it, _ in painted]
     pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]
     if not pairs:

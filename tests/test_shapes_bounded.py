@@ -1,0 +1,238 @@
+"""Bounded cost on pathological drawings (issue 14): the work entering the expensive steps
+is bounded by a function of N and the file's size, never of the crossings; proved by
+counting what enters those steps (no timing), by a memory- and CPU-capped subprocess on
+the full-size benchmark drawings, and by correctness (exact N, spacing >= 0.9 x
+farthest-point sampling of the exact geometry, evenness >= 0.8) at small N.
+
+The references are independent of the samplers: the exact painted area is shapely's
+union of the stroke buffers, FPS is the brute-force O(n M) loop of
+:mod:`showc.shapes.curves` on a fine grid of that area or a fine resampling of the curves.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+
+from showc.shapes import drawing, pack, raster, spread
+from showc.shapes.curves import farthest_point_indices as brute_fps
+from showc.shapes.drawing import Item
+from showc.shapes.polyline import curve_length, resample
+
+BLACK = (0, 0, 0, 255)
+
+
+def nn(p: np.ndarray) -> np.ndarray:
+    d, _ = cKDTree(p).query(p, k=2)
+    return d[:, 1]
+
+
+def hatching(k: int, width: float = 1.0) -> list[Item]:
+    """``k`` vertical strokes crossed by ``k`` slanted ones over 1000 x 1000 (one item,
+    as in benchmarks/shapes_corpus.py): about k**2 crossings."""
+    subs = [(np.array([[x, 0.0], [x, 1000.0]]), False) for x in np.linspace(0, 1000, k)]
+    subs += [(np.array([[0.0, y], [1000.0, y + 300]]), False) for y in np.linspace(-300, 1000, k)]
+    return [Item(tuple(subs), None, BLACK, width)]
+
+
+def scribble(m: int, seed: int = 0, width: float = 8.0) -> list[Item]:
+    """One ``m``-vertex random walk over 50..950 (self-crossing), stroked ``width``."""
+    walk = np.cumsum(np.random.default_rng(seed).normal(0, 4, (m, 2)), axis=0)
+    walk = 50 + 900 * (walk - walk.min(0)) / np.ptp(walk, axis=0)
+    return [Item(((walk, False),), None, BLACK, width)]
+
+
+def exact_stroke_area(items: list[Item]) -> shapely.Geometry:
+    return shapely.union_all(
+        [
+            shapely.LineString(p).buffer(it.stroke_width / 2.0, quad_segs=4)
+            for it in items
+            for p, _ in it.subpaths
+        ]
+    )
+
+
+def region_fps(region: shapely.Geometry, n: int) -> float:
+    h = math.sqrt(region.area / (40 * n + 200))
+    x0, y0, x1, y1 = region.bounds
+    g = np.stack(np.meshgrid(np.arange(x0, x1, h), np.arange(y0, y1, h)), -1).reshape(-1, 2)
+    g = g[shapely.contains_xy(region, g[:, 0], g[:, 1])]
+    return float(nn(g[brute_fps(g, n)]).min())
+
+
+def outline_fps(items: list[Item], n: int) -> float:
+    lines = drawing.outline_lines(items)
+    total = sum(curve_length(ln) for ln in lines)
+    dense = np.vstack([resample(ln.points, ln.closed, total / (40 * n + 200)) for ln in lines])
+    return float(nn(dense[brute_fps(dense, n)]).min())
+
+
+# ------------------------------------------------------------------ fill: rasterised strokes
+@pytest.fixture
+def spy_region(monkeypatch):
+    """Record the region handed to best_in_region; fail if the buffer union runs."""
+    seen = {}
+    real = spread.best_in_region
+
+    def spy(region, n):
+        seen["vertices"] = int(shapely.get_num_coordinates(region))
+        seen["region"] = region
+        return real(region, n)
+
+    def no_union(*_a, **_k):
+        raise AssertionError("the stroke buffers were united")
+
+    monkeypatch.setattr(spread, "best_in_region", spy)
+    monkeypatch.setattr(drawing, "_stroke_region", no_union)
+    return seen
+
+
+@pytest.mark.parametrize("k, n", [(120, 40), (120, 150)])
+def test_hatching_fill_is_a_formation_spaced_like_fps_of_the_exact_area(spy_region, k, n):
+    # before: the union of the buffers (620,000 vertices at 400 x 400) was refused
+    items = hatching(k)
+    pts, colors = drawing.sample_fill(items, n)
+    assert pts.shape == (n, 2) and colors.shape == (n, 4) and (colors == BLACK).all()
+    exact = exact_stroke_area(items)
+    assert nn(pts).min() >= 0.9 * region_fps(exact, n)
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
+    # every drone on (or within a grid cell of) the paint
+    grid_cell = raster.grid_for(
+        raster.segments_of([(p, c) for p, c in items[0].subpaths]), np.full(2 * k, 0.5), n
+    ).h
+    reach = (raster.CLOSE * raster.RESOLUTION + 2) * grid_cell  # gaps closed, cells
+    assert shapely.dwithin(exact, shapely.points(pts), reach).all()
+    # the region entering the sampler is bounded by the grid's cells, not the crossings
+    assert spy_region["vertices"] <= 4 * (raster.CELL_BUDGET * n + raster.CELL_FLOOR)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    w=st.floats(1e-3, 1e4),
+    aspect=st.floats(1e-3, 1e3),
+    width=st.floats(1e-4, 1e3),
+    count=st.integers(1, 50),
+    n=st.integers(1, 5000),
+)
+def test_the_grid_never_exceeds_its_cell_budget(w, aspect, width, count, n):
+    rng = np.random.default_rng(count)
+    seg = rng.random((count, 2, 2)) * np.array([w, w * aspect])
+    grid = raster.grid_for(seg, np.full(count, width / 2.0), n)
+    assert grid.cells <= raster.CELL_BUDGET * n + raster.CELL_FLOOR
+    # and the painted cells cover every stroke's centre line
+    paint = raster.paint_strokes(seg, np.full(count, width / 2.0), grid)
+    mid = seg.mean(axis=1)
+    col = ((mid[:, 0] - grid.origin[0]) / grid.h).astype(int)
+    row = ((mid[:, 1] - grid.origin[1]) / grid.h).astype(int)
+    assert paint[row, col].all()
+
+
+def test_the_raster_area_matches_the_exact_area_of_wide_strokes():
+    items = scribble(600, seed=2, width=30.0)
+    exact = exact_stroke_area(items)
+    p, closed = items[0].subpaths[0]
+    seg = raster.segments_of([(p, closed)])
+    half = np.full(len(seg), 15.0)
+    grid = raster.grid_for(seg, half, 300)
+    paint = raster.paint_strokes(seg, half, grid)
+    painted = raster.cells_region(paint, grid)
+    # the painted cells are the exact area to within a cell (Hausdorff distance)
+    assert painted.within(exact.buffer(1.5 * grid.h))
+    assert exact.within(painted.buffer(1.5 * grid.h))
+    assert abs(painted.area - exact.area) <= 0.1 * exact.area
+    # closing only adds gaps narrower than the spacing, never strays further
+    radius = raster.CLOSE * raster.RESOLUTION
+    closed_region = raster.cells_region(raster.close_gaps(paint, radius), grid)
+    assert shapely.difference(exact, closed_region).area <= 0.02 * exact.area
+    assert closed_region.within(exact.buffer((radius + 2) * grid.h))
+
+
+def test_scribble_fill_spacing_vs_fps(spy_region):
+    items = scribble(6000)
+    pts, _ = drawing.sample_fill(items, 80)
+    assert pts.shape == (80, 2)
+    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), 80)
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
+
+
+def test_few_crossings_keep_the_exact_stroke_area(monkeypatch):
+    # ordinary drawings are untouched: a star of 7 strokes is filled from its exact buffer
+    def no_raster(*_a, **_k):
+        raise AssertionError("rasterised")
+
+    monkeypatch.setattr(raster, "stroke_region", no_raster)
+    items = [Item(((np.array([[0, 0], [100, 30], [20, 90], [50, -20]]), True),), None, BLACK, 4)]
+    pts, _ = drawing.sample_fill(items, 30)
+    assert pts.shape == (30, 2)
+
+
+# ------------------------------------------------------------------ outline: no noding
+def test_scribble_outline_is_not_noded_and_keeps_the_spacing(monkeypatch):
+    # before: ~29,000 crossings noded into 58,000 pieces, 21 CPU s in the packing
+    seen = {}
+    real = pack.best_on_curves
+
+    def spy(lines, n):
+        seen["pieces"] = len(lines)
+        seen["vertices"] = sum(len(ln.points) for ln in lines)
+        return real(lines, n)
+
+    monkeypatch.setattr(pack, "best_on_curves", spy)
+    items = scribble(6000)
+    pts, _ = drawing.sample_outline(items, 100)
+    assert seen == {"pieces": 1, "vertices": 6000}
+    assert pts.shape == (100, 2)
+    assert nn(pts).min() >= 0.9 * outline_fps(items, 100)
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
+
+
+@settings(max_examples=10, deadline=None)
+@given(k=st.integers(2, 200), seed=st.integers(0, 2**16))
+def test_pieces_after_noding_are_bounded_by_the_crossing_cap(k, seed):
+    rng = np.random.default_rng(seed)
+    items = [Item(((rng.uniform(0, 100, (2, 2)), False),), None, BLACK, 1.0) for _ in range(k)]
+    lines = drawing.outline_lines(items)
+    merged = drawing._merge(lines)
+    segments = sum(len(ln.points) - 1 for ln in lines)
+    assert len(merged) <= segments + 2 * drawing.MERGE_MAX_CROSSINGS
+
+
+# ------------------------------------------------------------------ capped subprocess
+CAPPED = textwrap.dedent(
+    """
+    import resource, sys
+    import numpy as np
+    sys.path.insert(0, {tests!r})
+    from test_shapes_bounded import hatching, scribble
+    from showc.shapes import drawing
+    cap = 1200 * 2**20
+    resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+    resource.setrlimit(resource.RLIMIT_CPU, (60, 60))
+    for items, mode in [(hatching(400), "fill"), (scribble(20000), "outline"),
+                        (scribble(20000), "fill")]:
+        fn = drawing.sample_fill if mode == "fill" else drawing.sample_outline
+        pts, _ = fn(items, 300)
+        assert pts.shape == (300, 2), pts.shape
+    print("ok")
+    """
+)
+
+
+def test_full_size_pathological_drawings_fit_in_a_memory_and_cpu_cap(tmp_path):
+    # the benchmark's rows at N = 300 in one process capped at 1.2 GB of address space
+    # and 60 CPU s (generous: ~3 CPU s and ~200 MB resident today; before, the hatching
+    # fill ran past 30 CPU s and the scribble outline took 21 CPU s)
+    from pathlib import Path
+
+    code = CAPPED.format(tests=str(Path(__file__).parent))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
