@@ -236,3 +236,49 @@ def test_full_size_pathological_drawings_fit_in_a_memory_and_cpu_cap(tmp_path):
     code = CAPPED.format(tests=str(Path(__file__).parent))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
+
+
+# ------------------------------------------------------------------ fill rule on a grid
+def star_ring(k: int, step: int, r: float = 500.0) -> np.ndarray:
+    a = 2 * np.pi * (np.arange(k) * step % k) / k
+    return np.column_stack([r * np.cos(a), r * np.sin(a)])
+
+
+def brute_winding(points: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """Winding numbers by summing signed angles (independent of the crossing rule)."""
+    a = ring[None, :, :] - points[:, None, :]
+    b = np.roll(ring, -1, axis=0)[None, :, :] - points[:, None, :]
+    ang = np.arctan2(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], (a * b).sum(-1))
+    return np.rint(ang.sum(axis=1) / (2 * np.pi)).astype(int)
+
+
+def test_winding_on_the_grid_matches_brute_force():
+    ring = star_ring(37, 13, 100.0)
+    grid = raster.grid_for(np.array([[[-100.0, -100.0], [100.0, 100.0]]]), np.zeros(1), 50, 4e4)
+    w = raster.winding_cells([ring], grid)
+    rows, cols = np.mgrid[0 : grid.shape[0], 0 : grid.shape[1]]
+    centres = np.column_stack(
+        [
+            grid.origin[0] + (cols.ravel() + 0.5) * grid.h,
+            grid.origin[1] + (rows.ravel() + 0.5) * grid.h,
+        ]
+    )
+    truth = brute_winding(centres, ring)
+    assert np.array_equal(np.abs(w.ravel()), np.abs(truth))
+
+
+@pytest.mark.parametrize("rule", ["evenodd", "nonzero"])
+def test_a_shape_crossing_itself_700000_times_is_filled_like_fps(rule, monkeypatch):
+    # {1201/600}: ~700,000 crossings, too many to split into faces; filled on a grid
+    ring = star_ring(1201, 600)
+    item = Item(((ring, True),), BLACK, None, 1.0, rule)
+    pts, _ = drawing.sample_fill([item], 60)
+    assert pts.shape == (60, 2)
+    # FPS of grid points inside the exact area (brute-force winding numbers)
+    h = 1000.0 / 90
+    g = np.stack(np.meshgrid(np.arange(-500, 500, h), np.arange(-500, 500, h)), -1).reshape(-1, 2)
+    w = np.concatenate([brute_winding(c, ring) for c in np.array_split(g, 10)])
+    g = g[(w % 2 != 0) if rule == "evenodd" else (w != 0)]
+    fps = float(nn(g[brute_fps(g, 60)]).min())
+    assert nn(pts).min() >= 0.9 * fps
+    assert nn(pts).min() / nn(pts).mean() >= 0.8

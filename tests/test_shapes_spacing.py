@@ -173,13 +173,12 @@ def test_dense_hatching_outline_spacing_vs_fps():
     check_outline(items, 200)
 
 
-def test_filled_shape_crossing_itself_too_often_is_refused_in_bounded_time():
-    k = 1201  # a star polygon {1201/600}: ~700,000 crossings
-    items = [filled([star(k, 600, 500.0)], "evenodd")]
-    t = time.process_time()
-    with pytest.raises(drawing.DrawingError, match="crosses itself"):
-        drawing.sample_fill(items, 100)
-    assert time.process_time() - t < 20.0
+def test_filled_shape_crossing_itself_too_often_is_filled_under_its_rule():
+    # a star polygon {1201/600}: ~700,000 crossings, once refused ("crosses itself over
+    # 20000 times"); now rasterised under the fill rule (tests/test_shapes_bounded.py)
+    items = [filled([star(1201, 600, 500.0)], "evenodd")]
+    pts, _ = drawing.sample_fill(items, 100)
+    assert pts.shape == (100, 2)
 
 
 def test_fast_fps_is_exact_greedy():

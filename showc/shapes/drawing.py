@@ -36,6 +36,11 @@ class DrawingError(ValueError):
     """The drawing has nothing to sample in the asked mode (message is user-facing)."""
 
 
+class TooComplex(DrawingError):
+    """A filled shape crosses itself too often to split into faces (sample_fill then
+    rasterises it under its fill rule, showc.shapes.raster.fill_region)."""
+
+
 def outline_lines(items: list[Item]) -> list[Polyline]:
     """Every visible outline as polylines; ``owner`` = item index (draw order)."""
     out = []
@@ -197,7 +202,7 @@ def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
         _crossings_over(lines, MAX_CROSSINGS)
         or _crossings_over(lines, MAX_WINDING_WORK // max(vertices, 1))
     ):
-        raise DrawingError(
+        raise TooComplex(
             f"a filled shape crosses itself over {MAX_CROSSINGS} times (or too often for its "
             f"{vertices} vertices); simplify it or use mode: outline"
         )
@@ -210,6 +215,18 @@ def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
     keep = (w % 2 != 0) if it.fill_rule == "evenodd" else (w != 0)
     chosen = [p for p, k in zip(polys, keep, strict=True) if k]
     return shapely.union_all(chosen) if chosen else shapely.Polygon()
+
+
+def _fill_region(it: Item, tolerance: float, n: int) -> shapely.Geometry:
+    """:func:`item_region`, or for a shape crossing itself too often to split into faces
+    its area under the fill rule on a grid tied to ``n`` drones' spacing."""
+    try:
+        return item_region(it, tolerance)
+    except TooComplex:
+        from showc.shapes import raster
+
+        rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
+        return raster.fill_region(rings, it.fill_rule, n)
 
 
 def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
@@ -320,7 +337,7 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     """
     tol = detail_tolerance(items, n)
     painted = [(it, it.fill) for it in items if it.fill is not None]
-    regions = [item_region(it, tol) for it, _ in painted]
+    regions = [_fill_region(it, tol, n) for it, _ in painted]
     if not any(not r.is_empty for r in regions):
         painted = [(it, it.stroke) for it in items if it.stroke is not None]
         if _strokes_cross_often([it for it, _ in painted]):

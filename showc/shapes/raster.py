@@ -52,18 +52,21 @@ def segments_of(strokes: list[tuple[np.ndarray, bool]]) -> np.ndarray:
     return np.vstack(out) if out else np.zeros((0, 2, 2))
 
 
-def grid_for(seg: np.ndarray, half: np.ndarray, n: int) -> Grid:
+def grid_for(seg: np.ndarray, half: np.ndarray, n: int, area: float | None = None) -> Grid:
     """The grid for segments (S, 2, 2) of half-widths (S,) and ``n`` drones: cell size
     ``spacing / RESOLUTION`` where the spacing is that of ``n`` points on a hexagonal
     lattice over the smaller of the bounding box and the strokes' summed area (length x
-    width), coarsened to at most ``CELL_BUDGET * n + CELL_FLOOR`` cells."""
+    width; or ``area`` when given), coarsened to at most ``CELL_BUDGET * n + CELL_FLOOR``
+    cells."""
     pts = seg.reshape(-1, 2)
     pad = float(half.max()) if len(half) else 0.0
     lo = pts.min(axis=0) - pad
     hi = pts.max(axis=0) + pad
     w, h = np.maximum(hi - lo, 1e-12)
     length = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
-    area = min(float(w * h), float(np.sum(length * 2.0 * half + np.pi * half**2)))
+    if area is None:
+        area = float(np.sum(length * 2.0 * half + np.pi * half**2))
+    area = min(float(w * h), area)
     area = max(area, float(w * h) * 1e-9)
     spacing = float(np.sqrt(2.0 * area / (np.sqrt(3.0) * max(n, 1))))
     cell = spacing / RESOLUTION
@@ -182,4 +185,57 @@ def stroke_region(strokes: list[tuple[np.ndarray, bool, float]], n: int) -> shap
     half = np.concatenate(halves)
     grid = grid_for(seg, half, n)
     paint = close_gaps(paint_strokes(seg, half, grid), CLOSE * RESOLUTION)
+    return cells_region(paint, grid)
+
+
+def _ring_edges(rings: list[np.ndarray]) -> np.ndarray:
+    return np.vstack([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings])
+
+
+def winding_cells(rings: list[np.ndarray], grid: Grid) -> np.ndarray:
+    """Winding number (rows, cols) int of every cell centre around the closed ``rings``
+    [(M, 2)]: each edge adds its direction (+1 up, -1 down) to the cells right of where it
+    crosses a row of centres, then a running sum along each row. Cost: the edges times
+    the rows they span (in chunks of ``SAMPLE_CHUNK``) plus the cells, never the
+    crossings between edges."""
+    edges = _ring_edges(rings)
+    rows, cols = grid.shape
+    ox, oy = grid.origin
+    delta = np.zeros((rows, cols + 1), dtype=np.int64)
+    a, b = edges[:, 0], edges[:, 1]
+    up = b[:, 1] > a[:, 1]
+    ylo = np.minimum(a[:, 1], b[:, 1])
+    yhi = np.maximum(a[:, 1], b[:, 1])
+    # rows whose centre y = oy + (j + 0.5) h satisfies ylo <= y < yhi
+    j0 = np.clip(np.ceil((ylo - oy) / grid.h - 0.5), 0, rows).astype(np.int64)
+    j1 = np.clip(np.ceil((yhi - oy) / grid.h - 0.5), 0, rows).astype(np.int64)
+    span = np.maximum(j1 - j0, 0)
+    start = 0
+    while start < len(edges):
+        csum = np.cumsum(span[start:])
+        stop = start + max(1, int(np.searchsorted(csum, SAMPLE_CHUNK, side="right")))
+        k = span[start:stop]
+        e = np.repeat(np.arange(start, stop), k)
+        j = j0[e] + (np.arange(len(e)) - np.repeat(np.cumsum(k) - k, k))
+        y = oy + (j + 0.5) * grid.h
+        t = (y - a[e, 1]) / (b[e, 1] - a[e, 1])
+        x = a[e, 0] + t * (b[e, 0] - a[e, 0])
+        c = np.clip(np.ceil((x - ox) / grid.h - 0.5), 0, cols).astype(np.int64)
+        np.add.at(delta, (j, c), np.where(up[e], 1, -1))
+        start = stop
+    return np.cumsum(delta, axis=1)[:, :cols]
+
+
+def fill_region(rings: list[np.ndarray], rule: str, n: int) -> shapely.Geometry:
+    """The area ``rings`` [(M, 2)] enclose under ``rule`` (``nonzero`` or ``evenodd``)
+    on a grid tied to ``n`` drones' spacing (:func:`grid_for` over the rings' box): for a
+    shape crossing itself too often to split into faces; cost grows with its edges times
+    the grid's rows and the cells, not its crossings."""
+    edges = _ring_edges(rings)
+    pts = edges.reshape(-1, 2)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    box = np.array([[lo, hi]])
+    grid = grid_for(box, np.zeros(1), n, area=float(np.prod(hi - lo)))
+    w = winding_cells(rings, grid)
+    paint = (w % 2 != 0) if rule == "evenodd" else (w != 0)
     return cells_region(paint, grid)
