@@ -100,6 +100,11 @@ def pathological(folder: Path) -> list[Path]:
     )
     # the same star filled under both rules
     write("star-73-evenodd.svg", _svg(f'<path d="M{pts}Z" fill="#0f0" fill-rule="evenodd"/>'))
+    # a {211/105} star polygon filled: ~22,000 crossings, too many to split into faces
+    # (refused before the fill-rule grid, shapes/raster.py)
+    k = np.arange(211) * 105 * 2 * np.pi / 211
+    pts = " ".join(f"{500 + 450 * np.cos(a):.2f},{500 + 450 * np.sin(a):.2f}" for a in k)
+    write("star-211-evenodd.svg", _svg(f'<path d="M{pts}Z" fill="#0f0" fill-rule="evenodd"/>'))
     # dense hatching: 400 parallel strokes crossed by 400 others (160,000 crossings)
     lines = [f"M{x:.1f},0V1000" for x in np.linspace(0, 1000, 400)]
     lines += [f"M0,{y:.1f}L1000,{y + 300:.1f}" for y in np.linspace(-300, 1000, 400)]
