@@ -164,6 +164,19 @@ def test_scribble_fill_spacing_vs_fps(spy_region):
     assert nn(pts).min() / nn(pts).mean() >= 0.8
 
 
+def test_parallel_hatching_fill_is_rasterised_and_spaced_like_fps(spy_region):
+    # 600 strokes 0.3 wide, 0.5 apart, none crossing: 600 strips as buffers (2,000 such
+    # strokes took 12 CPU s at N = 1000); strokes closer than the gap the grid closes
+    items = [
+        Item(((np.array([[0.0, i * 0.5], [200.0, i * 0.5 + 60.0]]), False),), None, BLACK, 0.3)
+        for i in range(600)
+    ]
+    pts, _ = drawing.sample_fill(items, 60)
+    assert pts.shape == (60, 2)
+    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), 60)
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
+
+
 def test_few_crossings_keep_the_exact_stroke_area(monkeypatch):
     # ordinary drawings are untouched: a star of 7 strokes is filled from its exact buffer
     def no_raster(*_a, **_k):

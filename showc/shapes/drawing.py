@@ -259,9 +259,14 @@ with the crossings (400 x 400 hatching: 160,000 crossings, 620,000 vertices, ref
 after 7 CPU s)."""
 
 
-def _strokes_cross_often(stroked: list[Item]) -> bool:
+def _strokes_cross_often(stroked: list[Item], n: int) -> bool:
     """True when the stroked items' centre lines cross over ``STROKE_MAX_CROSSINGS``
-    times (counted in bounded chunks) or hold over ``MAX_FILL_VERTICES`` vertices."""
+    times, or over ``STROKE_MAX_CROSSINGS`` pairs of distinct strokes come closer than the
+    gap the grid would close for ``n`` drones (parallel hatching: 2,000 strokes 0.5 apart,
+    12 CPU s as buffers), both counted in bounded chunks; or they hold over
+    ``MAX_FILL_VERTICES`` vertices."""
+    from showc.shapes import raster
+
     rings = [
         np.vstack([p, p[:1]]) if closed else np.asarray(p, dtype=float)
         for it in stroked
@@ -272,7 +277,27 @@ def _strokes_cross_often(stroked: list[Item]) -> bool:
         return False
     if sum(len(r) for r in rings) > MAX_FILL_VERTICES:
         return True
-    return _crossings_over(shapely.MultiLineString(rings), STROKE_MAX_CROSSINGS)
+    if _crossings_over(shapely.MultiLineString(rings), STROKE_MAX_CROSSINGS):
+        return True
+    widths = [it.stroke_width for it in stroked for p, _ in it.subpaths if len(p) >= 2]
+    seg = raster.segments_of([(r, False) for r in rings])
+    half = np.repeat(np.asarray(widths, dtype=float) / 2.0, [len(r) - 1 for r in rings])
+    gap = raster.CLOSE * raster.spacing_estimate(seg, half, n)
+    return _near_pairs_over(shapely.linestrings(rings), gap, STROKE_MAX_CROSSINGS)
+
+
+def _near_pairs_over(geoms: np.ndarray, gap: float, limit: int) -> bool:
+    """True when over ``limit`` pairs of distinct ``geoms`` lie within ``gap`` (counted
+    in chunks, so that the count stays bounded)."""
+    tree = shapely.STRtree(geoms)
+    found = 0
+    step = max(1, 2_000_000 // max(len(geoms), 1))
+    for s in range(0, len(geoms), step):
+        a, b = tree.query(geoms[s : s + step], predicate="dwithin", distance=gap)
+        found += int(np.count_nonzero(a + s < b))
+        if found > limit:
+            return True
+    return False
 
 
 def _sample_raster_strokes(
@@ -340,7 +365,7 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     regions = [_fill_region(it, tol, n) for it, _ in painted]
     if not any(not r.is_empty for r in regions):
         painted = [(it, it.stroke) for it in items if it.stroke is not None]
-        if _strokes_cross_often([it for it, _ in painted]):
+        if _strokes_cross_often([it for it, _ in painted], n):
             return _sample_raster_strokes(items, [k for k, it in enumerate(items) if it.stroke], n)
         regions = [_stroke_region(it, tol) for it, _ in painted]
     pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]

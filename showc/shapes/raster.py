@@ -52,24 +52,31 @@ def segments_of(strokes: list[tuple[np.ndarray, bool]]) -> np.ndarray:
     return np.vstack(out) if out else np.zeros((0, 2, 2))
 
 
+def spacing_estimate(seg: np.ndarray, half: np.ndarray, n: int, area: float | None = None) -> float:
+    """The spacing of ``n`` points on a hexagonal lattice over the smaller of the
+    segments' (S, 2, 2) bounding box (padded by the half-widths (S,)) and their summed
+    area (length x width; or ``area`` when given): an upper bound of what ``n`` drones
+    can reach on the strokes."""
+    pts = seg.reshape(-1, 2)
+    pad = float(half.max()) if len(half) else 0.0
+    w, h = np.maximum(pts.max(axis=0) - pts.min(axis=0) + 2 * pad, 1e-12)
+    if area is None:
+        length = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+        area = float(np.sum(length * 2.0 * half + np.pi * half**2))
+    area = max(min(float(w * h), area), float(w * h) * 1e-9)
+    return float(np.sqrt(2.0 * area / (np.sqrt(3.0) * max(n, 1))))
+
+
 def grid_for(seg: np.ndarray, half: np.ndarray, n: int, area: float | None = None) -> Grid:
-    """The grid for segments (S, 2, 2) of half-widths (S,) and ``n`` drones: cell size
-    ``spacing / RESOLUTION`` where the spacing is that of ``n`` points on a hexagonal
-    lattice over the smaller of the bounding box and the strokes' summed area (length x
-    width; or ``area`` when given), coarsened to at most ``CELL_BUDGET * n + CELL_FLOOR``
-    cells."""
+    """The grid for segments (S, 2, 2) of half-widths (S,) and ``n`` drones: cells
+    :func:`spacing_estimate` / ``RESOLUTION`` wide, coarsened to at most
+    ``CELL_BUDGET * n + CELL_FLOOR`` cells."""
     pts = seg.reshape(-1, 2)
     pad = float(half.max()) if len(half) else 0.0
     lo = pts.min(axis=0) - pad
     hi = pts.max(axis=0) + pad
     w, h = np.maximum(hi - lo, 1e-12)
-    length = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
-    if area is None:
-        area = float(np.sum(length * 2.0 * half + np.pi * half**2))
-    area = min(float(w * h), area)
-    area = max(area, float(w * h) * 1e-9)
-    spacing = float(np.sqrt(2.0 * area / (np.sqrt(3.0) * max(n, 1))))
-    cell = spacing / RESOLUTION
+    cell = spacing_estimate(seg, half, n, area) / RESOLUTION
     margin = 2 * (int(np.ceil(CLOSE * RESOLUTION)) + 1)
     budget = CELL_BUDGET * max(n, 1) + CELL_FLOOR
 
