@@ -295,3 +295,22 @@ def test_a_shape_crossing_itself_700000_times_is_filled_like_fps(rule, monkeypat
     fps = float(nn(g[brute_fps(g, 60)]).min())
     assert nn(pts).min() >= 0.9 * fps
     assert nn(pts).min() / nn(pts).mean() >= 0.8
+
+
+def test_a_shape_geos_cannot_node_is_filled_on_the_grid(tmp_path):
+    # the fuzz campaign's case svg-denormal-corner-radius-fill: a rotated rect with
+    # ry=1e-320 made shapely raise "TopologyException: Iterated noding failed to converge"
+    # in drawing.item_region (a traceback); now filled on the grid under its fill rule
+    from showc.shapes import svg
+
+    path = tmp_path / "d.svg"
+    path.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 200 100"><g transform="rotate(15)">'
+        '<rect width="60" height="30" rx="5" ry="1e-320" fill="#f00"/></g></svg>'
+    )
+    items, _ = svg.load_drawing(path)
+    pts, colors = drawing.sample_fill(items, 30)
+    assert pts.shape == (30, 2) and (colors == (255, 0, 0, 255)).all()
+    rect = shapely.affinity.rotate(shapely.box(0, -30, 60, 0), -15, origin=(0, 0))  # y up
+    assert shapely.dwithin(rect, shapely.points(pts), 3.0).all()
+    assert nn(pts).min() >= 0.9 * region_fps(rect, 30)

@@ -219,10 +219,11 @@ def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
 
 def _fill_region(it: Item, tolerance: float, n: int) -> shapely.Geometry:
     """:func:`item_region`, or for a shape crossing itself too often to split into faces
-    its area under the fill rule on a grid tied to ``n`` drones' spacing."""
+    (or whose noding GEOS cannot finish: a denormal corner radius) its area under the fill
+    rule on a grid tied to ``n`` drones' spacing."""
     try:
         return item_region(it, tolerance)
-    except TooComplex:
+    except (TooComplex, shapely.errors.GEOSException):
         from showc.shapes import raster
 
         rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
