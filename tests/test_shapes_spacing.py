@@ -203,3 +203,21 @@ def test_a_long_stroke_is_buffered_in_pieces_to_the_same_region():
     whole = shapely.LineString(walk).buffer(4.0, quad_segs=4)
     assert abs(pieces.area - whole.area) <= 1e-4 * whole.area
     assert shapely.symmetric_difference(pieces, whole).area <= 1e-4 * whole.area
+
+
+@pytest.mark.parametrize("mode", ["outline", "fill"])
+def test_text_uses_the_drawing_sampler_and_holds_the_fps_guarantee(mode):
+    # text shapes go through drawing.sample_outline / sample_fill like SVG drawings
+    from showc.shapes.text import text_items
+
+    items = text_items("Hi 8", "DejaVu Sans")
+    n = 120
+    fn = drawing.sample_fill if mode == "fill" else drawing.sample_outline
+    pts, _ = fn(items, n)
+    assert pts.shape == (n, 2)
+    if mode == "outline":
+        fps, _ = outline_fps(items, n, evenness=True)
+    else:
+        fps = fill_fps(drawing.item_region(items[0]), n)
+    assert nn(pts).min() >= 0.9 * fps
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
