@@ -177,6 +177,30 @@ def test_parallel_hatching_fill_is_rasterised_and_spaced_like_fps(spy_region):
     assert nn(pts).min() / nn(pts).mean() >= 0.8
 
 
+@settings(max_examples=5, deadline=None)
+@given(
+    k=st.integers(220, 300),
+    width=st.floats(0.2, 3.0),
+    n=st.integers(20, 120),
+    seed=st.integers(0, 2**16),
+)
+def test_random_crossing_strokes_fill_exact_n_and_spacing_vs_fps(k, width, n, seed):
+    # k strokes across a 100 x 100 box at random angles: thousands of crossings, so the
+    # strokes are painted on the grid; against FPS of the exact union of their buffers
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(0, 100, (k, 2))
+    a = rng.uniform(0, np.pi, k)
+    d = np.column_stack([np.cos(a), np.sin(a)]) * 100
+    items = [
+        Item(((np.stack([c[i] - d[i], c[i] + d[i]]), False),), None, BLACK, width) for i in range(k)
+    ]
+    assert drawing._strokes_cross_often(items, n)
+    pts, _ = drawing.sample_fill(items, n)
+    assert pts.shape == (n, 2)
+    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), n)
+    assert nn(pts).min() / nn(pts).mean() >= 0.8
+
+
 def test_few_crossings_keep_the_exact_stroke_area(monkeypatch):
     # ordinary drawings are untouched: a star of 7 strokes is filled from its exact buffer
     def no_raster(*_a, **_k):
