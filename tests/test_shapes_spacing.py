@@ -173,13 +173,12 @@ def test_dense_hatching_outline_spacing_vs_fps():
     check_outline(items, 200)
 
 
-def test_filled_shape_crossing_itself_too_often_is_refused_in_bounded_time():
-    k = 1201  # a star polygon {1201/600}: ~700,000 crossings
-    items = [filled([star(k, 600, 500.0)], "evenodd")]
-    t = time.process_time()
-    with pytest.raises(drawing.DrawingError, match="crosses itself"):
-        drawing.sample_fill(items, 100)
-    assert time.process_time() - t < 20.0
+def test_filled_shape_crossing_itself_too_often_is_filled_under_its_rule():
+    # a star polygon {1201/600}: ~700,000 crossings, once refused ("crosses itself over
+    # 20000 times"); now rasterised under the fill rule (tests/test_shapes_bounded.py)
+    items = [filled([star(1201, 600, 500.0)], "evenodd")]
+    pts, _ = drawing.sample_fill(items, 100)
+    assert pts.shape == (100, 2)
 
 
 def test_fast_fps_is_exact_greedy():
@@ -204,3 +203,21 @@ def test_a_long_stroke_is_buffered_in_pieces_to_the_same_region():
     whole = shapely.LineString(walk).buffer(4.0, quad_segs=4)
     assert abs(pieces.area - whole.area) <= 1e-4 * whole.area
     assert shapely.symmetric_difference(pieces, whole).area <= 1e-4 * whole.area
+
+
+@pytest.mark.parametrize("mode", ["outline", "fill"])
+def test_text_uses_the_drawing_sampler_and_holds_the_fps_guarantee(mode):
+    # text shapes go through drawing.sample_outline / sample_fill like SVG drawings
+    from showc.shapes.text import text_items
+
+    items = text_items("Hi 8", "DejaVu Sans")
+    n = 120
+    fn = drawing.sample_fill if mode == "fill" else drawing.sample_outline
+    pts, _ = fn(items, n)
+    assert pts.shape == (n, 2)
+    if mode == "outline":
+        fps, _ = outline_fps(items, n, evenness=True)
+    else:
+        fps = fill_fps(drawing.item_region(items[0]), n)
+    assert nn(pts).min() >= 0.9 * fps
+    assert nn(pts).min() / nn(pts).mean() >= 0.8

@@ -36,6 +36,11 @@ class DrawingError(ValueError):
     """The drawing has nothing to sample in the asked mode (message is user-facing)."""
 
 
+class TooComplex(DrawingError):
+    """A filled shape crosses itself too often to split into faces (sample_fill then
+    rasterises it under its fill rule, showc.shapes.raster.fill_region)."""
+
+
 def outline_lines(items: list[Item]) -> list[Polyline]:
     """Every visible outline as polylines; ``owner`` = item index (draw order)."""
     out = []
@@ -53,6 +58,11 @@ def outline_lines(items: list[Item]) -> list[Polyline]:
 MERGE_MAX_VERTICES = 200_000
 MAX_FILL_VERTICES = 200_000
 MERGE_MAX_PAIRS = 20_000
+MERGE_MAX_CROSSINGS = 5_000
+"""Edge crossings above which the outline is not noded: each crossing splits the curves
+into more pieces, and the sampler's work grows with the pieces (a 20,000-vertex scribble
+with ~29,000 crossings noded into 58,000 pieces took 21 CPU s), while it needs no
+topology (points too close on crossing or doubled curves are dropped by the packing)."""
 
 
 def _dedupe(lines: list[Polyline]) -> list[Polyline]:
@@ -85,6 +95,8 @@ def _merge(lines: list[Polyline]) -> list[Polyline]:
         return lines
     pairs = shapely.STRtree(geoms).query(geoms, predicate="intersects")
     if pairs.shape[1] > MERGE_MAX_PAIRS:
+        return lines
+    if _crossings_over(shapely.MultiLineString(geoms), MERGE_MAX_CROSSINGS):
         return lines
     try:
         merged = shapely.line_merge(shapely.union_all(geoms))
@@ -190,7 +202,7 @@ def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
         _crossings_over(lines, MAX_CROSSINGS)
         or _crossings_over(lines, MAX_WINDING_WORK // max(vertices, 1))
     ):
-        raise DrawingError(
+        raise TooComplex(
             f"a filled shape crosses itself over {MAX_CROSSINGS} times (or too often for its "
             f"{vertices} vertices); simplify it or use mode: outline"
         )
@@ -203,6 +215,19 @@ def item_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
     keep = (w % 2 != 0) if it.fill_rule == "evenodd" else (w != 0)
     chosen = [p for p, k in zip(polys, keep, strict=True) if k]
     return shapely.union_all(chosen) if chosen else shapely.Polygon()
+
+
+def _fill_region(it: Item, tolerance: float, n: int) -> shapely.Geometry:
+    """:func:`item_region`, or for a shape crossing itself too often to split into faces
+    (or whose noding GEOS cannot finish: a denormal corner radius) its area under the fill
+    rule on a grid tied to ``n`` drones' spacing."""
+    try:
+        return item_region(it, tolerance)
+    except (TooComplex, shapely.errors.GEOSException):
+        from showc.shapes import raster
+
+        rings = [np.asarray(p, dtype=float) for p, _ in it.subpaths if len(p) >= 3]
+        return raster.fill_region(rings, it.fill_rule, n)
 
 
 def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
@@ -226,6 +251,84 @@ def _stroke_region(it: Item, tolerance: float = 0.0) -> shapely.Geometry:
         else:
             parts.append(line.buffer(half, quad_segs=4))
     return shapely.union_all(parts) if parts else shapely.Polygon()
+
+
+STROKE_MAX_CROSSINGS = 5_000
+"""Crossings of the strokes' centre lines above which fill mode paints the strokes on a
+grid (showc.shapes.raster) instead of uniting their buffers, whose cost and vertices grow
+with the crossings (400 x 400 hatching: 160,000 crossings, 620,000 vertices, refused
+after 7 CPU s)."""
+
+
+def _strokes_cross_often(stroked: list[Item], n: int) -> bool:
+    """True when the stroked items' centre lines cross over ``STROKE_MAX_CROSSINGS``
+    times, or over ``STROKE_MAX_CROSSINGS`` pairs of distinct strokes come closer than the
+    gap the grid would close for ``n`` drones (parallel hatching: 2,000 strokes 0.5 apart,
+    12 CPU s as buffers), both counted in bounded chunks; or they hold over
+    ``MAX_FILL_VERTICES`` vertices."""
+    from showc.shapes import raster
+
+    rings = [
+        np.vstack([p, p[:1]]) if closed else np.asarray(p, dtype=float)
+        for it in stroked
+        for p, closed in it.subpaths
+        if len(p) >= 2
+    ]
+    if not rings:
+        return False
+    if sum(len(r) for r in rings) > MAX_FILL_VERTICES:
+        return True
+    if _crossings_over(shapely.MultiLineString(rings), STROKE_MAX_CROSSINGS):
+        return True
+    widths = [it.stroke_width for it in stroked for p, _ in it.subpaths if len(p) >= 2]
+    seg = raster.segments_of([(r, False) for r in rings])
+    half = np.repeat(np.asarray(widths, dtype=float) / 2.0, [len(r) - 1 for r in rings])
+    gap = raster.CLOSE * raster.spacing_estimate(seg, half, n)
+    return _near_pairs_over(shapely.linestrings(rings), gap, STROKE_MAX_CROSSINGS)
+
+
+def _near_pairs_over(geoms: np.ndarray, gap: float, limit: int) -> bool:
+    """True when over ``limit`` pairs of distinct ``geoms`` lie within ``gap`` (counted
+    in chunks, so that the count stays bounded)."""
+    tree = shapely.STRtree(geoms)
+    found = 0
+    step = max(1, 2_000_000 // max(len(geoms), 1))
+    for s in range(0, len(geoms), step):
+        a, b = tree.query(geoms[s : s + step], predicate="dwithin", distance=gap)
+        found += int(np.count_nonzero(a + s < b))
+        if found > limit:
+            return True
+    return False
+
+
+def _sample_raster_strokes(
+    items: list[Item], stroked: list[int], n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fill mode on strokes that cross too often: their painted area rasterised at the
+    resolution ``n`` drones can show, each point coloured by the nearest stroke (the
+    topmost on ties)."""
+    from showc.shapes import raster
+
+    strokes = [
+        (np.asarray(p, dtype=float), closed, items[k].stroke_width)
+        for k in stroked
+        for p, closed in items[k].subpaths
+        if len(p) >= 2
+    ]
+    region = raster.stroke_region(strokes, n)
+    try:
+        pts = spread.best_in_region(region, n)
+    except ValueError:
+        raise DrawingError("the filled regions have no area") from None
+    lines = [
+        Polyline(np.asarray(p, dtype=float), closed, k)
+        for k in stroked
+        for p, closed in items[k].subpaths
+        if len(p) >= 2
+    ]
+    owner = nearest_owner(pts, lines)
+    colors = np.array([items[k].stroke or WHITE for k in range(len(items))], dtype=np.uint8)
+    return pts, colors[owner]
 
 
 STROKE_CHUNK = 64
@@ -260,9 +363,11 @@ def sample_fill(items: list[Item], n: int) -> tuple[np.ndarray, np.ndarray]:
     """
     tol = detail_tolerance(items, n)
     painted = [(it, it.fill) for it in items if it.fill is not None]
-    regions = [item_region(it, tol) for it, _ in painted]
+    regions = [_fill_region(it, tol, n) for it, _ in painted]
     if not any(not r.is_empty for r in regions):
         painted = [(it, it.stroke) for it in items if it.stroke is not None]
+        if _strokes_cross_often([it for it, _ in painted], n):
+            return _sample_raster_strokes(items, [k for k, it in enumerate(items) if it.stroke], n)
         regions = [_stroke_region(it, tol) for it, _ in painted]
     pairs = [(r, c) for r, (_, c) in zip(regions, painted, strict=True) if not r.is_empty]
     if not pairs:
