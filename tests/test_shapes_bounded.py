@@ -6,7 +6,7 @@ farthest-point sampling of the exact geometry, evenness >= 0.8) at small N.
 
 The references are independent of the samplers: the exact painted area is shapely's
 union of the stroke buffers, FPS is the brute-force O(n M) loop of
-:mod:`showc.shapes.curves` on a fine grid of that area or a fine resampling of the curves.
+``tests/fps_reference.py`` on a fine grid of that area or a fine resampling of the curves.
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 from showc.shapes import drawing, pack, raster, spread
-from showc.shapes.curves import farthest_point_indices as brute_fps
 from showc.shapes.drawing import Item
 from showc.shapes.polyline import curve_length, resample
+from tests.fps_reference import farthest_point_indices as brute_fps
 
 BLACK = (0, 0, 0, 255)
 

@@ -2,7 +2,7 @@
 geometry, on generated drawings: exact N, spacing >= 0.9 x FPS, evenness >= 0.8, and
 bounded cost on pathological drawings (self-crossing stars, hatching, many tiny paths).
 
-The FPS baseline here is the brute-force O(n M) loop of :mod:`showc.shapes.curves` on a
+The FPS baseline here is the brute-force O(n M) loop of ``tests/fps_reference.py`` on a
 fine resampling (outline) or a fine grid clipped by shapely (fill), independent of the
 samplers' own candidates and fast FPS.
 """
@@ -21,10 +21,10 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 from showc.shapes import drawing
-from showc.shapes.curves import farthest_point_indices as brute_fps
 from showc.shapes.drawing import Item
 from showc.shapes.fps import farthest_point_indices
 from showc.shapes.polyline import curve_length, resample
+from tests.fps_reference import farthest_point_indices as brute_fps
 
 RED = (255, 0, 0, 255)
 NO_SHRINK = (Phase.explicit, Phase.reuse, Phase.generate)  # a failure is reported as found
