@@ -1,134 +1,122 @@
-"""Whole-pipeline benchmark: compile a 10-minute show at record scale, stage by stage.
+"""Whole-pipeline benchmark: the record show (``shows/record.yaml``) scaled to N drones.
 
-    PYTHONPATH=. python benchmarks/pipeline.py [--drones 1000 5000 20000] [--duration 600]
+    PYTHONPATH=. nice -n 10 python benchmarks/pipeline.py [--drones 1000 5000 10000 20000]
 
-For each fleet size it writes a show file (sphere, cube, carpet, sized so that the
-formations fit ``min_separation`` at that N), compiles it with ``showc.compile_show``, writes
-the MCAP, and prints seconds per stage, peak resident memory and the verdict. Each size runs
-in its own process so peak memory is per size.
+For each fleet size it writes ``shows/record.yaml`` scaled to N (beside copies of its
+assets, ``logo.svg`` and ``rocket.glb``), compiles it with ``showc.compile_file``, writes
+the MCAP, and prints wall and CPU seconds per stage (``CompiledShow.stages``), the peak
+resident memory (``ru_maxrss``) and the verdict. Every size has the same formations, in the
+same order and at the same times (10 minutes), at the spacing of the record show: a
+planar fill or a surface scales its size by s = sqrt(N / 20000), a volume by
+(N / 20000)^(1/3), an outline by s with s times the drones, a part-of-the-fleet formation
+keeps its share of the fleet; the home grid keeps its 3 m spacing. Each size runs in its
+own process, so peak memory is per size.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import math
-import resource
+import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-SHOW = """\
-show: record-{n}
-drones: {n}
-seed: 1
-timestep: 0.05
-home: {{spacing: 3.0}}
-limits:
-  min_separation: 1.5
-  max_altitude: {alt:.0f}
-formations:
-  - name: sphere
-    at: {t0:.0f}
-    hold: 10
-    shape: {{sphere: {{radius: {r:.1f}}}}}
-    center: [0, 0, {zc:.1f}]
-    color: "#2080ff"
-  - name: cube
-    at: {t1:.0f}
-    hold: 10
-    shape: {{box: {{width: {b:.1f}, depth: {b:.1f}, height: {b:.1f}}}}}
-    center: [0, 0, {zc:.1f}]
-    color: "#ff2060"
-  - name: carpet
-    at: {t2:.0f}
-    hold: 10
-    shape: {{grid: {{width: {w:.1f}, height: {w:.1f}}}, plane: xy}}
-    center: [0, 0, 40]
-    color: "#ffd000"
-land: {land:.0f}
-"""
+ROOT = Path(__file__).resolve().parents[1]
+RECORD = ROOT / "shows" / "record.yaml"
+ASSETS = ("logo.svg", "rocket.glb")
+STAGES = ["parse", "shapes", "assign", "plan", "simulate", "lights", "verify", "export"]
 
 
-def show_text(n: int, duration: float) -> str:
-    # Sizes for ~2.2 m spacing: sphere area 4 pi r^2, cube surface 6 b^2, carpet w^2.
-    a = n * 2.2**2
-    r = math.sqrt(a / (4 * math.pi))
-    w = math.sqrt(a)
-    b = math.sqrt(a / 6)
-    zc = r + 20
-    alt = max(zc + r, 60) + 10
-    slot = duration / 5
-    return SHOW.format(
-        n=n, r=r, w=w, b=b, zc=zc, alt=alt, t0=slot, t1=2 * slot, t2=3 * slot, land=duration
-    )
+def scaled_show(n: int, text: str | None = None) -> str:
+    """``shows/record.yaml`` (or the show ``text``) scaled from its fleet to ``n`` drones."""
+    from ruamel.yaml import YAML
+
+    yaml = YAML(typ="safe")
+    doc = yaml.load(text if text is not None else RECORD.read_text())
+    ratio = n / doc["drones"]
+    s, v = math.sqrt(ratio), ratio ** (1 / 3)
+    doc["drones"] = n
+    doc["show"] = f"{doc['show']}-{n}"
+    for f in doc["formations"]:
+        shape = f["shape"]
+        outline = shape.get("mode", "outline") == "outline" and ("svg" in shape or "text" in shape)
+        outline |= "circle" in shape and shape.get("mode", "outline") == "outline"
+        volume = shape.get("fill") == "volume"
+        k = s if outline else (v if volume else s)  # the length scale of this formation
+        if "drones" in f:  # a share of the fleet: an outline's drones go with its length
+            f["drones"] = max(2, round(f["drones"] * (s if outline else ratio)))
+        if "size" in f:
+            f["size"] = round(f["size"] * k, 2)
+        for kind in ("circle", "sphere"):
+            if kind in shape:
+                shape[kind]["radius"] = round(shape[kind]["radius"] * k, 2)
+    out = io.StringIO()
+    YAML().dump(doc, out)
+    return out.getvalue()
 
 
-def run_one(n: int, duration: float) -> dict:
-    import showc
-    from showc.export import write_mcap
+def run_one(n: int) -> dict:
+    from showc.checking import compile_file
+    from showc.io.mcap_write import write_mcap
+    from showc.pipeline import Stopwatch, peak_rss_mb
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / f"record{n}.yaml"
-        path.write_text(show_text(n, duration))
-        stamps: dict[str, float] = {}
-        t_start = time.perf_counter()
-
-        def progress(stage: str, frac: float) -> None:
-            key = stage.split()[0]  # "shape sphere" -> "shape"
-            stamps.setdefault(f"{key}:start", time.perf_counter())
-            stamps[f"{key}:end"] = time.perf_counter()
-
-        compiled = showc.compile_show(path, progress=progress)
-        t_compiled = time.perf_counter()
+        path.write_text(scaled_show(n))
+        for a in ASSETS:
+            shutil.copy(ROOT / "shows" / a, Path(tmp) / a)
+        cpu0, wall0 = time.process_time(), time.perf_counter()
+        compiled = compile_file(path)
+        watch = Stopwatch()
         out = Path(tmp) / "out.mcap"
-        write_mcap(out, compiled)
-        t_written = time.perf_counter()
-        rep = compiled.report
-        res = {
+        with watch.stage("export"):
+            write_mcap(out, compiled)
+        stages = {st.stage: (st.wall, st.cpu) for st in (*compiled.stages, *watch.stages)}
+        return {
             "drones": n,
             "frames": len(compiled.times),
-            "parse+shapes": stamps.get("shapes:end", t_start) - t_start,
-            "assign": stamps.get("assign:end", 0) - stamps.get("assign:start", 0),
-            "simulate": stamps.get("simulate:end", 0) - stamps.get("simulate:start", 0),
-            "verify": t_compiled - stamps.get("verify:start", t_compiled),
-            "compile": t_compiled - t_start,
-            "export": t_written - t_compiled,
+            "stages": stages,
+            "wall": time.perf_counter() - wall0,
+            "cpu": time.process_time() - cpu0,
             "mcap_mb": out.stat().st_size / 1e6,
-            "peak_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
-            "ok": bool(rep.ok),
-            "summary": "" if rep.ok else rep.summary(max_violations=3),
+            "peak_mb": peak_rss_mb(),
+            "ok": bool(compiled.report.ok),
+            "summary": "" if compiled.report.ok else compiled.report.summary(max_violations=3),
         }
-    return res
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--drones", type=int, nargs="+", default=[1000, 5000, 20000])
-    ap.add_argument("--duration", type=float, default=600.0, help="show length, s")
+    ap.add_argument("--drones", type=int, nargs="+", default=[1000, 5000, 10000, 20000])
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)  # child process mode
     args = ap.parse_args()
     if args.one:
-        print(json.dumps(run_one(args.one, args.duration)))
+        print(json.dumps(run_one(args.one)))
         return
-    cols = ["drones", "frames", "parse+shapes", "assign", "simulate", "verify", "compile",
-            "export", "mcap_mb", "peak_gb", "ok"]  # fmt: skip
-    print(f"{args.duration:.0f} s show, timestep 0.05 s, export 10 Hz; seconds per stage")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} cores, "
+          f"load average {load:.1f} at the start; CPU s (wall s) per stage")  # fmt: skip
+    cols = ["drones", "frames", *STAGES, "total", "peak MB", "MCAP MB", "ok"]
     print("| " + " | ".join(cols) + " |")
     print("|" + "---:|" * len(cols))
     for n in args.drones:
         proc = subprocess.run(
-            [sys.executable, __file__, "--one", str(n), "--duration", str(args.duration)],
-            capture_output=True,
-            text=True,
+            [sys.executable, __file__, "--one", str(n)], capture_output=True, text=True
         )
         if proc.returncode != 0:
-            print(f"| {n} | failed: {proc.stderr.strip().splitlines()[-1:]} |")
+            print(f"| {n} | failed: {proc.stderr.strip().splitlines()[-1:]} |", flush=True)
             continue
         r = json.loads(proc.stdout.strip().splitlines()[-1])
-        cells = [f"{r[c]:.1f}" if isinstance(r[c], float) else str(r[c]) for c in cols]
+        cells = [f"{r['drones']:,}", f"{r['frames']:,}"]
+        cells += [f"{r['stages'][s][1]:.1f} ({r['stages'][s][0]:.1f})" for s in STAGES]
+        cells += [f"**{r['cpu']:.1f}** ({r['wall']:.1f})", f"{r['peak_mb']:,.0f}"]
+        cells += [f"{r['mcap_mb']:.0f}", "yes" if r["ok"] else "**no**"]
         print("| " + " | ".join(cells) + " |", flush=True)
         if r["summary"]:
             print(r["summary"], file=sys.stderr)

@@ -13,6 +13,7 @@ Bézier curves (:func:`showc.io.skyc_check.check_flown`), with the limits of its
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -79,14 +80,18 @@ def compile_file(
     ``progress(stage, fraction)`` as in :func:`showc.pipeline.compile_show`."""
     from showc.parse import load_show
 
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     show = load_show(path)
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     if on_inputs is not None:
         from showc.io.outputs import show_inputs
 
         on_inputs(show_inputs(show))
-    from showc.pipeline import compile_show
+    from showc.pipeline import StageTime, compile_show, peak_rss_mb
 
-    return compile_show(show, progress=progress)
+    parse = StageTime("parse", wall, cpu, peak_rss_mb())
+    compiled = compile_show(show, progress=progress)
+    return replace(compiled, stages=(parse, *compiled.stages))
 
 
 def read_recording(

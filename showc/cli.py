@@ -133,25 +133,26 @@ def _header(data) -> str:
 
 def cmd_compile(args: argparse.Namespace) -> int:
     from showc.io.mcap_write import write_mcap
+    from showc.pipeline import Stopwatch, stage_summary
 
     out = Path(args.output) if args.output else Path(args.show).with_suffix(".mcap")
     compiled = _compile(args.show, args, [Output(p) for p in (str(out), args.skyc) if p])
-    prog = _progress(args)
+    prog, watch = _progress(args), Stopwatch()
     try:
-        write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
+        with watch.stage("export"):
+            write_mcap(out, compiled, progress=lambda frac: prog("write", frac))
     finally:
         prog.done()
     print(_header(compiled))
     for t in compiled.transitions:
         a = t.assignment
-        print(
-            f"  assign {t.label:<28} total {a.total_distance:9.1f} m   longest {a.max_distance:6.1f} m"
-        )
+        print(f"  assign {t.label:<28} total {a.total_distance:9.1f} m", end="")
+        print(f"   longest {a.max_distance:6.1f} m")
     _print_planning(compiled)
     print(compiled.report.summary())
-    size = out.stat().st_size / 1e6
-    print(f"wrote {out} ({size:.1f} MB)")
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
     _skyc(args, compiled, compiled.show)
+    print(stage_summary([*compiled.stages, *watch.stages]))
     return EXIT_OK if compiled.ok else EXIT_UNSAFE
 
 

@@ -234,7 +234,7 @@ def test_export_csv_npz_and_extract(hello_mcap, tmp_path):
 def test_check_every_bundled_show_with_junit(tmp_path):
     import xml.etree.ElementTree as ET
 
-    shows = sorted(SHOWS.glob("*.yaml"))
+    shows = sorted(p for p in SHOWS.glob("*.yaml") if p.stem != "record")  # own CI step
     report = tmp_path / "report.xml"
     proc = showc("check", *shows, "--junit", report, "-q")
     assert proc.returncode == 0, proc.stdout

@@ -205,7 +205,9 @@ def test_preview_dispatches_a_skyc(hello_skyc, monkeypatch):
     assert "ring" in data.plan.labels
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in SHOWS.glob("*.yaml") if p.stem != "hello"))
+@pytest.mark.parametrize(
+    "name", sorted(p.stem for p in SHOWS.glob("*.yaml") if p.stem not in ("hello", "record"))
+)
 def test_every_bundled_show_same_verdict(name, tmp_path):
     """hello is covered above; every other bundled show exports (as `showc compile
     --skyc` does: curves judged before writing) a .skyc whose curve check gives the MCAP's

@@ -38,11 +38,13 @@ GOLDEN = ROOT / "tests" / "golden"
 SHOWS = ROOT / "shows"
 KINDS = ("report.json", "junit.xml", "metadata.json")
 SHA_FILE = "mcap.sha256"
+HEAVY = ("record",)  # shows/record.yaml: 20,000 drones x 10 min, too heavy for the suite
 
 
 def bundled_shows() -> list[str]:
-    """Names of the bundled shows (``shows/*.yaml`` stems), sorted."""
-    return sorted(p.stem for p in SHOWS.glob("*.yaml"))
+    """Names of the bundled shows (``shows/*.yaml`` stems), sorted; not the record-scale
+    show (``HEAVY``: minutes and gigabytes, checked by its own CI step, bytes not pinned)."""
+    return sorted(p.stem for p in SHOWS.glob("*.yaml") if p.stem not in HEAVY)
 
 
 def run_cli(*argv: str) -> tuple[int, str, str]:
