@@ -60,7 +60,7 @@ formations:
   - name: sphere
     at: 440.0
     hold: 5.0
-    shape: {sphere: {radius: 90}}
+    shape: {sphere: {radius: 100}}
     center: [0, 0, 130]
     color: "#ff2060"
 land: 600.0
