@@ -136,8 +136,10 @@ class CompiledShow:
     colors: np.ndarray
     report: Report
     findings: tuple[Finding, ...] = ()  # found while planning (before verification)
-    # Seconds and peak memory per stage (parse, shapes, assign, plan, simulate, lights,
-    # verify), in order; never written to any output (outputs are deterministic).
+    # Seconds and peak memory per stage, in order: parse (when given a path), shapes,
+    # assign (build_plan: assignments, parking, staggers, motions), plan (the planning
+    # findings), simulate, lights, verify. Never written to any output (those are
+    # deterministic); `showc compile` prints them with its own export stage.
     stages: tuple[StageTime, ...] = ()
 
     @property
