@@ -53,7 +53,8 @@ def test_stopwatch_measures_cpu_and_wall():
     assert sleep.wall >= 0.05 and sleep.cpu < 0.04
     text = stage_summary(watch.stages)
     assert re.search(r"^  spin +\d+\.\d\d +\d+\.\d\d$", text, re.M)
-    assert re.search(r"^  total +0\.1\d", text, re.M)
+    total = re.search(r"^  total +(\d+\.\d\d) +(\d+\.\d\d)$", text, re.M)
+    assert total and float(total.group(1)) >= 0.1 and float(total.group(2)) >= 0.05
     assert text.splitlines()[-1] == f"peak memory: {peak_rss_mb():,.0f} MB resident"
 
 
