@@ -150,3 +150,107 @@ def augment(indptr, indices, cost, v, col_of_row, row_of_col, mcost, free_rows):
             j = touched[q]
             dist[j], done[j], pred[j] = np.inf, False, -1
     return stuck[:nstuck]
+
+
+@njit(cache=True)
+def _unlink(i, j, head, nxt, load):  # pragma: no cover - compiled
+    """Remove row i from column j's list of rows (``head`` (M,), ``nxt`` (N,), -1 ends)."""
+    if head[j] == i:
+        head[j] = nxt[i]
+    else:
+        p = head[j]
+        while nxt[p] != i:
+            p = nxt[p]
+        nxt[p] = nxt[i]
+    nxt[i] = -1
+    load[j] -= 1
+
+
+@njit(cache=True)
+def augment_cap(
+    indptr, indices, cost, v, cap, load, head, nxt, col_of_row, mcost, free_rows
+):  # pragma: no cover - compiled
+    """``augment`` for columns that hold up to ``cap[j]`` rows (a transportation problem: a goal
+    position shared by several goals), in place.
+
+    Column j holds ``load[j]`` rows, listed from ``head[j]`` through ``nxt`` (N,) (-1 ends).
+    Dijkstra settles a column and then expands every row it holds (their matched edges have
+    reduced cost 0); the path ends at a column with ``load < cap``. With every cap 1 this is
+    ``augment``. Returns the rows with no path to a column with room.
+    """
+    m = v.size
+    dist = np.full(m, np.inf)
+    pred = np.full(m, -1, np.int64)
+    pcost = np.zeros(m)
+    done = np.zeros(m, np.bool_)
+    touched = np.empty(m, np.int64)
+    settled = np.empty(m, np.int64)
+    hd = np.empty(m)
+    hj = np.empty(m, np.int64)
+    hpos = np.full(m, -1, np.int64)
+    stuck = np.empty(free_rows.size, np.int64)
+    nstuck = 0
+    for t in range(free_rows.size):
+        r = free_rows[t]
+        ntouch = nset = size = 0
+        u_r = np.inf
+        for e in range(indptr[r], indptr[r + 1]):
+            u_r = min(u_r, cost[e] - v[indices[e]])
+        i, base, ui, jcur = r, 0.0, u_r, -1
+        found, reach = -1, 0.0
+        while True:
+            while i >= 0:  # expand row i, then the next row held by the settled column
+                for e in range(indptr[i], indptr[i + 1]):
+                    j = indices[e]
+                    if done[j]:
+                        continue
+                    nd = base + max(cost[e] - v[j] - ui, 0.0)
+                    if nd < dist[j]:
+                        if dist[j] == np.inf:
+                            touched[ntouch] = j
+                            ntouch += 1
+                        dist[j], pred[j], pcost[j] = nd, i, cost[e]
+                        if nd <= base and load[j] < cap[j]:
+                            found, reach = j, nd
+                            break
+                        size = heap_push(hd, hj, hpos, size, nd, j)
+                if found >= 0 or jcur < 0:
+                    break
+                i = nxt[i]
+                if i >= 0:
+                    ui = mcost[i] - v[jcur]
+            if found >= 0 or size == 0:
+                break
+            j, base, size = heap_pop(hd, hj, hpos, size)
+            done[j] = True
+            settled[nset] = j
+            nset += 1
+            if load[j] < cap[j]:
+                found, reach = j, base
+                break
+            jcur, i = j, head[j]
+            ui = mcost[i] - v[j]
+        if found >= 0:
+            for q in range(nset):
+                v[settled[q]] -= reach - dist[settled[q]]
+            j = found
+            while True:
+                i = pred[j]
+                prev = col_of_row[i]
+                if prev >= 0:
+                    _unlink(i, prev, head, nxt, load)
+                nxt[i], head[j] = head[j], i
+                load[j] += 1
+                col_of_row[i], mcost[i] = j, pcost[j]
+                if i == r:
+                    break
+                j = prev
+        else:
+            stuck[nstuck] = r
+            nstuck += 1
+        for q in range(size):
+            hpos[hj[q]] = -1
+        for q in range(ntouch):
+            j = touched[q]
+            dist[j], done[j], pred[j] = np.inf, False, -1
+    return stuck[:nstuck]

@@ -10,9 +10,9 @@ from showc.assign.candidates import c_min
 from showc.assign.certificate import certify_centred
 from showc.assign.dense import dense_duals, dense_perm
 from showc.assign.frame import centre, validate
-from showc.assign.kdtree import tree_build
 from showc.assign.lowrank import flat_basis, rank_one
 from showc.assign.sparse import sparse_solve
+from showc.assign.transport import positions, shared_multiscale, stratified
 
 #: Problems up to this many drones are solved by dense ``linear_sum_assignment``.
 DENSE_LIMIT = 1000
@@ -40,15 +40,6 @@ class Assignment:
     method: str = "dense"
 
 
-def _stratified(p: np.ndarray, k: int) -> np.ndarray:
-    """k of the points p (M, 3), spread evenly: every (M/k)-th point in kd-tree order (sorted
-    indices). A random subsample of a lattice has Poisson holes and clumps whose potentials
-    are wrong by a spacing or more; an even one keeps the density, so its duals are close."""
-    order = tree_build(np.ascontiguousarray(p), 2)[0]
-    pick = np.floor(np.arange(k) * (len(p) / k)).astype(np.int64)
-    return np.sort(order[pick])
-
-
 def _multiscale(
     a: np.ndarray, g: np.ndarray, dense_limit: int, factor: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
@@ -57,7 +48,7 @@ def _multiscale(
 
     Kantorovich potentials of uniform point clouds do not depend on the number of points, so the
     coarse u, extended to every goal by its c-transform, seeds the candidate graph and the
-    potentials of the full problem. The subsample (``_stratified``) depends on the points only,
+    potentials of the full problem. The subsample (``stratified``) depends on the points only,
     so results are deterministic.
     """
     n, m = len(a), len(g)
@@ -67,12 +58,29 @@ def _multiscale(
         return perm, u, v, [f"dense {n}x{m} ({rounds} dual rounds)"]
     nc = max(1, n // factor)
     mc = min(m, max(nc, int(round(m * nc / n))))
-    ia, ig = _stratified(a, nc), _stratified(g, mc)
+    ia, ig = stratified(a, nc), stratified(g, mc)
     _, uc, _, log = _multiscale(a[ia], g[ig], dense_limit, factor)
     v0, _ = c_min(g, a[ia], uc)  # v_j = min_i (c_ij - u_i) over the coarse starts
     u0, _ = c_min(a, g, v0)
     perm, u, v, rounds = sparse_solve(a, g, u0, v0)
     return perm, u, v, [*log, f"sparse {n}x{m} ({rounds} rounds)"]
+
+
+def _planar(a: np.ndarray, g: np.ndarray, dense_limit: int) -> tuple:
+    """Solve projected a (N, 3), g (N, 3): (perm (N,), v (N,) m^2, log). When many goals (or
+    starts) share a position (a volume seen from its side), as a transportation problem on the
+    positions (``transport``), the starts' side as goals if they are the shared one."""
+    n = len(a)
+    if len(positions(g)[0]) < 0.9 * n:
+        perm, _, v, log = shared_multiscale(a, g, dense_limit)
+        return perm, v, log
+    if len(positions(a)[0]) < 0.9 * n:
+        perm_t, u_t, _, log = shared_multiscale(g, a, dense_limit)
+        perm = np.empty(n, dtype=np.int64)
+        perm[perm_t] = np.arange(n)
+        return perm, u_t, ["transposed", *log]
+    perm, _, v, log = _multiscale(a, g, dense_limit, 2)
+    return perm, v, log
 
 
 def _projected(a: np.ndarray, g: np.ndarray, dense_limit: int, rtol: float) -> tuple:
@@ -84,7 +92,7 @@ def _projected(a: np.ndarray, g: np.ndarray, dense_limit: int, rtol: float) -> t
     a2 = np.zeros_like(a)
     g2 = np.zeros_like(g)
     a2[:, : q.shape[1]], g2[:, : q.shape[1]] = a @ q, g @ q
-    perm, _, v2, log = _multiscale(a2, g2, dense_limit, 2)
+    perm, v2, log = _planar(a2, g2, dense_limit)
     v = v2 + np.einsum("ij,ij->i", g, g) - np.einsum("ij,ij->i", g2, g2)
     d = a - g[perm]
     u = np.einsum("ij,ij->i", d, d) - v[perm]

@@ -16,6 +16,11 @@ from showc.assign.certificate import row_tol
 from showc.assign.kdtree import power_knn
 
 
+def shuffled(rows: np.ndarray) -> np.ndarray:
+    """rows (R,) in a fixed pseudo-random order (seeded by their count: deterministic)."""
+    return rows[np.random.default_rng(len(rows)).permutation(len(rows))]
+
+
 def sparse_solve(
     a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, k: int = 32, max_rounds: int = 200
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -36,7 +41,7 @@ def sparse_solve(
     row_of_col = np.full(m, -1, dtype=np.int64)
     mcost = np.zeros(n)
     tol_row = row_tol(a, g)
-    free = np.arange(n)
+    free = shuffled(np.arange(n))
     for rounds in range(1, max_rounds + 1):
         stuck = augment(*csr(rows, cols, a, g), v, col_of_row, row_of_col, mcost, free)
         if stuck.size:  # no free goal reachable (Hall): connect them to their best free goals
@@ -47,12 +52,12 @@ def sparse_solve(
             continue
         u = mcost - v[col_of_row]
         best, arg = c_min(a, g, v)
-        free = np.flatnonzero(best < u - tol_row)
+        free = shuffled(np.flatnonzero(best < u - tol_row))
         if free.size == 0:
             return col_of_row, u, v, rounds
         rows, cols = edges_union((rows, cols), (free, arg[free]), goal_edges(a, g, v, k, free), m=m)
         if m > n:  # a goal freed now would keep v < 0: start over on the grown graph
-            v[:], col_of_row[:], row_of_col[:], free = 0.0, -1, -1, np.arange(n)
+            v[:], col_of_row[:], row_of_col[:], free = 0.0, -1, -1, shuffled(np.arange(n))
         else:
             row_of_col[col_of_row[free]] = -1
             col_of_row[free] = -1
