@@ -2,6 +2,7 @@
 
     python benchmarks/assign.py [--sizes 1000 5000 20000 50000] [--families svg_fill home ...]
         [--pairs svg_fill:home home:sphere ...] [--dense-max 5000] [--timeout 600]
+        [--cache DIR] [--jsonl FILE]
 
 Families (each sized for about 2 m spacing at N drones, formations in the vertical xz plane as
 shows place them): ``svg_fill`` and ``svg_outline`` (shows/logo.svg), ``mesh_surface`` and
@@ -11,8 +12,9 @@ grid on the ground). By default every ordered pair of the chosen families runs (
 directions), or only the given ``--pairs``. Each case runs in a fresh subprocess: CPU seconds
 (process time: the machine is shared), wall seconds and peak resident memory (ru_maxrss,
 including the ~150 MB interpreter + numpy/scipy/numba baseline) are its own; building the
-shapes is not timed. ``--legacy`` adds the old synthetic families (clouds, grid_sphere,
-scaled_copy).
+shapes is not timed (``--cache DIR`` keeps the sampled formations as .npy files so that a
+long run samples each family and size once). ``--jsonl FILE`` appends every measured row as
+JSON. ``--legacy`` adds the old synthetic families (clouds, grid_sphere, scaled_copy).
 """
 
 from __future__ import annotations
@@ -89,17 +91,28 @@ def legacy(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
     return a, 1.25 * a + [40.0, 10.0, 20.0]
 
 
-def instance(family: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+def cached(family: str, n: int, cache: str | None) -> np.ndarray:
+    """``formation``, kept in the folder ``cache`` (if given) as FAMILY_N.npy."""
+    if not cache:
+        return formation(family, n)
+    path = Path(cache) / f"{family}_{n}.npy"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.save(path, formation(family, n))
+    return np.load(path)
+
+
+def instance(family: str, n: int, cache: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(N, 3) starts and goals in m: a legacy family, or "SRC:DST" of two show families."""
     if family in LEGACY:
         return legacy(family, n)
     src, dst = family.split(":")
-    return formation(src, n), formation(dst, n)
+    return cached(src, n, cache), cached(dst, n, cache)
 
 
-def run_case(family: str, n: int, method: str) -> dict:
+def run_case(family: str, n: int, method: str, cache: str | None) -> dict:
     sys.path.insert(0, str(ROOT))
-    a, g = instance(family, n)
+    a, g = instance(family, n, cache)
     from scipy.spatial import cKDTree
 
     spacing = [float(cKDTree(p).query(p, 2)[0][:, 1].min()) for p in (a, g)]
@@ -125,8 +138,9 @@ def run_case(family: str, n: int, method: str) -> dict:
     return out
 
 
-def spawn(family: str, n: int, method: str, timeout: float) -> dict | None:
+def spawn(family: str, n: int, method: str, timeout: float, cache: str | None) -> dict | None:
     cmd = [sys.executable, __file__, "--case", family, str(n), method]
+    cmd += ["--cache", cache] if cache else []
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=True)
     except subprocess.TimeoutExpired:
@@ -142,10 +156,12 @@ def main() -> None:
     ap.add_argument("--legacy", action="store_true", help="also the old synthetic families")
     ap.add_argument("--dense-max", type=int, default=5000)
     ap.add_argument("--timeout", type=float, default=600.0)
+    ap.add_argument("--cache", help="folder keeping the sampled formations (.npy)")
+    ap.add_argument("--jsonl", help="append each row as JSON to this file")
     ap.add_argument("--case", nargs=3, metavar=("FAMILY", "N", "METHOD"))
     args = ap.parse_args()
     if args.case:
-        print(json.dumps(run_case(args.case[0], int(args.case[1]), args.case[2])))
+        print(json.dumps(run_case(args.case[0], int(args.case[1]), args.case[2], args.cache)))
         return
     cases = args.pairs or [f"{s}:{d}" for s, d in itertools.permutations(args.families, 2)]
     if args.legacy:
@@ -161,8 +177,11 @@ def main() -> None:
     print("|---" * (head.count("|") - 1) + "|")
     for family in cases:
         for n in args.sizes:
-            s = spawn(family, n, "showc", args.timeout)
-            d = spawn(family, n, "dense", args.timeout) if n <= args.dense_max else None
+            s = spawn(family, n, "showc", args.timeout, args.cache)
+            d = spawn(family, n, "dense", args.timeout, args.cache) if n <= args.dense_max else None
+            if args.jsonl:
+                with open(args.jsonl, "a") as out:
+                    out.write(json.dumps({"pair": family, "n": n, "showc": s, "dense": d}) + "\n")
             if s:
                 how = "rank-one sort" if "rank-one" in s["how"] else s["how"].split("; ")[-1]
                 how = ("2D plane; " + how) if s["how"].startswith("projected") else how
