@@ -148,6 +148,56 @@ def spawn(family: str, n: int, method: str, timeout: float, cache: str | None) -
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
+def solver(how: str) -> str:
+    """Short name of the last level's solver from ``Assignment.method``."""
+    if "rank-one" in how:
+        return "rank-one sort"
+    last = how.split("; ")[-1]
+    plane = "2D" if how.startswith("projected") else "3D"
+    rounds = last[last.index("(") + 1 : last.index(" rounds")]
+    if last.startswith("shared"):
+        return f"{plane} shared, {last.split('->')[1].split()[0]} positions, {rounds} rd"
+    return f"{plane} sparse, {rounds} rd" if last.startswith("sparse") else last
+
+
+def summary(paths: list[str]) -> None:
+    """One row per transition from --jsonl files (later rows of a case replace earlier ones):
+    CPU s at every size, wall s and peak MB at 20,000, the largest certificate gap, the solver
+    at 20,000, dense CPU s and the largest cost difference to dense."""
+    rows: dict[str, dict[int, dict]] = {}
+    for path in paths:
+        for line in Path(path).read_text().splitlines():
+            r = json.loads(line)
+            case = rows.setdefault(r["pair"], {}).setdefault(r["n"], {})
+            case.update({k: r[k] for k in ("showc", "dense") if r[k]})
+    sizes = sorted({n for case in rows.values() for n in case})
+    fmt = [f"{n:,}" for n in sizes]
+    print(
+        "| transition | CPU s " + " | ".join(fmt) + " | wall s 20,000 | peak MB 20,000 "
+        "| certified (max gap m²) | solver at 20,000 | dense CPU s "
+        + " | ".join(fmt[:2])
+        + " | cost rel. diff |"
+    )
+    print("|---" + "|---:" * (len(sizes) + 2) + "|---|---" + "|---:" * 3 + "|")
+    for pair, case in rows.items():
+        s = {n: c["showc"] for n, c in case.items() if "showc" in c}
+        d = {n: c["dense"] for n, c in case.items() if "dense" in c}
+        cpu = [f"{s[n]['cpu']:.2f}" if n in s else "-" for n in sizes]
+        big = s.get(20000)
+        wall = f"{big['seconds']:.2f} | {big['peak_mb']:.0f}" if big else "- | -"
+        ok = all(x["certified"] for x in s.values())
+        gap = max(x["gap"] for x in s.values())
+        dcpu = [f"{d[n]['cpu']:.2f}" if n in d else "-" for n in sizes[:2]]
+        rel = [abs(s[n]["cost"] - d[n]["cost"]) / d[n]["cost"] for n in d if n in s]
+        how = solver(big["how"]) if big else "-"
+        diff = f"{max(rel):.0e}" if rel else "-"
+        name = pair.replace(":", " -> ")
+        print(
+            f"| {name} | {' | '.join(cpu)} | {wall} | {'yes' if ok else 'NO'} ({gap:.0e}) | "
+            f"{how} | {' | '.join(dcpu)} | {diff} |"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 5000, 20000, 50000])
@@ -158,8 +208,12 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=600.0)
     ap.add_argument("--cache", help="folder keeping the sampled formations (.npy)")
     ap.add_argument("--jsonl", help="append each row as JSON to this file")
+    ap.add_argument("--summary", nargs="+", metavar="JSONL", help="print the summary table")
     ap.add_argument("--case", nargs=3, metavar=("FAMILY", "N", "METHOD"))
     args = ap.parse_args()
+    if args.summary:
+        summary(args.summary)
+        return
     if args.case:
         print(json.dumps(run_case(args.case[0], int(args.case[1]), args.case[2], args.cache)))
         return

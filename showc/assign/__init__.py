@@ -20,7 +20,10 @@ uniform clouds do not depend on the point count) seed the full problem. Each lev
 ``c_ij - v_j`` and, per goal, the k best drones (an exact power-distance query on a kd tree whose
 nodes bound ``v`` by a plane, so pruning stays tight however far the formations move), and runs
 Jonker-Volgenant shortest augmenting paths (Dijkstra on reduced costs, compiled with numba) from
-the warm-started potentials. The duals are then checked against every goal through the same
+the warm-started potentials, the free drones taken in a fixed shuffled order (in the sampler's
+spatial order the last searches cross the whole cloud to the last free goals). Where many goals
+share a position once projected (a volume seen from the ground grid) each position is one column
+holding as many drones as it has goals (``transport``). The duals are then checked against every goal through the same
 tree; drones with a cheaper goal outside their candidates get it added and are re-augmented,
 until no pair of all N x M beats the candidates. The result is exactly optimal; ``certify`` then
 checks the potentials over all N x M pairs by brute force.
@@ -35,6 +38,7 @@ Modules, each importing only those above it:
 - ``dense``: scipy's exact matching and the recovery of its duals.
 - ``lowrank``: rank-one problems by sorting, and the flat cloud's plane.
 - ``sparse``: augmenting paths on a candidate graph grown until no pair beats it.
+- ``transport``: goals that share a position (a projected volume) as one column holding several.
 - ``solve``: ``assign``, ``Assignment`` and the coarse-to-fine driver.
 """
 
