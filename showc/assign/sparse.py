@@ -42,6 +42,7 @@ def sparse_solve(
     mcost = np.zeros(n)
     tol_row = row_tol(a, g)
     free = shuffled(np.arange(n))
+    seen = None
     for rounds in range(1, max_rounds + 1):
         stuck = augment(*csr(rows, cols, a, g), v, col_of_row, row_of_col, mcost, free)
         if stuck.size:  # no free goal reachable (Hall): connect them to their best free goals
@@ -51,7 +52,15 @@ def sparse_solve(
             free = stuck
             continue
         u = mcost - v[col_of_row]
-        best, arg = c_min(a, g, v)
+        # v only falls, so min_j (c_ij - v_j) only rises: a row that passed the last check and
+        # kept its goal and u cannot fail now (square problems; M > N restarts from v = 0).
+        if m > n or seen is None:
+            check = np.arange(n)
+        else:
+            check = np.flatnonzero((u != seen[0]) | (col_of_row != seen[1]))
+        best, arg = np.full(n, np.inf), np.zeros(n, dtype=np.int64)
+        best[check], arg[check] = c_min(a[check], g, v)
+        seen = (u, col_of_row.copy())
         free = shuffled(np.flatnonzero(best < u - tol_row))
         if free.size == 0:
             return col_of_row, u, v, rounds
