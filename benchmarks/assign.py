@@ -162,7 +162,7 @@ def solver(how: str) -> str:
 
 def summary(paths: list[str]) -> None:
     """One row per transition from --jsonl files (later rows of a case replace earlier ones):
-    CPU s at every size, wall s and peak MB at 20,000, the largest certificate gap, the solver
+    CPU s at every size, wall s and peak MB from 20,000 up, the largest certificate gap, the solver
     at 20,000, dense CPU s and the largest cost difference to dense."""
     rows: dict[str, dict[int, dict]] = {}
     for path in paths:
@@ -172,19 +172,24 @@ def summary(paths: list[str]) -> None:
             case.update({k: r[k] for k in ("showc", "dense") if r[k]})
     sizes = sorted({n for case in rows.values() for n in case})
     fmt = [f"{n:,}" for n in sizes]
+    large = [n for n in sizes if n >= 20000]
     print(
-        "| transition | CPU s " + " | ".join(fmt) + " | wall s 20,000 | peak MB 20,000 "
-        "| certified (max gap m²) | solver at 20,000 | dense CPU s "
+        "| transition | CPU s "
+        + " | ".join(fmt)
+        + "".join(f" | wall s {n:,} | peak MB {n:,}" for n in large)
+        + " | certified (max gap m²) | solver at 20,000 | dense CPU s "
         + " | ".join(fmt[:2])
         + " | cost rel. diff |"
     )
-    print("|---" + "|---:" * (len(sizes) + 2) + "|---|---" + "|---:" * 3 + "|")
+    print("|---" + "|---:" * (len(sizes) + 2 * len(large)) + "|---|---" + "|---:" * 3 + "|")
     for pair, case in rows.items():
         s = {n: c["showc"] for n, c in case.items() if "showc" in c}
         d = {n: c["dense"] for n, c in case.items() if "dense" in c}
         cpu = [f"{s[n]['cpu']:.2f}" if n in s else "-" for n in sizes]
         big = s.get(20000)
-        wall = f"{big['seconds']:.2f} | {big['peak_mb']:.0f}" if big else "- | -"
+        wall = " | ".join(
+            f"{s[n]['seconds']:.2f} | {s[n]['peak_mb']:.0f}" if n in s else "- | -" for n in large
+        )
         ok = all(x["certified"] for x in s.values())
         gap = max(x["gap"] for x in s.values())
         dcpu = [f"{d[n]['cpu']:.2f}" if n in d else "-" for n in sizes[:2]]
