@@ -117,7 +117,7 @@ def test_links_report_how_long_the_graph_stayed_strongly_connected(small):
     assert whole.trial.links["strongly_connected_share"] == 1.0
     assert whole.trial.links["graph_switches"] == math.ceil(30.0 / 1.0)
     # A ring of 12 with each edge up with probability 0.9: P(all up) = 0.9^12 = 0.28.
-    lossy = fly(small, Disturbances(seed=1, links=Links(loss=0.1, dwell=0.5)))
+    lossy = fly(small, Disturbances(seed=1, links=Links(loss=0.1, dwell=0.5, offsets=(1,))))
     assert 0.1 < lossy.trial.links["strongly_connected_share"] < 0.5
     assert lossy.trial.links["edges_up_share"] == pytest.approx(0.9, abs=0.03)
     # Links shorter than any two drones' distance: never connected, nobody collides.

@@ -19,14 +19,23 @@ pushes a drone with a = ``drag`` (wind + gust) (linearised drag, 1/s).
 ``Noise`` (``fly.noise``): what a drone believes its position is = true + ``bias`` (a
 constant per drone and trial) + a Gauss-Markov wander of std ``drift`` and time constant
 ``drift_time`` + white noise ``white`` (all std per axis, m; vertical x ``vertical``);
-velocity measured with white noise ``velocity`` (m/s). ``Noise.preset(sigma)``: RTK is
-``preset(0.02)``, plain GNSS ``preset(1.5)``.
+velocity measured with white noise ``velocity`` (m/s). The drone flies on its navigation
+filter's estimate (the GNSS / IMU fusion of a flight controller): the receiver's white
+noise reaches the controller through a first-order low-pass of time constant
+``filter_time`` s (0: raw fixes), std white sqrt(h / (2 filter_time)) at step h; the bias and
+the wander (slow) pass unchanged. ``Noise.preset(sigma)``: RTK is ``preset(0.02)``, plain
+GNSS ``preset(1.5)``.
 
-``Links`` (``fly.links``): the consensus graph (the directed ring) switches only at
-multiples of ``dwell`` s: then each edge is up with probability 1 - ``loss`` and only if its
-two drones are within ``range`` m. Broadcast positions (what avoidance and consensus see of a
+``Links`` (``fly.links``): the consensus graph of a disturbed flight is the directed
+circulant graph with ``offsets`` (drone i receives from i - o; 1..5 by default, each edge
+weighted 1 / len(offsets), so a drone's total coupling is the ring's), which stays strongly
+connected when a tenth of its edges are down (the ring, ``offsets=(1,)``, essentially
+never is at 1,000 drones). With ``switching`` it switches only at multiples of ``dwell``
+s: then each edge is up with probability 1 - ``loss`` and only if its two drones are within
+``range`` m; without it every edge stays up (a fixed graph). Broadcast positions (what avoidance and consensus see of a
 neighbour) are lost per sender and step with probability ``loss``: the last one received
-is used (stale). The simulator reports the share of time the graph was strongly connected.
+is used (stale). The simulator reports the share of time the graph among the drones that
+have not failed was strongly connected.
 
 ``Observer`` (``fly.observer``): the design's disturbance observer, d_hat' = l (d - d_hat)
 realised from measured velocity and the applied command; the command adds -d_hat.
@@ -83,6 +92,7 @@ class Noise:
     drift_time: float = 30.0
     velocity: float = 0.0
     vertical: float = 1.5  # vertical errors are this many times the horizontal ones
+    filter_time: float = 1.0  # s, the navigation filter's low-pass of the white noise
 
     @staticmethod
     def preset(sigma: float) -> Noise:
@@ -103,6 +113,8 @@ class Links:
     loss: float = 0.0
     range: float = math.inf
     dwell: float = 0.5
+    offsets: tuple[int, ...] = (1, 2, 3, 4, 5)
+    switching: bool = True
 
     @property
     def active(self) -> bool:
@@ -142,7 +154,12 @@ class Disturbances:
     """Everything a trial adds to the perfect world, and the seed of its random draws.
 
     ``avoidance`` False switches the avoidance term off (to measure what it buys);
-    ``near_miss`` (a multiple of the show's min_separation) the distance counted as a near miss.
+    ``near_miss`` (a multiple of the show's min_separation) the distance counted as a near miss;
+    ``max_substeps`` the controller evaluations per control step: 1 (default) runs the
+    controller at the show's timestep with the command held over the step (a sampled
+    controller, as on a real drone; the integration of a held command is exact); more lets
+    the integrator sub-step near the barrier as the perfect-world simulator does, at most
+    that many times per step.
     """
 
     seed: int = 0
@@ -154,3 +171,4 @@ class Disturbances:
     faults: Faults = field(default_factory=Faults)
     avoidance: bool = True
     near_miss: float = 1.2  # a pair nearer than this many min_separation is a near miss
+    max_substeps: int = 1

@@ -2,8 +2,11 @@
 
 error_i(t) = b_i + w_i(t) + n_i(t) per axis (vertical x ``vertical``): b_i constant per drone
 and trial, w_i a first-order Gauss-Markov process (std ``drift``, time constant
-``drift_time``), n_i white, redrawn each step (a receiver at the control rate). Model and
-parameters: ``showc.fly.disturbances.Noise``. Arrays (N, 3), m and m/s.
+``drift_time``), n_i the receiver's white noise, redrawn each step and seen through the
+navigation filter: f <- phi f + (1 - phi) n, phi = exp(-h / filter_time) (stationary std
+white sqrt((1 - phi) / (1 + phi)), about white sqrt(h / (2 filter_time)); the raw n when
+filter_time is 0). Model and parameters: ``showc.fly.disturbances.Noise``. Arrays (N, 3),
+m and m/s.
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ class Sensors:
         self.wander = rng.standard_normal((n, 3)) * (noise.drift * self.axis)
         self.pos = np.zeros((n, 3))
         self.vel = np.zeros((n, 3))
+        self.white = np.zeros((n, 3))  # the filtered white noise
+        self.started = False
         self.advance(0.0)
 
     def advance(self, h: float) -> None:
@@ -39,6 +44,18 @@ class Sensors:
             )
         self.pos = self.bias + self.wander
         if nz.white > 0:
-            self.pos = self.pos + self.rng.standard_normal(shape) * (nz.white * self.axis)
+            n = self.rng.standard_normal(shape) * (nz.white * self.axis)
+            if nz.filter_time <= 0:
+                self.white = n
+            elif not self.started:  # the filter's stationary state at the first fix
+                if h > 0:
+                    phi = math.exp(-h / nz.filter_time)
+                    self.white = n * math.sqrt((1 - phi) / (1 + phi))
+                    self.started = True
+            else:
+                phi = math.exp(-h / nz.filter_time)
+                self.white *= phi
+                self.white += n * (1 - phi)
+            self.pos += self.white
         if nz.velocity > 0:
             self.vel = self.rng.standard_normal(shape) * (nz.velocity * self.axis)

@@ -108,6 +108,7 @@ def simulate(
     progress: Callable[[float], None] | None = None,
     settings: SimSettings = SimSettings(),  # noqa: B008 (frozen)
     disturbances: Disturbances | None = None,
+    references: tuple[list[TransitionReference], list[Finding]] | None = None,
 ) -> Flight:
     """Fly ``plan`` (K keyframes, N drones) and export positions at ``export_rate`` Hz.
 
@@ -117,7 +118,8 @@ def simulate(
     integrated in float64; frames are stored at the precision the MCAP carries).
     ``disturbances`` (None: the perfect world) flies the plan in wind, with sensor errors,
     lossy links and faults (``showc.fly.disturbed``); ``Flight.trial`` then holds what the
-    flight measured of itself (``Trial``).
+    flight measured of itself (``Trial``). ``references``: ``plan_references(plan, limits,
+    settings.reference)`` computed once for many flights of one plan (a campaign).
     """
     if not (timestep > 0 and math.isfinite(timestep)):
         raise InputError(None, f"timestep must be a positive number of seconds, got {timestep}")
@@ -129,7 +131,7 @@ def simulate(
     _check_size(land, len(times), n, timestep, settings)
     graph = directed_ring(max(n, 1), settings.ring_weight)
     gains, findings, info = resolve_gains(plan, limits, params, settings, graph)
-    refs, ref_findings = plan_references(plan, limits, settings.reference)
+    refs, ref_findings = references or plan_references(plan, limits, settings.reference)
     findings.extend(ref_findings)
     reference = PlanReference(plan, {r.k: r.profile for r in refs})
     seg_gains = _infeasible_gains(plan, refs, gains)

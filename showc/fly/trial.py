@@ -63,22 +63,25 @@ def keyframe_name(plan: FlightPlan, k: int) -> str:
 
 def trial_of(stepper: DisturbedStepper, plan: FlightPlan) -> Trial:
     """The ``Trial`` of a finished disturbed run on ``plan``."""
+    from showc.fly.disturbed import distinct
+
     fp = stepper.faults
     n_kf = len(plan.times)
     errors = {keyframe_name(plan, k): e for k, e in sorted(stepper.errors.items()) if k < n_kf - 1}
-    near = {plan.segment_label(k): len(codes) for k, codes in sorted(stepper.near_pairs.items())}
+    near = {
+        plan.segment_label(k): distinct(codes) for k, codes in sorted(stepper.near_pairs.items())
+    }
     faults = tuple(
         (int(d), FAULT_MODES[int(m)], float(t))
         for d, m, t in zip(fp.drones, fp.modes, fp.times, strict=True)
     )
-    first = min(stepper.collisions.values()) if stepper.collisions else None
     return Trial(
         seed=int(stepper.dist.seed),
         min_separation=float(stepper.min_true),
         min_separation_healthy=float(stepper.min_healthy),
-        collisions=len(stepper.collisions),
-        healthy_collisions=len(stepper.healthy_collisions),
-        first_collision=first,
+        collisions=distinct(stepper.collision_codes),
+        healthy_collisions=distinct(stepper.healthy_codes),
+        first_collision=stepper.first_collision,
         near_misses=near,
         formation_errors=errors,
         faults=faults,

@@ -83,7 +83,7 @@ def run_campaign(
                 raise InputError(None, f"--scheduler {scheduler}: cannot connect ({e})") from None
         try:
             nworkers = len(client.scheduler_info().get("workers", {}))
-            shared = client.scatter(setup, broadcast=True)
+            shared = client.scatter(setup.prepared(), broadcast=True)
             tag = uuid.uuid4().hex[:8]
             futures = [
                 client.submit(

@@ -30,13 +30,26 @@ class CampaignOptions:
 
 @dataclass(frozen=True)
 class FlightSetup:
-    """What a worker needs to fly the plan (the show's simulation inputs)."""
+    """What a worker needs to fly the plan (the show's simulation inputs); ``references``
+    the plan's transition references, designed once for every trial (``prepared``)."""
 
     plan: FlightPlan
     limits: Limits
     params: ControllerParams
     timestep: float
     export_rate: float
+    references: tuple | None = None
+
+    def prepared(self) -> FlightSetup:
+        """This setup with its references designed (the same for every trial: the
+        reference profiles depend on the plan and the limits only)."""
+        if self.references is not None:
+            return self
+        from showc.fly.references import plan_references
+        from showc.fly.settings import SimSettings
+
+        refs = plan_references(self.plan, self.limits, SimSettings().reference)
+        return replace(self, references=refs)
 
 
 def trial_seeds(seed: int, n: int) -> list[int]:
@@ -60,6 +73,7 @@ def fly(setup: FlightSetup, dist: Disturbances) -> Flight:
         timestep=setup.timestep,
         export_rate=setup.export_rate,
         disturbances=dist,
+        references=setup.references,
     )
 
 
