@@ -12,80 +12,102 @@ import argparse
 import math
 import sys
 
+# option dest -> (show-file key, default): the file's ``disturbances:`` key fills what the
+# command line leaves out; what neither gives takes the default.
+OPTIONS: dict[str, tuple[str, object]] = {
+    "wind": ("wind", 0.0),
+    "wind_direction": ("direction", 0.0),
+    "gusts": ("gusts", None),
+    "shear": ("shear", 1 / 7),
+    "noise": ("noise", 0.0),
+    "link_loss": ("link_loss", 0.0),
+    "link_range": ("link_range", math.inf),
+    "dwell": ("dwell", 0.5),
+    "faults": ("faults", 0),
+    "fault_modes": ("fault_modes", "drop,freeze,drift,land,home"),
+    "thrust": ("thrust", None),
+    "observer": ("observer", True),
+    "avoidance": ("avoidance", True),
+}
+
 
 def add_disturbance_args(p: argparse.ArgumentParser) -> None:
-    """The disturbance options (shared by ``robustness`` and ``preview --trial``)."""
-    g = p.add_argument_group("disturbances (default: none)")
-    g.add_argument("--wind", type=float, default=0.0, metavar="M/S", help="mean wind at 10 m")
+    """The disturbance options (shared by ``robustness`` and ``preview --trial``); each
+    overrides the show file's ``disturbances:`` key of the same name."""
+    g = p.add_argument_group(
+        "disturbances (default: the show's disturbances: key, else none; options override it)"
+    )
+    g.add_argument("--wind", type=float, metavar="M/S", help="mean wind at 10 m")
     g.add_argument(
         "--wind-direction",
         type=float,
-        default=0.0,
         metavar="DEG",
         help="towards, degrees from east (+x) to north (+y); default 0",
     )
     g.add_argument(
-        "--gusts",
-        type=float,
-        default=None,
-        metavar="M/S",
-        help="Dryden gust std; default 0.17 x --wind",
+        "--gusts", type=float, metavar="M/S", help="Dryden gust std; default 0.17 x wind"
     )
     g.add_argument(
         "--shear",
         type=float,
-        default=1 / 7,
         metavar="EXP",
         help="wind grows with height as (z / 10 m)^EXP; default 1/7, 0 uniform",
     )
     g.add_argument(
         "--noise",
         type=float,
-        default=0.0,
         metavar="M",
         help="position error scale: 0.02 RTK, 1.5 plain GNSS (bias + wander + white)",
     )
     g.add_argument(
         "--link-loss",
         type=float,
-        default=0.0,
         metavar="P",
         help="probability a link or broadcast is lost (0..1)",
     )
+    g.add_argument("--link-range", type=float, metavar="M", help="links longer than this are down")
     g.add_argument(
-        "--link-range",
-        type=float,
-        default=math.inf,
-        metavar="M",
-        help="links longer than this are down",
+        "--dwell", type=float, metavar="S", help="the graph switches at most every S seconds; 0.5"
     )
+    g.add_argument("--faults", type=int, metavar="K", help="failed drones per trial")
     g.add_argument(
-        "--dwell",
-        type=float,
-        default=0.5,
-        metavar="S",
-        help="the graph switches at most every S seconds; default 0.5",
-    )
-    g.add_argument("--faults", type=int, default=0, metavar="K", help="failed drones per trial")
-    g.add_argument(
-        "--fault-modes",
-        default="drop,freeze,drift,land,home",
-        metavar="LIST",
-        help="comma-separated modes to draw from",
+        "--fault-modes", metavar="LIST", help="comma-separated modes to draw from; default all"
     )
     g.add_argument(
         "--thrust",
         type=float,
-        default=None,
         metavar="M/S2",
         help="actuator acceleration limit; default the show's max_acceleration",
     )
-    g.add_argument("--no-observer", action="store_true", help="switch the disturbance observer off")
-    g.add_argument("--no-avoidance", action="store_true", help="switch collision avoidance off")
+    g.add_argument(
+        "--observer",
+        action=argparse.BooleanOptionalAction,
+        help="the disturbance observer (default on; --no-observer switches it off)",
+    )
+    g.add_argument(
+        "--avoidance",
+        action=argparse.BooleanOptionalAction,
+        help="collision avoidance (default on; --no-avoidance switches it off)",
+    )
 
 
-def disturbances_from_args(args: argparse.Namespace, seed: int = 0):
-    """The ``Disturbances`` the options ask for, validated (``ShowcError`` when not)."""
+def resolved_options(args: argparse.Namespace, spec=None) -> dict:
+    """The disturbance options: the command line's, else the show file's (``spec``, a
+    ``DisturbanceSpec``), else the defaults."""
+    out = {}
+    for dest, (key, default) in OPTIONS.items():
+        v = getattr(args, dest, None)
+        if v is None and spec is not None:
+            v = getattr(spec, key)
+            if dest == "fault_modes" and v is not None:
+                v = ",".join(v)
+        out[dest] = default if v is None else v
+    return out
+
+
+def disturbances_from_args(args: argparse.Namespace, seed: int = 0, spec=None):
+    """The ``Disturbances`` the options (over the show's ``spec``) ask for, validated
+    (``ShowcError`` when not)."""
     from showc.fly.disturbances import (
         FAULT_MODES,
         Actuators,
@@ -98,81 +120,63 @@ def disturbances_from_args(args: argparse.Namespace, seed: int = 0):
     )
     from showc.model import ShowcError
 
+    o = argparse.Namespace(**resolved_options(args, spec))
+
     def need(ok: bool, what: str) -> None:
         if not ok:
             raise ShowcError(what)
 
     fin = math.isfinite
-    need(fin(args.wind) and 0 <= args.wind <= 60, "--wind must be 0..60 m/s")
-    need(fin(args.wind_direction), "--wind-direction must be a number of degrees")
-    need(
-        args.gusts is None or (fin(args.gusts) and 0 <= args.gusts <= 30),
-        "--gusts must be 0..30 m/s",
-    )
-    need(fin(args.shear) and 0 <= args.shear <= 1, "--shear must be 0..1")
-    need(fin(args.noise) and 0 <= args.noise <= 50, "--noise must be 0..50 m")
-    need(0 <= args.link_loss < 1, "--link-loss must be in [0, 1)")
-    need(args.link_range > 0, "--link-range must be positive")
-    need(fin(args.dwell) and 0.01 <= args.dwell <= 1e4, "--dwell must be 0.01..10000 s")
-    need(0 <= args.faults <= 100_000, "--faults must be 0..100000")
-    modes = tuple(m.strip() for m in args.fault_modes.split(",") if m.strip())
+    need(fin(o.wind) and 0 <= o.wind <= 60, "--wind must be 0..60 m/s")
+    need(fin(o.wind_direction), "--wind-direction must be a number of degrees")
+    need(o.gusts is None or (fin(o.gusts) and 0 <= o.gusts <= 30), "--gusts must be 0..30 m/s")
+    need(fin(o.shear) and 0 <= o.shear <= 1, "--shear must be 0..1")
+    need(fin(o.noise) and 0 <= o.noise <= 50, "--noise must be 0..50 m")
+    need(0 <= o.link_loss < 1, "--link-loss must be in [0, 1)")
+    need(o.link_range > 0, "--link-range must be positive")
+    need(fin(o.dwell) and 0.01 <= o.dwell <= 1e4, "--dwell must be 0.01..10000 s")
+    need(0 <= o.faults <= 100_000, "--faults must be 0..100000")
+    modes = tuple(m.strip() for m in o.fault_modes.split(",") if m.strip())
     bad = [m for m in modes if m not in FAULT_MODES]
     need(
         bool(modes) and not bad,
         f"--fault-modes: unknown {bad}, choose from {','.join(FAULT_MODES)}",
     )
-    need(args.thrust is None or (fin(args.thrust) and args.thrust > 0), "--thrust must be positive")
+    need(o.thrust is None or (fin(o.thrust) and o.thrust > 0), "--thrust must be positive")
     return Disturbances(
         seed=int(seed),
-        wind=Wind(args.wind, args.wind_direction, args.shear, args.gusts),
-        noise=Noise.preset(args.noise) if args.noise > 0 else Noise(),
-        links=Links(args.link_loss, args.link_range, args.dwell),
-        observer=Observer(enabled=not args.no_observer),
-        actuators=Actuators(args.thrust),
-        faults=Faults(args.faults, modes),
-        avoidance=not args.no_avoidance,
+        wind=Wind(o.wind, o.wind_direction, o.shear, o.gusts),
+        noise=Noise.preset(o.noise) if o.noise > 0 else Noise(),
+        links=Links(o.link_loss, o.link_range, o.dwell),
+        observer=Observer(enabled=bool(o.observer)),
+        actuators=Actuators(o.thrust),
+        faults=Faults(o.faults, modes),
+        avoidance=bool(o.avoidance),
     )
 
 
-def settings_of(args: argparse.Namespace) -> dict:
-    keys = (
-        "wind",
-        "wind_direction",
-        "gusts",
-        "shear",
-        "noise",
-        "link_loss",
-        "link_range",
-        "dwell",
-        "faults",
-        "fault_modes",
-        "thrust",
-    )
-    out = {k: getattr(args, k) for k in keys}
-    out["link_range"] = None if not math.isfinite(args.link_range) else args.link_range
-    out["observer"] = not args.no_observer
-    out["avoidance"] = not args.no_avoidance
+def settings_of(args: argparse.Namespace, spec=None) -> dict:
+    """The resolved disturbance settings, for the report."""
+    out = resolved_options(args, spec)
+    out["link_range"] = None if not math.isfinite(out["link_range"]) else out["link_range"]
     return out
 
 
 def replay_flags(args: argparse.Namespace) -> str:
-    """The disturbance options as command-line flags (for the replay hint)."""
-    d = argparse.Namespace(**vars(args))
-    ref = argparse.ArgumentParser()
-    add_disturbance_args(ref)
-    default = vars(ref.parse_args([]))
+    """The disturbance options given on the command line, as flags (for the replay hint;
+    the show file's ``disturbances:`` key is read again by the replay)."""
     out = []
-    for k, v in default.items():
-        cur = getattr(d, k)
-        if cur != v:
-            flag = "--" + k.replace("_", "-")
-            out.append(
-                flag
-                if isinstance(cur, bool)
-                else f"{flag} {cur:g}"
-                if isinstance(cur, float)
-                else f"{flag} {cur}"
-            )
+    for dest in OPTIONS:
+        cur = getattr(args, dest, None)
+        if cur is None:
+            continue
+        flag = "--" + dest.replace("_", "-")
+        if isinstance(cur, bool):
+            out.append(flag if cur else flag.replace("--", "--no-", 1))
+        elif isinstance(cur, float):
+            out.append(f"{flag} {cur:g}")
+        else:
+            out.append(f"{flag} {cur}")
     return " ".join(out)
 
 
@@ -187,18 +191,22 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     from showc.robustness.runner import run_campaign
     from showc.robustness.trials import CampaignOptions, FlightSetup, trial_seeds
 
-    if not 1 <= args.trials <= 1_000_000:
+    if args.trials is not None and not 1 <= args.trials <= 1_000_000:
         raise ShowcError("--trials must be 1..1000000")
-    if not (math.isfinite(args.tolerance) and args.tolerance > 0):
+    if args.tolerance is not None and not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise ShowcError("--tolerance must be a positive number of metres")
     if args.workers is not None and not 1 <= args.workers <= 1024:
         raise ShowcError("--workers must be 1..1024")
-    base = disturbances_from_args(args)
+    disturbances_from_args(args)  # bad options fail before the compile
     outputs = [Output(f) for f in (args.json, args.plot) if f]
     compiled = compile_file(
         args.show, on_inputs=lambda inputs: refuse_overwriting_inputs(outputs, inputs)
     )
     show = compiled.show
+    spec = show.disturbances
+    base = disturbances_from_args(args, spec=spec)
+    trials = args.trials or (spec.trials if spec and spec.trials else 20)
+    tolerance = args.tolerance or (spec.tolerance if spec and spec.tolerance else 0.5)
     if base.faults.count > show.drones:
         raise ShowcError(
             f"--faults {base.faults.count} is more than the show's {show.drones} drones"
@@ -206,7 +214,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     setup = FlightSetup(
         compiled.plan, show.limits, show.controller, show.timestep, show.export_rate
     )
-    opts = CampaignOptions(args.trials, args.seed, args.tolerance)
+    opts = CampaignOptions(trials, args.seed, tolerance)
     err = sys.stderr
     seeds = trial_seeds(opts.seed, opts.trials)
     print(
@@ -231,7 +239,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
         drones=show.drones,
         min_separation=show.limits.min_separation,
         tolerance=opts.tolerance,
-        settings={**settings_of(args), "trials": opts.trials, "seed": opts.seed},
+        settings={**settings_of(args, spec), "trials": opts.trials, "seed": opts.seed},
         timing={**timing, "trials_per_minute": 60 * len(trials) / max(timing["wall_s"], 1e-9)},
     )
     for line in report.summary():
@@ -260,12 +268,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("robustness", help="Monte Carlo campaign: wind, noise, lost links, faults")
     p.add_argument("show", metavar="SHOW.yaml")
-    p.add_argument("--trials", type=int, default=20, metavar="N")
+    p.add_argument(
+        "--trials", type=int, metavar="N", help="default: the show's disturbances.trials, else 20"
+    )
     p.add_argument("--seed", type=int, default=0, metavar="S", help="campaign seed")
     p.add_argument(
         "--tolerance",
         type=float,
-        default=0.5,
         metavar="M",
         help="a formation is reached when every healthy drone is this near; 0.5",
     )
@@ -297,4 +306,4 @@ def replay_trial(data, args: argparse.Namespace):
         raise ShowcError("--trial replays a show file (SHOW.yaml), not a recording")
     if not 0 <= args.trial < 2**32:
         raise ShowcError("--trial SEED must be 0..4294967295 (a seed printed by showc robustness)")
-    return replay(data, disturbances_from_args(args, args.trial))
+    return replay(data, disturbances_from_args(args, args.trial, data.show.disturbances))

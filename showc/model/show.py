@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from showc.model.disturbances import DisturbanceSpec
 from showc.model.errors import Location
 from showc.model.limits import Limits
 
@@ -280,6 +281,7 @@ class Show:
     parking: Parking = Parking()  # where drones a formation leaves out wait
     landing: TransitionSpec | None = None  # how the last formation lands (None: lockstep)
     times: tuple[ResolvedTime, ...] = ()  # every time not written as plain seconds, resolved
+    disturbances: DisturbanceSpec | None = None  # what showc robustness flies it in (issue 18)
 
     @property
     def base_dir(self) -> Path:

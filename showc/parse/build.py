@@ -37,6 +37,7 @@ from showc.parse.choreo import (
     transition_spec,
 )
 from showc.parse.colors import parse_color
+from showc.parse.disturbances import disturbance_spec
 from showc.parse.errors import validation_error
 from showc.parse.lights import with_lights
 from showc.parse.music import parse_timing
@@ -87,6 +88,7 @@ def parse_show(text: str, *, file: str = "<show>", base_dir: Path | None = None)
         assets=tuple(dict.fromkeys(assets)),
         parking=parking_spec(m, pos, limits),
         landing=transition_spec(m.landing, ("landing",), m.land - last_end, pos),
+        disturbances=disturbance_spec(m.disturbances, m.drones, pos),
     )
     return with_lights(show, data, pos, base_dir, timing)  # effects, music, cues, times
 

@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, Strict
 
 from showc.model import MAX_EXTENT, ControllerParams, Geofence, HomeGrid, Limits
+from showc.model.disturbances import FAULT_MODE_NAMES
 
 MAX_DRONES = 50_000
 MAX_SEED = 2**64 - 1
@@ -147,6 +148,29 @@ class _Formation(_Model):
     transition_lights: list[Any] | None = None
 
 
+# ---- robustness (issue 18): what `showc robustness` flies the show in -------------------
+Bool = Annotated[bool, Strict()]
+Share = Annotated[float, Strict(), Field(ge=0, lt=1, allow_inf_nan=False)]
+
+
+class _Disturbances(_Model):
+    wind: Annotated[float, Strict(), Field(ge=0, le=60, allow_inf_nan=False)] | None = None
+    gusts: Annotated[float, Strict(), Field(ge=0, le=30, allow_inf_nan=False)] | None = None
+    direction: Annotated[float, Strict(), Field(ge=-360, le=360, allow_inf_nan=False)] | None = None
+    shear: Annotated[float, Strict(), Field(ge=0, le=1, allow_inf_nan=False)] | None = None
+    noise: Annotated[float, Strict(), Field(ge=0, le=50, allow_inf_nan=False)] | None = None
+    link_loss: Share | None = None
+    link_range: Pos | None = None
+    dwell: Annotated[float, Strict(), Field(ge=0.01, le=1e4, allow_inf_nan=False)] | None = None
+    faults: Annotated[int, Strict(), Field(ge=0, le=MAX_DRONES)] | None = None
+    fault_modes: list[Literal[FAULT_MODE_NAMES]] | None = Field(None, min_length=1, max_length=5)
+    observer: Bool | None = None
+    avoidance: Bool | None = None
+    thrust: Pos | None = None
+    trials: Annotated[int, Strict(), Field(ge=1, le=1_000_000)] | None = None
+    tolerance: Pos | None = None
+
+
 class _Show(_Model):
     show: Str = Field(min_length=1)
     drones: Int = Field(ge=1, le=MAX_DRONES)
@@ -163,6 +187,7 @@ class _Show(_Model):
     # --- music and cues: checked (and times resolved) by showc.parse.music ---
     music: Any = None
     cues: Any = None
+    disturbances: _Disturbances | None = None  # checked by showc.parse.disturbances
 
 
 # Where each model sits, for "'drones' belongs at the top level of the show".
@@ -180,6 +205,7 @@ PLACES: dict[type[_Model], str] = {
     _Motion: "in a formation's motion",
     _Rotate: "in motion.rotate",
     _Translate: "in motion.translate",
+    _Disturbances: "in disturbances",
 }
 
 
