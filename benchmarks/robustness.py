@@ -7,8 +7,12 @@ Flies ``benchmarks/data/short1000.yaml`` (1,000 drones: take-off, a sphere, a ho
 grid, landing; 60 s; ``min_separation`` 1.5 m) under each configuration of ``CONFIGS`` (the
 most important first) on one local Dask cluster, ``--trials`` trials each, writes one JSON
 report per configuration to ``--out`` as it finishes (so an interrupted run keeps what it
-measured; ``--resume`` skips the configurations already written) and prints a Markdown
-table row per configuration. ``--only`` picks configurations by index.
+measured) and prints a Markdown table row per configuration. ``--only`` picks
+configurations by index. ``--round R`` runs the campaign in rounds of R trials per
+configuration (every configuration gets its first R trials before any gets more), adding
+to the reports already in ``--out``: trial i of configuration k always has seed
+``trial_seeds(k, trials)[i]``, so rounds give the same trials as one run, and an
+interrupted campaign resumes where it stopped.
 ``--throughput N`` instead flies the same N trials of the base configuration on 1 and on 2
 local workers and prints trials per minute (wall, cluster start included) and CPU s per
 trial for each.
@@ -21,6 +25,7 @@ import json
 import os
 import subprocess
 import time
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -28,7 +33,7 @@ from showc.fly.disturbances import Disturbances, Faults, Links, Noise, Observer,
 from showc.pipeline import compile_show
 from showc.robustness.report import CampaignReport
 from showc.robustness.runner import _one_thread_env, run_campaign
-from showc.robustness.trials import CampaignOptions, FlightSetup
+from showc.robustness.trials import CampaignOptions, FlightSetup, trial_seeds
 
 SHOW = Path(__file__).parent / "data" / "short1000.yaml"
 LOSS = Links(loss=0.1)  # switching circulant graph (offsets 1..5), dwell 0.5 s
@@ -104,10 +109,11 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--out", default="robustness-results")
     ap.add_argument("--only", default="", help="comma-separated config indices")
-    ap.add_argument("--resume", action="store_true", help="skip configurations already written")
+    ap.add_argument("--round", type=int, default=0, metavar="R", help="trials per round")
     ap.add_argument("--throughput", type=int, default=0, metavar="N")
     ap.add_argument("--show", default=str(SHOW))
     a = ap.parse_args()
+    warnings.filterwarnings("ignore", message="Port .* is already in use")
     setup, s = setup_of(a.show)
     if a.throughput:
         throughput(setup, a.throughput)
@@ -121,27 +127,39 @@ def main() -> None:
     out = Path(a.out)
     out.mkdir(exist_ok=True)
     only = {int(i) for i in a.only.split(",") if i}
+    chunk = a.round or a.trials
     with LocalCluster(
         n_workers=a.workers, threads_per_worker=1, dashboard_address=None, silence_logs=40,
         env=_one_thread_env(),
     ) as cluster, Client(cluster) as client:  # fmt: skip
         print(HEADER, flush=True)
-        for k, (name, dist) in enumerate(CONFIGS):
-            path = out / f"{k:02d}.json"
-            if (only and k not in only) or (a.resume and path.exists()):
-                continue
-            opts = CampaignOptions(trials=a.trials, seed=k)
-            trials, timing = run_campaign(setup, dist, opts, client=client)
-            rep = CampaignReport.from_trials(
-                trials, show=s.name, drones=s.drones, min_separation=s.limits.min_separation,
-                tolerance=opts.tolerance,
-                settings={"name": name, "config": repr(dist), "commit": commit,
-                          "load": os.getloadavg()[0]},
-                timing=timing,
-            )  # fmt: skip
-            path.write_text(json.dumps(rep.to_dict(), indent=1) + "\n")
-            print(row(name, rep) + f" <!-- wall {timing['wall_s']:.0f} s, worst seed "
-                  f"{rep.worst_seed} -->", flush=True)  # fmt: skip
+        for start in range(0, a.trials, chunk):
+            for k, (name, dist) in enumerate(CONFIGS):
+                if only and k not in only:
+                    continue
+                path = out / f"{k:02d}.json"
+                old = json.loads(path.read_text()) if path.exists() else None
+                have = old["trials"] if old else []
+                seeds = trial_seeds(k, a.trials)[len(have) : start + chunk]
+                if not seeds:
+                    continue
+                trials, timing = run_campaign(
+                    setup, dist, CampaignOptions(a.trials, k), client=client, seeds=seeds
+                )
+                if old:
+                    trials = have + trials
+                    timing["wall_s"] += old["timing"]["wall_s"]
+                    timing["cpu_s"] = float(sum(t["cpu_s"] for t in trials))
+                rep = CampaignReport.from_trials(
+                    trials, show=s.name, drones=s.drones,
+                    min_separation=s.limits.min_separation, tolerance=0.5,
+                    settings={"name": name, "config": repr(dist), "commit": commit,
+                              "load": os.getloadavg()[0]},
+                    timing=timing,
+                )  # fmt: skip
+                path.write_text(json.dumps(rep.to_dict(), indent=1) + "\n")
+                print(row(name, rep) + f" <!-- wall {timing['wall_s']:.0f} s, worst seed "
+                      f"{rep.worst_seed} -->", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -40,16 +40,20 @@ def run_campaign(
     progress: Callable[[int, int], None] | None = None,
     timeout: float = 30.0,
     client=None,
+    seeds: list[int] | None = None,
 ) -> tuple[list[dict], dict[str, float]]:
     """Fly ``options.trials`` trials of ``setup`` under ``base`` with their own seeds.
 
     Returns (the ``run_trial`` dicts sorted by seed, timing: wall_s, cpu_s summed over the
     trials, workers). Raises ``InputError`` when the scheduler cannot be reached within
     ``timeout`` s. ``client``: a ``distributed.Client`` to use (and leave open) instead.
+    ``seeds``: fly these trial seeds instead of the campaign's (a slice of them, to run a
+    campaign in rounds).
     """
     from distributed import Client, LocalCluster, as_completed
 
-    seeds = trial_seeds(options.seed, options.trials)
+    if seeds is None:
+        seeds = trial_seeds(options.seed, options.trials)
     cluster = None
     wall0 = time.perf_counter()
     own = client is None
