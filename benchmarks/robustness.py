@@ -13,7 +13,7 @@ configuration (every configuration gets its first R trials before any gets more)
 to the reports already in ``--out``: trial i of configuration k always has seed
 ``trial_seeds(k, trials)[i]``, so rounds give the same trials as one run, and an
 interrupted campaign resumes where it stopped.
-``--throughput N`` instead flies the same N trials of the base configuration on 1 and on 2
+``--table`` prints the table of the reports in ``--out``. ``--throughput N`` instead flies the same N trials of the base configuration on 1 and on 2
 local workers and prints trials per minute (wall, cluster start included) and CPU s per
 trial for each.
 """
@@ -83,6 +83,21 @@ HEADER = (
 )
 
 
+def print_table(out: Path) -> None:
+    """The Markdown table of the configuration reports written to ``out``."""
+    print(HEADER)
+    for k, (name, _) in enumerate(CONFIGS):
+        path = out / f"{k:02d}.json"
+        if path.exists():
+            d = json.loads(path.read_text())
+            rep = CampaignReport.from_trials(
+                d["trials"], show=d["show"], drones=d["drones"],
+                min_separation=d["min_separation"], tolerance=d["tolerance"],
+                settings=d["settings"], timing=d["timing"],
+            )  # fmt: skip
+            print(row(name, rep))
+
+
 def setup_of(show: str) -> tuple[FlightSetup, object]:
     c = compile_show(show)
     s = c.show
@@ -112,7 +127,11 @@ def main() -> None:
     ap.add_argument("--round", type=int, default=0, metavar="R", help="trials per round")
     ap.add_argument("--throughput", type=int, default=0, metavar="N")
     ap.add_argument("--show", default=str(SHOW))
+    ap.add_argument("--table", action="store_true", help="print the table of the reports in --out")
     a = ap.parse_args()
+    if a.table:
+        print_table(Path(a.out))
+        return
     warnings.filterwarnings("ignore", message="Port .* is already in use")
     setup, s = setup_of(a.show)
     if a.throughput:

@@ -49,6 +49,7 @@ FULL = {
     "dwell": "1.0",
     "faults": "2",
     "fault_modes": "[freeze, land]",
+    "spares": "true",
     "observer": "false",
     "avoidance": "true",
     "thrust": "6.0",
@@ -76,7 +77,7 @@ def test_every_key_is_read():
     assert spec.given() == {
         "wind": 5.0, "gusts": 1.0, "direction": 90.0, "shear": 0.2, "noise": 0.02,
         "link_loss": 0.1, "link_range": 40.0, "dwell": 1.0, "faults": 2,
-        "fault_modes": ("freeze", "land"), "observer": False, "avoidance": True,
+        "fault_modes": ("freeze", "land"), "spares": True, "observer": False, "avoidance": True,
         "thrust": 6.0, "trials": 3, "tolerance": 0.7,
     }  # fmt: skip
     d = disturbances_from_args(none_args(), 5, spec)
@@ -89,7 +90,7 @@ def test_every_key_is_read():
     )
     assert d.noise.white == pytest.approx(0.01) and d.noise.bias == pytest.approx(0.01)
     assert (d.links.loss, d.links.range, d.links.dwell) == (0.1, 40.0, 1.0)
-    assert (d.faults.count, d.faults.modes) == (2, ("freeze", "land"))
+    assert (d.faults.count, d.faults.modes, d.faults.spares) == (2, ("freeze", "land"), True)
     assert (d.observer.enabled, d.avoidance, d.actuators.max_acceleration) == (False, True, 6.0)
 
 
@@ -130,6 +131,7 @@ BAD = [
     ("fault_modes", "[drop, drop]", "each mode at most once"),
     ("observer", "1", "bool"),
     ("avoidance", '"yes"', "bool"),
+    ("spares", "2", "bool"),
     ("thrust", "0", "greater than 0"),
     ("trials", "0", "greater than or equal to 1"),
     ("trials", "1e9", "integer"),

@@ -25,6 +25,7 @@ OPTIONS: dict[str, tuple[str, object]] = {
     "dwell": ("dwell", 0.5),
     "faults": ("faults", 0),
     "fault_modes": ("fault_modes", "drop,freeze,drift,land,home"),
+    "spares": ("spares", False),
     "thrust": ("thrust", None),
     "observer": ("observer", True),
     "avoidance": ("avoidance", True),
@@ -72,6 +73,11 @@ def add_disturbance_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--faults", type=int, metavar="K", help="failed drones per trial")
     g.add_argument(
         "--fault-modes", metavar="LIST", help="comma-separated modes to draw from; default all"
+    )
+    g.add_argument(
+        "--spares",
+        action=argparse.BooleanOptionalAction,
+        help="dark parked drones take over failed drones' slots (default off)",
     )
     g.add_argument(
         "--thrust",
@@ -150,7 +156,7 @@ def disturbances_from_args(args: argparse.Namespace, seed: int = 0, spec=None):
         links=Links(o.link_loss, o.link_range, o.dwell),
         observer=Observer(enabled=bool(o.observer)),
         actuators=Actuators(o.thrust),
-        faults=Faults(o.faults, modes),
+        faults=Faults(o.faults, modes, spares=bool(o.spares)),
         avoidance=bool(o.avoidance),
     )
 

@@ -49,7 +49,8 @@ realised from measured velocity and the applied command; the command adds -d_hat
 runs away at ``drift_speed`` m/s: the drone flies off the other way, unaware), ``land``
 (descends at ``descent`` m/s where it is), ``home`` (flies straight to its home slot at
 ``home_speed`` m/s). Failed drones (but a drifting one, which does not know) leave the
-consensus and stop avoiding; healthy drones avoid their real (measured) positions.
+consensus and stop avoiding; healthy drones avoid their real (measured) positions. With
+``spares`` a dark parked drone takes over each failed drone's slot (``fly.spares``).
 """
 
 from __future__ import annotations
@@ -147,6 +148,8 @@ class Faults:
     descent: float = 1.0
     home_speed: float = 3.0
     hold_gain: float = 1.0  # 1/s^2, a failsafe's position loop (critically damped)
+    spares: bool = False  # a dark parked drone takes over a failed drone's slot (fly.spares)
+    spare_speed: float = 1.5  # m/s, a spare's mean speed to the slot
 
 
 @dataclass(frozen=True)

@@ -45,8 +45,10 @@ from showc.fly.gains import Gains, Graph, circulant_graph
 from showc.fly.links import LinkState
 from showc.fly.noise import Sensors
 from showc.fly.observer import DisturbanceObserver
+from showc.fly.spares import Spares
 from showc.fly.stepper import Reference, Stepper, _half_range
 from showc.fly.wind import WindField
+from showc.model import FlightPlan
 
 
 def _sat_rows(x: np.ndarray, level: float) -> np.ndarray:
@@ -125,6 +127,7 @@ class DisturbedStepper(Stepper):
         land: float,
         near: float,
         min_separation: float,
+        plan: FlightPlan | None = None,
         **kw: float,
     ) -> None:
         n = len(q)
@@ -157,7 +160,11 @@ class DisturbedStepper(Stepper):
         self.healthy_codes: list[np.ndarray] = []
         self.first_collision: float | None = None
         self.errors: dict[int, float] = {}
+        self.empty_slots: dict[int, int] = {}
         self.segment = 0
+        f = dist.faults
+        self.spares = Spares(plan, f.spares, f.spare_speed) if plan is not None else None
+        self._was_failed = np.zeros(n, dtype=bool)
 
     def _rebuild(self) -> None:
         """The Verlet list on the true positions, radius max(d, near) + skin (kept for the
@@ -203,6 +210,12 @@ class DisturbedStepper(Stepper):
         self._t = t
         fp, links = self.faults, self.links
         fp.update(t, self.q)
+        sp = self.spares
+        if sp is not None and sp.enabled and fp.drones.size:
+            newly = np.flatnonzero(fp.failed & ~self._was_failed)
+            if newly.size:
+                sp.replace(t, newly, fp.faulty, self.q, reference(t, h)[0])
+                self._was_failed = fp.failed.copy()
         links.switch(t, self.q, fp.failed)
         if self.wind is not None:
             self.wind.advance(h)
@@ -224,6 +237,8 @@ class DisturbedStepper(Stepper):
             if m:
                 self._check_list(_half_range(self.v), hs)
             r, rv, ra = reference(t, hs)
+            if sp is not None:
+                r, rv, ra = sp.apply(t, hs, r, rv, ra)
             q_m, v_m = self.q.copy(), self.v.copy()
             if self.sensors is not None:
                 q_m += self.sensors.pos
@@ -317,8 +332,14 @@ class DisturbedStepper(Stepper):
                 self.healthy_codes.append(code[both])
 
     def formation_error(self, k: int, target: np.ndarray) -> None:
-        """Record keyframe k's largest healthy-drone distance to its target (N, 3) m."""
+        """Record keyframe k's largest healthy-drone distance to its target (N, 3) m (a
+        spare's: to the slot it refilled) and the slots left empty by failed drones."""
         healthy = ~self.faults.faulty
+        if self.spares is not None:
+            target = self.spares.targets(k, target)
+            healthy[self.spares.moving(k)] = False
+            if np.any(self.faults.faulty) and self.spares.formation[k]:
+                self.empty_slots[k] = self.spares.empty(k, self.faults.faulty)
         err = np.sqrt(np.square(self.q - target).sum(axis=1))
         self.errors[k] = float(err[healthy].max()) if np.any(healthy) else 0.0
 

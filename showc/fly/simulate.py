@@ -161,6 +161,7 @@ def simulate(
             land=land,
             near=disturbances.near_miss * limits.min_separation,
             min_separation=limits.min_separation,
+            plan=plan,
         )
         kf_step = {int(i): k for k, i in enumerate(_nearest(ends, kf_times)) if k > 0}
     # Frame lookup by step index (frames are breakpoints of the step grid).

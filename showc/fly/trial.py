@@ -34,6 +34,8 @@ class Trial:
     formation_errors: dict[str, float] = field(default_factory=dict)
     faults: tuple[tuple[int, str, float], ...] = ()  # (drone, mode, time s)
     links: dict[str, float] = field(default_factory=dict)
+    empty_slots: dict[str, int] = field(default_factory=dict)  # per keyframe, failed drones'
+    spares: tuple[tuple[int, int, float], ...] = ()  # (spare, failed drone, slot refilled at s)
 
     @property
     def max_formation_error(self) -> float:
@@ -52,6 +54,8 @@ class Trial:
             "formation_errors": dict(self.formation_errors),
             "faults": [list(f) for f in self.faults],
             "links": dict(self.links),
+            "empty_slots": dict(self.empty_slots),
+            "spares": [list(x) for x in self.spares],
         }
 
 
@@ -86,4 +90,6 @@ def trial_of(stepper: DisturbedStepper, plan: FlightPlan) -> Trial:
         formation_errors=errors,
         faults=faults,
         links=stepper.links.stats(),
+        empty_slots={keyframe_name(plan, k): e for k, e in sorted(stepper.empty_slots.items())},
+        spares=stepper.spares.swaps() if stepper.spares is not None else (),
     )

@@ -17,7 +17,7 @@ FAULT_MODE_NAMES = ("drop", "freeze", "drift", "land", "home")
 class DisturbanceSpec:
     """``wind`` m/s at 10 m towards ``direction`` deg, ``gusts`` m/s std, ``shear`` exponent;
     ``noise`` m (0.02 RTK, 1.5 GNSS); ``link_loss`` 0..1, ``link_range`` m, ``dwell`` s;
-    ``faults`` drones with ``fault_modes``; ``observer``, ``avoidance`` on/off; ``thrust``
+    ``faults`` drones with ``fault_modes``, ``spares`` (parked drones refill their slots); ``observer``, ``avoidance`` on/off; ``thrust``
     m/s^2; ``trials`` of the campaign and the formation ``tolerance`` m."""
 
     wind: float | None = None
@@ -30,6 +30,7 @@ class DisturbanceSpec:
     dwell: float | None = None
     faults: int | None = None
     fault_modes: tuple[str, ...] | None = None
+    spares: bool | None = None
     observer: bool | None = None
     avoidance: bool | None = None
     thrust: float | None = None

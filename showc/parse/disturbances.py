@@ -9,6 +9,7 @@ value's type and range with FILE:LINE:COL errors; the rules across keys are here
       link_loss: 0.1
       faults: 5
       fault_modes: [drop, freeze]
+      spares: true       # dark parked drones refill the failed drones' slots
       trials: 200
 
 Rules across keys: ``faults`` at most the show's drones; ``fault_modes`` without repeats and
@@ -59,6 +60,7 @@ def disturbance_spec(
         dwell=m.dwell,
         faults=m.faults,
         fault_modes=modes,
+        spares=m.spares,
         observer=m.observer,
         avoidance=m.avoidance,
         thrust=m.thrust,

@@ -164,6 +164,7 @@ class _Disturbances(_Model):
     dwell: Annotated[float, Strict(), Field(ge=0.01, le=1e4, allow_inf_nan=False)] | None = None
     faults: Annotated[int, Strict(), Field(ge=0, le=MAX_DRONES)] | None = None
     fault_modes: list[Literal[FAULT_MODE_NAMES]] | None = Field(None, min_length=1, max_length=5)
+    spares: Bool | None = None
     observer: Bool | None = None
     avoidance: Bool | None = None
     thrust: Pos | None = None
