@@ -191,3 +191,13 @@ def test_the_command_reads_the_key_and_exits_2_on_a_bad_one(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and f"d.yaml:{line}:14:" in err and "disturbances.link_loss" in err
     assert len([ln for ln in err.splitlines() if ln.strip()]) == 1
+
+
+def test_the_readme_example_is_valid():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = readme.split("```yaml\ndisturbances:\n", 1)[1].split("```", 1)[0]
+    spec = parse_show(HEAD + block, file="README.md").disturbances
+    assert spec is not None and spec.wind == 5 and spec.trials == 200
+    assert set(spec.given()) == set(FULL)  # the example shows every key

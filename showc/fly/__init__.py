@@ -11,7 +11,9 @@ Modules, in import order (each imports only from those above it):
 ``findings``    barrier crossings, sub-step cap hits, misses at landing
 ``disturbances`` the real world's records: Wind, Noise, Links, Observer, Actuators, Faults
 ``wind``, ``noise``, ``links``, ``observer``, ``faults``: each model's state and its step
-``disturbed``   ``DisturbedStepper``: the stepper flying on measurements, in the real world
+``spares``      dark parked drones taking over failed drones' slots
+``disturbed``   ``DisturbedStepper``: the sampled controller flying on measurements, in the
+                real world, on a switching circulant graph; what it measures of itself
 ``trial``       ``Trial``: what a disturbed flight measured of itself
 ``simulate``    ``simulate(plan, ...) -> Flight`` on the export / step time grid
 ``paper``       ``simulate_consensus``: the design paper's leaderless setting
