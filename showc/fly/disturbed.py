@@ -26,11 +26,9 @@ s, m/s, m/s^2. No loop over drones or pairs: only over sub-steps.
 from __future__ import annotations
 
 import math
-import time as _time
 from dataclasses import replace
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from showc.fly.control import (
     ONES3,
@@ -166,25 +164,10 @@ class DisturbedStepper(Stepper):
         self.spares = Spares(plan, f.spares, f.spare_speed) if plan is not None else None
         self._was_failed = np.zeros(n, dtype=bool)
 
-    def _rebuild(self) -> None:
-        """The Verlet list on the true positions, radius max(d, near) + skin (kept for the
-        measurements even when avoidance is off)."""
-        c0 = _time.process_time()
-        if self.n < 2:
-            pairs = np.zeros((0, 2), dtype=np.int64)
-        else:
-            if self.skin_steps > 0:  # adaptive: about skin_steps steps at the current speed
-                vrel = _half_range(self.v)
-                self.skin = min(max(self.skin_steps * vrel * self.h, self.skin_min), self.skin_max)
-            tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
-            pairs = tree.query_pairs(self.list_radius + self.skin, output_type="ndarray")
-        self.pairs = (np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
-        self.q_build = self.q.copy()
-        self.moved_bound = 0.0
-        self.rebuilds += 1
-        self.skin_sum += self.skin
-        self.pair_count += len(pairs)
-        self.rebuild_cpu += _time.process_time() - c0
+    def _list_radius(self) -> float:
+        """The Verlet list on the true positions, radius max(d, near) (+ skin), kept for the
+        measurements even when avoidance is off."""
+        return self.list_radius
 
     def _check_list(self, vrel: float, h: float) -> None:
         avoidance = self.gains.avoidance

@@ -100,16 +100,21 @@ class Stepper:
         if math.isfinite(gains.max_acceleration):
             self.a_bound = gains.max_acceleration
 
+    def _list_radius(self) -> float | None:
+        """Radius (m, before the skin) of the Verlet list; None: no list (avoidance off)."""
+        return self.gains.d if self.gains.avoidance else None
+
     def _rebuild(self) -> None:
         c0 = _time.process_time()
-        if self.n < 2 or not self.gains.avoidance:
+        radius = self._list_radius()
+        if self.n < 2 or radius is None:
             pairs = np.zeros((0, 2), dtype=np.int64)
         else:
             if self.skin_steps > 0:  # adaptive: about skin_steps steps at the current speed
                 vrel = _half_range(self.v)
                 self.skin = min(max(self.skin_steps * vrel * self.h, self.skin_min), self.skin_max)
             tree = cKDTree(self.q, balanced_tree=False, compact_nodes=False)
-            pairs = tree.query_pairs(self.gains.d + self.skin, output_type="ndarray")
+            pairs = tree.query_pairs(radius + self.skin, output_type="ndarray")
         self.pairs = (np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
         self.q_build = self.q.copy()
         self.moved_bound = 0.0
