@@ -11,7 +11,6 @@ never takes off); a crossing between two samples caught by the chord minimum.
 from __future__ import annotations
 
 import math
-import textwrap
 
 import numpy as np
 import pytest
@@ -25,7 +24,7 @@ from showc.fly.noise import Sensors
 from showc.fly.observer import DisturbanceObserver
 from showc.fly.simulate import simulate
 from showc.fly.trial import trial_of
-from showc.pipeline import compile_show
+from tests.test_robustness_models import small  # noqa: F401, F811 (the 12-drone fixture)
 
 
 def test_one_gather_consensus_equals_the_rolled_sum():
@@ -124,33 +123,6 @@ def test_the_navigation_filter_passes_a_share_of_the_white_noise():
     assert raw.pos[:, 0].std() == pytest.approx(1.0, rel=0.05)
 
 
-SMALL = textwrap.dedent(
-    """\
-    show: small
-    drones: 12
-    seed: 0
-    timestep: 0.05
-    home: {spacing: 3.0}
-    limits: {min_separation: 1.5}
-    formations:
-      - name: ring
-        at: 12.0
-        hold: 4.0
-        shape: {circle: {radius: 6}}
-        center: [0, 0, 15]
-        color: "#ff2000"
-    land: 30.0
-    """
-)
-
-
-@pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    p = tmp_path_factory.mktemp("small") / "small.yaml"
-    p.write_text(SMALL)
-    return compile_show(p)
-
-
 def _fly(c, dist):
     s = c.show
     return simulate(
@@ -159,7 +131,7 @@ def _fly(c, dist):
     ).trial  # fmt: skip
 
 
-def test_the_observer_does_not_wind_up_on_the_ground(small, monkeypatch):
+def test_the_observer_does_not_wind_up_on_the_ground(small, monkeypatch):  # noqa: F811
     """An altimeter biased upwards makes a grounded drone command down; measuring no motion,
     an observer running on the ground learns an upward push and presses ever harder, until
     its estimate takes the whole thrust and the nominal command is clipped to nothing."""
