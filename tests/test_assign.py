@@ -395,6 +395,84 @@ def test_augment_reports_rows_without_a_free_column():
     assert mcost[[0, 2]].tolist() == [1.0, 5.0]
 
 
+@SETTINGS
+@given(st.integers(1, 40), st.integers(1, 4), st.integers(0, 2**32 - 1), st.integers(1, 5))
+def test_reached_rows_are_the_alternating_closure(n, k, seed, nsrc):
+    # Against a plain breadth-first search: row -> candidate goal -> the row matched to it.
+    from showc.assign.sparse import reached
+
+    rng = np.random.default_rng(seed)
+    rows = np.repeat(np.arange(n), k)
+    cols = rng.integers(0, n, n * k)
+    row_of_col = np.full(n, -1, dtype=np.int64)
+    held = rng.permutation(n)[: rng.integers(0, n + 1)]
+    row_of_col[held] = rng.permutation(n)[: len(held)]
+    src = rng.integers(0, n, min(nsrc, n))
+    seen, todo = set(src.tolist()), list(src.tolist())
+    while todo:
+        i = todo.pop()
+        for j in cols[rows == i]:
+            r = int(row_of_col[j])
+            if r >= 0 and r not in seen:
+                seen.add(r)
+                todo.append(r)
+    assert reached(rows, cols, row_of_col, src).tolist() == sorted(seen)
+
+
+def test_widened_edges_let_a_stuck_row_reach_a_free_goal():
+    # Row 1 reaches only goal 0, held by row 0, which reaches nothing else; goal 2 is free.
+    # Widening gives the free goal its best reached row (row 1: 81 - 0 > 64 - 1), not row 2.
+    from showc.assign.augment import augment
+    from showc.assign.candidates import csr, edges_union
+    from showc.assign.sparse import widened
+
+    a = np.array([[0.0, 0, 0], [1.0, 0, 0], [5.0, 0, 0]])
+    g = np.array([[0.0, 0, 0], [5.0, 0, 0], [9.0, 0, 0]])
+    rows, cols = np.array([0, 1, 2, 2]), np.array([0, 0, 0, 1])
+    col_of_row, row_of_col = np.array([0, -1, 1]), np.array([0, 2, -1])
+    mcost, v = np.zeros(3), np.zeros(3)
+    graph = csr(rows, cols, a, g)
+    assert augment(
+        *graph, v.copy(), col_of_row.copy(), row_of_col.copy(), mcost.copy(), np.array([1])
+    ).tolist() == [1]
+    new = widened(a, g, v, graph, (col_of_row, row_of_col, mcost), np.array([1]), 1)
+    assert [(r.tolist(), c.tolist()) for r, c in new] == [([1], [2])]
+    stuck = augment(
+        *csr(*edges_union((rows, cols), *new, m=3), a, g),
+        v,
+        col_of_row,
+        row_of_col,
+        mcost,
+        np.array([1]),
+    )
+    assert stuck.size == 0 and col_of_row.tolist() == [0, 2, 1]
+
+
+@pytest.mark.parametrize("k", [1, 2, 4])
+def test_sparse_solve_recovers_from_bad_guesses(k, monkeypatch):
+    # Random potentials and few candidates make the candidate graph fail Hall's condition again
+    # and again: the widening (and its fallback) must still end at the optimum.
+    import showc.assign.sparse as sparse
+
+    real, calls = sparse.widened, []
+
+    def spy(*args):
+        calls.append(args[-1])
+        return real(*args)
+
+    monkeypatch.setattr(sparse, "widened", spy)
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        a = rng.uniform(0, 20, (300, 3))
+        g = rng.uniform(0, 20, (300, 3)) + [30.0, 0.0, 0.0]
+        u0, v0 = rng.normal(scale=200, size=300), rng.normal(scale=200, size=300)
+        perm, _, v, _ = sparse.sparse_solve(a, g, u0, v0, k=k)
+        assert sorted(perm.tolist()) == list(range(300))
+        assert _cost(a, g, perm) == pytest.approx(_dense_cost(a, g), rel=1e-12)
+        assert certify(a, g, perm, v).ok
+    assert calls  # the widening ran
+
+
 def test_compiled_kernels_load_from_the_numba_cache(tmp_path):
     # cache=True must keep working from the package's module files: a second fresh interpreter
     # loads every kernel from __pycache__ instead of compiling it.

@@ -9,6 +9,7 @@ again, until no pair of all N x M beats the candidates. Memory: O((N + M) k).
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
 
 from showc.assign.augment import augment
 from showc.assign.candidates import c_min, csr, edges_union, goal_edges, knn_edges, row_edges
@@ -19,6 +20,58 @@ from showc.assign.kdtree import power_knn
 def shuffled(rows: np.ndarray) -> np.ndarray:
     """rows (R,) in a fixed pseudo-random order (seeded by their count: deterministic)."""
     return rows[np.random.default_rng(len(rows)).permutation(len(rows))]
+
+
+def reached(
+    rows: np.ndarray, cols: np.ndarray, row_of_col: np.ndarray, src: np.ndarray
+) -> np.ndarray:
+    """Rows (R,) sorted, reachable from the rows ``src`` by alternating paths of the candidate
+    graph (edges rows (E,), cols (E,)): a row's candidate goal, then the row matched to it
+    (row_of_col (M,), -1 free). The rows a failed shortest-path search from ``src`` visits."""
+    n = len(row_of_col)  # square problems: as many rows as goals
+    nxt = row_of_col[cols]
+    ok = nxt >= 0
+    hop = coo_matrix((np.ones(int(ok.sum()), np.int8), (rows[ok], nxt[ok])), shape=(n, n)).tocsr()
+    mark = np.zeros(n, dtype=bool)
+    mark[src] = True
+    front = np.unique(src)
+    while front.size:
+        nb = np.unique(hop[front].indices)
+        front = nb[~mark[nb]]
+        mark[front] = True
+    return np.flatnonzero(mark)
+
+
+def widened(
+    a: np.ndarray,
+    g: np.ndarray,
+    v: np.ndarray,
+    graph: tuple[np.ndarray, np.ndarray, np.ndarray],
+    matching: tuple[np.ndarray, np.ndarray, np.ndarray],
+    stuck: np.ndarray,
+    k: int,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """New edges [(rows, cols), ...] for the rows ``stuck`` (S,) that reach no free goal on
+    ``graph`` (CSR indptr, indices, costs in m^2 of a square problem a (N, 3), g (N, 3)), given
+    the ``matching`` (col_of_row (N,), row_of_col (N,), -1 free; mcost (N,) m^2) and v (N,) m^2.
+
+    Each free goal gains its k best rows (smallest ``c_ij - u_i``) among the rows the stuck ones
+    reach, and, when those are at most a quarter of all, each of them its k best goals under v:
+    the searches go on at a small reduced cost, as on the complete graph, instead of jumping to
+    the nearest free goals (which dropped a thousand potentials by thousands of m^2, and their
+    repair took 5 of the 12 s of the record show's rocket surface -> volume).
+    """
+    indptr, indices, cost = graph
+    col_of_row, row_of_col, mcost = matching
+    reach = reached(np.repeat(np.arange(len(a)), np.diff(indptr)), indices, row_of_col, stuck)
+    u = mcost - v[np.maximum(col_of_row, 0)]
+    u[stuck] = np.minimum.reduceat(cost - v[indices], indptr[:-1])[stuck]
+    fc = np.flatnonzero(row_of_col < 0)
+    kc = reach[power_knn(g[fc], a[reach], u[reach], min(k, len(reach)))]
+    new = [(kc.ravel(), np.repeat(fc, kc.shape[1]))]
+    if len(reach) <= len(a) // 4:
+        new.append(goal_edges(a, g, v, k, reach))
+    return new
 
 
 def sparse_solve(
@@ -42,26 +95,38 @@ def sparse_solve(
     mcost = np.zeros(n)
     tol_row = row_tol(a, g)
     free = shuffled(np.arange(n))
-    seen = None
+    seen, grow = None, 1
     for rounds in range(1, max_rounds + 1):
-        stuck = augment(*csr(rows, cols, a, g), v, col_of_row, row_of_col, mcost, free)
-        if stuck.size:  # no free goal reachable (Hall): connect them to their best free goals
-            fc = np.flatnonzero(row_of_col < 0)
-            kr = fc[power_knn(a[stuck], g[fc], v[fc], k)]
-            rows, cols = edges_union((rows, cols), row_edges(stuck, kr), m=m)
-            free = stuck
+        graph = csr(rows, cols, a, g)
+        stuck = augment(*graph, v, col_of_row, row_of_col, mcost, free)
+        if stuck.size:  # Hall fails on the candidate graph: edges into the free goals
+            if grow > 4 or m > n:  # connect them to their best free goals (cannot fail)
+                fc = np.flatnonzero(row_of_col < 0)
+                kr = fc[power_knn(a[stuck], g[fc], v[fc], k)]
+                rows, cols = edges_union((rows, cols), row_edges(stuck, kr), m=m)
+            else:
+                rows, cols = edges_union(
+                    (rows, cols),
+                    *widened(a, g, v, graph, (col_of_row, row_of_col, mcost), stuck, k * grow),
+                    m=m,
+                )
+            grow, free = 2 * grow, stuck
             continue
+        grow = 1
         u = mcost - v[col_of_row]
         # v only falls, so min_j (c_ij - v_j) only rises: a row that passed the last check and
-        # kept its goal and u cannot fail now (square problems; M > N restarts from v = 0).
+        # kept its u cannot fail now (square problems; M > N restarts from v = 0). A row that
+        # failed may come back to its goal with the same u and still fail on a goal outside
+        # its candidates: it is checked again whatever its u.
         if m > n or seen is None:
             check = np.arange(n)
         else:
             check = np.flatnonzero((u != seen[0]) | (col_of_row != seen[1]))
         best, arg = np.full(n, np.inf), np.zeros(n, dtype=np.int64)
         best[check], arg[check] = c_min(a[check], g, v)
-        seen = (u, col_of_row.copy())
         free = shuffled(np.flatnonzero(best < u - tol_row))
+        seen = (u.copy(), col_of_row.copy())
+        seen[0][free] = np.nan
         if free.size == 0:
             return col_of_row, u, v, rounds
         rows, cols = edges_union((rows, cols), (free, arg[free]), goal_edges(a, g, v, k, free), m=m)
