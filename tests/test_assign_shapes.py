@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
@@ -93,3 +95,23 @@ def test_take_off_to_a_3d_shape_is_solved_in_the_ground_plane() -> None:
     assert "projected to 2D" in res.method and res.certified
     assert certify(a, g, res.perm, res.v).ok
     assert res.cost == pytest.approx(_dense_cost(a, g), rel=1e-9)
+
+
+def test_assign_show_benchmark_times_every_assignment_of_the_plan(capsys, monkeypatch):
+    """benchmarks/assign_show.py on the record show scaled to 1,200 drones (the sparse path,
+    parking carpets on both sides of three transitions): one certified row per transition, in
+    the plan's order, none left out."""
+    import sys
+
+    from benchmarks import assign_show
+    from showc.parse import load_show
+
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.setattr(sys, "argv", ["assign_show.py", "--drones", "1200"])
+    assign_show.main()
+    rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| record")]
+    names = ["home", *(f.name for f in load_show(root / "shows" / "record.yaml").formations)]
+    want = [f"{a} -> {b}" for a, b in zip(names, [*names[1:], "land"], strict=True)]
+    assert [r.split(" | ")[1] for r in rows] == want
+    assert all(" | 1,200 x 1,200 | " in r and " | yes (" in r for r in rows)
+    assert any("sparse 1200x1200" in r for r in rows)

@@ -75,7 +75,7 @@ def widened(
 
 
 def sparse_solve(
-    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, k: int = 32, max_rounds: int = 200
+    a: np.ndarray, g: np.ndarray, u0: np.ndarray, v0: np.ndarray, k: int = 40, max_rounds: int = 200
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Optimal perm (N,) of starts a (N, 3) onto goals g (M, 3), with potentials u (N,), v (M,)
     in m^2, by shortest augmenting paths on a growing candidate graph. Returns (perm, u, v, rounds).
