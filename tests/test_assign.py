@@ -448,6 +448,24 @@ def test_widened_edges_let_a_stuck_row_reach_a_free_goal():
     assert stuck.size == 0 and col_of_row.tolist() == [0, 2, 1]
 
 
+@SETTINGS
+@given(instances(max_n=60), st.integers(1, 3), st.integers(0, 2**32 - 1), st.floats(0.0, 1e4))
+def test_sparse_solve_is_optimal_from_any_guess(inst, k, seed, spread):
+    # Whatever the warm start and however few the candidates (Hall failures, repeated
+    # re-checks, the widening and its fallback), the result is an optimal permutation whose
+    # potentials pass the all-pairs certificate.
+    from showc.assign.sparse import sparse_solve
+
+    a, g = inst
+    rng = np.random.default_rng(seed)
+    u0 = rng.normal(scale=spread, size=len(a))
+    v0 = rng.normal(scale=spread, size=len(g))
+    perm, _, v, _ = sparse_solve(a, g, u0, v0, k=k)
+    assert sorted(set(perm.tolist())) == sorted(perm.tolist()) and len(perm) == len(a)
+    assert _cost(a, g, perm) == pytest.approx(_dense_cost(a, g), rel=1e-9, abs=1e-9)
+    assert certify(a, g, perm, v).ok
+
+
 @pytest.mark.parametrize("k", [1, 2, 4])
 def test_sparse_solve_recovers_from_bad_guesses(k, monkeypatch):
     # Random potentials and few candidates make the candidate graph fail Hall's condition again
