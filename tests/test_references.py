@@ -176,19 +176,16 @@ def test_nlp_profile_flies_every_drone_within_its_limits(dx, dz, frac):
     assert acc.max() <= LIMITS.max_acceleration * tol
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: the NLP bounds s' at knots and piece midpoints only; between them a "
-    "quadratic piece overshoots by up to ~0.5 % (here 0.51 %), more than the last margin's "
-    "0.5 % headroom. Fix in showc.fly.profiles._solve_nlp (bound each piece's interior maximum), "
-    "then drop this xfail.",
-)
 def test_nlp_profile_has_no_overshoot_between_knots():
-    b = RateBounds({"max_speed_xy": 0.08}, 0.08**2 * 1e5)  # speed-dominated, near the minimum
-    p = design_profile(0.0, 13.1087248359375, b)  # its shortest_duration, 1.049 x bang-bang
-    assert p is not None and p.kind == "nlp"
-    _, _, ds, _ = dense(p, 400_001)
-    assert ds.max() <= b.max_rate * (1 + 1e-4)
+    # Speed-dominated, near the minimum duration: the profile's quadratic pieces of s' peak
+    # between knots. Bounding the middle Bezier control point of each piece bounds the whole
+    # piece (a midpoint bound let it overshoot by 0.51 % at 13.109 s, 1.049 x bang-bang).
+    b = RateBounds({"max_speed_xy": 0.08}, 0.08**2 * 1e5)
+    for T in (13.1087248359375, shortest_duration(b), 15.0):
+        p = design_profile(0.0, T, b)
+        assert p is not None and p.kind == "nlp"
+        _, _, ds, _ = dense(p, 400_001)
+        assert ds.max() <= b.max_rate * (1 + 1e-6), T
 
 
 def test_nlp_profile_is_smooth_across_its_knots():

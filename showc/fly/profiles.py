@@ -204,10 +204,12 @@ def _solve_nlp(
     opti.subject_to(a[:-1] + J * h == a[1:])
     opti.subject_to(X[:, 0] == ca.DM([0.0, 0.0, 0.0]))
     opti.subject_to(X[:, M] == ca.DM([1.0, 0.0, 0.0]))
-    vmid = v[:-1] + a[:-1] * h / 2 + J * h**2 / 8
     opti.subject_to(opti.bounded(0.0, v, vmax) if math.isfinite(vmax) else v >= 0.0)
     if math.isfinite(vmax):
-        opti.subject_to(vmid <= vmax)
+        # Within a piece v is quadratic, with Bezier control points v_k, v_k + a_k h / 2 and
+        # v_(k+1): it never exceeds the largest of them, so bounding the middle one bounds
+        # the whole piece (a bound at the midpoint only let it overshoot by ~0.5 %).
+        opti.subject_to(v[:-1] + a[:-1] * h / 2 <= vmax)
     if math.isfinite(amax):
         opti.subject_to(opti.bounded(-amax, a, amax))
     # Warm start: the quintic.
