@@ -167,3 +167,36 @@ def test_lights_at_the_top_level_says_where_it_belongs(folder):
         InputError, match=r"unknown key 'lights' in the show \('lights' belongs in each formation\)"
     ):
         load_show(p)
+
+
+@pytest.mark.parametrize(
+    ("effect", "export_rate", "warned"),
+    [
+        ("{strobe: {hz: 8}}", 10, True),  # 8 Hz sampled at 10 Hz: aliased
+        ("{strobe: {hz: 5}}", 10, True),  # exactly half: always the same phase
+        ("{strobe: {hz: 4}}", 10, False),
+        ("{strobe: {hz: 8}}", 25, False),
+        ("{pulse: {hz: 6}}", 10, True),
+        ("{sparkle: {rate: 12, density: 0.2}}", 10, True),  # slots no frame shows
+        ("{sparkle: {rate: 8, density: 0.2}}", 10, False),  # random: every slot is shown
+        ("{twinkle: {rate: 6, density: 0.2}}", 10, True),  # its rise and fall aliases
+        ("{twinkle: {rate: 2, density: 0.2}}", 10, False),
+        ('{solid: {color: "#ff0000"}}', 10, False),
+    ],
+)
+def test_light_rates_the_export_cannot_show_are_warned(effect, export_rate, warned):
+    from showc.choreography import light_findings
+    from showc.parse import parse_show
+
+    show = parse_show(
+        "show: s\ndrones: 4\nhome: {spacing: 3.0}\n"
+        f"export_rate: {export_rate}\n"
+        "formations:\n  - name: ring\n    at: 20\n    hold: 10\n"
+        "    shape: {circle: {radius: 4}}\n    center: [0, 0, 20]\n"
+        f"    lights:\n      - {effect}\nland: 45\n"
+    )
+    found = light_findings(show)
+    assert [f.severity for f in found] == (["warning"] if warned else [])
+    if warned:
+        assert found[0].check == "lights" and found[0].where == "ring"
+        assert "export rate" in found[0].message and "<show>:12:" in found[0].message

@@ -6,7 +6,8 @@ and lays the keyframes out in time (:class:`~showc.model.FlightPlan`, one
 (``parking``), staggered transitions get per-drone windows whose nominal paths keep
 ``min_separation`` (``stagger``). ``planning_findings`` looks at the plan before anything
 is flown: formations and parts too crowded for ``min_separation``, staggered transitions
-that conflict, targets underground or too close to it, and the shapes' warnings.
+that conflict, targets underground or too close to it, the shapes' warnings and light
+effects faster than the export rate can show.
 
 Modules: ``targets`` (a formation's targets, parts together), ``parking``, ``stagger``,
 ``chain`` (``build_plan``), ``findings``.
@@ -17,6 +18,7 @@ from showc.choreography.findings import (
     FLIGHT_SPACING,
     GROUND_CLEARANCE,
     ground_findings,
+    light_findings,
     planning_findings,
     shape_warnings,
     spacing_findings,
@@ -36,6 +38,7 @@ __all__ = [
     "formation_size",
     "formation_targets",
     "ground_findings",
+    "light_findings",
     "planning_findings",
     "shape_warnings",
     "spacing_findings",

@@ -251,6 +251,49 @@ def shape_warnings(show: Show, targets: list[Targets] | tuple[Targets, ...]) -> 
     ]
 
 
+def light_findings(show: Show) -> list[Finding]:
+    """A warning (check ``lights``) for each light effect faster than the exported frames
+    (``export_rate`` Hz) can show: a ``pulse``/``strobe`` (``hz``) or ``twinkle`` (``rate``,
+    a rise and fall per slot) at or above half the export rate aliases (a 10 Hz strobe
+    exported at 10 Hz is always on or always off, 8 Hz looks like 2 Hz); a ``sparkle`` faster
+    than the export rate has slots no frame shows. Effects on the beat are not judged."""
+    out = []
+    for f in show.formations:
+        groups = [("", f.lights), (" (its transition)", f.transition_lights)]
+        groups += [(f" part {p.name!r}", p.lights) for p in f.parts]
+        for label, effects in groups:
+            for e in effects:
+                key = "hz" if e.kind in ("pulse", "strobe") else "rate"
+                rate = e.params.get(key) if e.kind in _RATED else None
+                top = show.export_rate if e.kind == "sparkle" else show.export_rate / 2.0
+                if not rate or rate < top or (e.kind == "sparkle" and rate == top):
+                    continue
+                what = "above the" if e.kind == "sparkle" else "at or above half the"
+                at = f"{e.where}: " if e.where else ""
+                out.append(
+                    Finding(
+                        check="lights",
+                        message=(
+                            f"{at}formation {f.name!r}{label}: {e.kind} {key} {rate:g} Hz is "
+                            f"{what} export rate ({show.export_rate:g} Hz): the exported "
+                            f"frames cannot show it; lower {key} or raise export_rate"
+                        ),
+                        time=e.start,
+                        end=e.end,
+                        where=f.name,
+                        value=float(rate),
+                        limit=top,
+                        severity="warning",
+                        planning=True,
+                    )
+                )
+    return out
+
+
+#: Light effects with a rate (Hz) of their own.
+_RATED = ("pulse", "strobe", "sparkle", "twinkle")
+
+
 def planning_findings(
     show: Show,
     targets: list[Targets] | tuple[Targets, ...],
@@ -259,12 +302,14 @@ def planning_findings(
 ) -> list[Finding]:
     """What the plan shows before anything is flown, in report order: crowded formations
     (:func:`spacing_findings`), staggered transitions that conflict
-    (:func:`stagger_findings`), targets near or under the ground (:func:`ground_findings`)
-    and the shapes' warnings (:func:`shape_warnings`)."""
+    (:func:`stagger_findings`), targets near or under the ground (:func:`ground_findings`),
+    the shapes' warnings (:func:`shape_warnings`) and light effects the export rate cannot
+    show (:func:`light_findings`)."""
     return [
         *spacing_findings(show, targets, plan),
         *stagger_findings(show, transitions),
         *motion_findings(show, plan),
         *ground_findings(show, plan),
         *shape_warnings(show, targets),
+        *light_findings(show),
     ]
