@@ -446,10 +446,13 @@ def test_failed_write_leaves_old_file_and_no_partial_file(tmp_path, compiled, mo
 
 
 _KILL_CHILD = """
-import os, sys, time
+import os, signal, sys, time
 from pathlib import Path
 sys.path[:0] = [sys.argv[1], sys.argv[2]]
 mode, folder = sys.argv[3], Path(sys.argv[4])
+# As from a terminal: under nohup (or a CI runner started by it) SIGHUP is inherited as
+# ignored, and the writer rightly leaves an ignored signal alone.
+signal.signal(signal.SIGHUP, signal.SIG_DFL)
 
 
 def stall(*_):  # mid-write: say so, then wait for the signal
