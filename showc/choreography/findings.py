@@ -251,6 +251,10 @@ def shape_warnings(show: Show, targets: list[Targets] | tuple[Targets, ...]) -> 
     ]
 
 
+#: Light effects with a rate (Hz) of their own.
+_RATED = ("pulse", "strobe", "sparkle", "twinkle")
+
+
 def light_findings(show: Show) -> list[Finding]:
     """A warning (check ``lights``) for each light effect faster than the exported frames
     (``export_rate`` Hz) can show: a ``pulse``/``strobe`` (``hz``) or ``twinkle`` (``rate``,
@@ -266,7 +270,7 @@ def light_findings(show: Show) -> list[Finding]:
                 key = "hz" if e.kind in ("pulse", "strobe") else "rate"
                 rate = e.params.get(key) if e.kind in _RATED else None
                 top = show.export_rate if e.kind == "sparkle" else show.export_rate / 2.0
-                if not rate or rate < top or (e.kind == "sparkle" and rate == top):
+                if not rate or (rate <= top if e.kind == "sparkle" else rate < top):
                     continue
                 what = "above the" if e.kind == "sparkle" else "at or above half the"
                 at = f"{e.where}: " if e.where else ""
@@ -288,10 +292,6 @@ def light_findings(show: Show) -> list[Finding]:
                     )
                 )
     return out
-
-
-#: Light effects with a rate (Hz) of their own.
-_RATED = ("pulse", "strobe", "sparkle", "twinkle")
 
 
 def planning_findings(
