@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order
 
 from showc.assign.augment import augment
 from showc.assign.candidates import c_min, csr, edges_union, goal_edges, knn_edges, row_edges
@@ -28,18 +29,14 @@ def reached(
     """Rows (R,) sorted, reachable from the rows ``src`` by alternating paths of the candidate
     graph (edges rows (E,), cols (E,)): a row's candidate goal, then the row matched to it
     (row_of_col (M,), -1 free). The rows a failed shortest-path search from ``src`` visits."""
-    n = len(row_of_col)  # square problems: as many rows as goals
+    n = len(row_of_col)  # square problems: as many rows as goals; node n reaches every src
     nxt = row_of_col[cols]
     ok = nxt >= 0
-    hop = coo_matrix((np.ones(int(ok.sum()), np.int8), (rows[ok], nxt[ok])), shape=(n, n)).tocsr()
-    mark = np.zeros(n, dtype=bool)
-    mark[src] = True
-    front = np.unique(src)
-    while front.size:
-        nb = np.unique(hop[front].indices)
-        front = nb[~mark[nb]]
-        mark[front] = True
-    return np.flatnonzero(mark)
+    tail = np.concatenate([rows[ok], np.full(len(src), n)])
+    head = np.concatenate([nxt[ok], src])
+    hop = coo_matrix((np.ones(len(tail), np.int8), (tail, head)), shape=(n + 1, n + 1)).tocsr()
+    order = breadth_first_order(hop, n, directed=True, return_predecessors=False)
+    return np.sort(order[1:])
 
 
 def widened(
