@@ -6,12 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
 
 from showc.assign import assign, certify
 from showc.assign.certificate import certify_centred
 from showc.assign.lowrank import rank_one
+from tests.test_assign import _dense_cost
 
 
 def _hex_disk(n: int, spacing: float) -> np.ndarray:
@@ -26,12 +25,6 @@ def _grid(n: int, spacing: float) -> np.ndarray:
     k = int(np.ceil(np.sqrt(n)))
     i, j = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
     return np.column_stack([i.ravel(), j.ravel()])[:n] * spacing
-
-
-def _dense_cost(a: np.ndarray, g: np.ndarray) -> float:
-    c = cdist(a, g, "sqeuclidean")
-    r, k = linear_sum_assignment(c)
-    return float(c[r, k].sum())
 
 
 N = 1200  # above DENSE_LIMIT: the sparse and rank-one paths, still checkable densely

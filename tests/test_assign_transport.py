@@ -9,19 +9,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial.distance import cdist
 
 from showc.assign import assign, certify
 from showc.assign.augment import augment_cap
 from showc.assign.transport import positions
+from tests.test_assign import _dense_cost
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-
-
-def _dense_cost(a: np.ndarray, g: np.ndarray) -> float:
-    c = cdist(a, g, "sqeuclidean")
-    r, k = linear_sum_assignment(c)
-    return float(c[r, k].sum())
 
 
 @SETTINGS

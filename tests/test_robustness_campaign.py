@@ -12,7 +12,6 @@ import os
 import socket
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -23,28 +22,10 @@ from showc.fly.disturbances import Disturbances, Faults, Links, Noise, Observer,
 from showc.pipeline import compile_show
 from showc.robustness.runner import run_campaign
 from showc.robustness.trials import CampaignOptions, FlightSetup, trial_seeds
+from tests.test_robustness_showfile import TINY
 
 pytest.importorskip("distributed")
 ROOT = Path(__file__).resolve().parents[1]
-
-TINY = textwrap.dedent(
-    """\
-    show: tiny
-    drones: 10
-    seed: 0
-    timestep: 0.05
-    home: {spacing: 3.0}
-    limits: {min_separation: 1.5}
-    formations:
-      - name: ring
-        at: 8.0
-        hold: 2.0
-        shape: {circle: {radius: 5}}
-        center: [0, 0, 10]
-        color: "#ff2000"
-    land: 18.0
-    """
-)
 
 BASE = Disturbances(
     wind=Wind(5.0),

@@ -19,7 +19,7 @@ from showc.model import InputError
 from showc.model.disturbances import FAULT_MODE_NAMES
 from showc.parse import parse_show
 
-HEAD = textwrap.dedent(
+TINY = textwrap.dedent(
     """\
     show: tiny
     drones: 10
@@ -35,9 +35,9 @@ HEAD = textwrap.dedent(
         center: [0, 0, 10]
         color: "#ff2000"
     land: 18.0
-    disturbances:
     """
 )
+HEAD = TINY + "disturbances:\n"
 FULL = {
     "wind": "5.0",
     "gusts": "1.0",
@@ -95,7 +95,7 @@ def test_every_key_is_read():
 
 
 def test_no_key_is_no_spec_and_the_defaults():
-    assert parse_show(HEAD.replace("disturbances:\n", ""), file="s.yaml").disturbances is None
+    assert parse_show(TINY, file="s.yaml").disturbances is None
     d = disturbances_from_args(none_args(), 0, None)
     assert d.wind.speed == 0 and not d.noise.active and d.links.loss == 0
     assert math.isinf(d.links.range) and d.faults.count == 0

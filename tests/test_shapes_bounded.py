@@ -11,7 +11,6 @@ union of the stroke buffers, FPS is the brute-force O(n M) loop of
 
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 import textwrap
@@ -21,19 +20,13 @@ import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial import cKDTree
 
 from showc.shapes import drawing, pack, raster, spread
 from showc.shapes.drawing import Item
-from showc.shapes.polyline import curve_length, resample
 from tests.fps_reference import farthest_point_indices as brute_fps
+from tests.test_shapes_spacing import fill_fps, nn, outline_fps
 
 BLACK = (0, 0, 0, 255)
-
-
-def nn(p: np.ndarray) -> np.ndarray:
-    d, _ = cKDTree(p).query(p, k=2)
-    return d[:, 1]
 
 
 def hatching(k: int, width: float = 1.0) -> list[Item]:
@@ -59,21 +52,6 @@ def exact_stroke_area(items: list[Item]) -> shapely.Geometry:
             for p, _ in it.subpaths
         ]
     )
-
-
-def region_fps(region: shapely.Geometry, n: int) -> float:
-    h = math.sqrt(region.area / (40 * n + 200))
-    x0, y0, x1, y1 = region.bounds
-    g = np.stack(np.meshgrid(np.arange(x0, x1, h), np.arange(y0, y1, h)), -1).reshape(-1, 2)
-    g = g[shapely.contains_xy(region, g[:, 0], g[:, 1])]
-    return float(nn(g[brute_fps(g, n)]).min())
-
-
-def outline_fps(items: list[Item], n: int) -> float:
-    lines = drawing.outline_lines(items)
-    total = sum(curve_length(ln) for ln in lines)
-    dense = np.vstack([resample(ln.points, ln.closed, total / (40 * n + 200)) for ln in lines])
-    return float(nn(dense[brute_fps(dense, n)]).min())
 
 
 # ------------------------------------------------------------------ fill: rasterised strokes
@@ -103,7 +81,7 @@ def test_hatching_fill_is_a_formation_spaced_like_fps_of_the_exact_area(spy_regi
     pts, colors = drawing.sample_fill(items, n)
     assert pts.shape == (n, 2) and colors.shape == (n, 4) and (colors == BLACK).all()
     exact = exact_stroke_area(items)
-    assert nn(pts).min() >= 0.9 * region_fps(exact, n)
+    assert nn(pts).min() >= 0.9 * fill_fps(exact, n)
     assert nn(pts).min() / nn(pts).mean() >= 0.8
     # every drone on (or within a grid cell of) the paint
     grid_cell = raster.grid_for(
@@ -160,7 +138,7 @@ def test_scribble_fill_spacing_vs_fps(spy_region):
     items = scribble(6000)
     pts, _ = drawing.sample_fill(items, 80)
     assert pts.shape == (80, 2)
-    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), 80)
+    assert nn(pts).min() >= 0.9 * fill_fps(exact_stroke_area(items), 80)
     assert nn(pts).min() / nn(pts).mean() >= 0.8
 
 
@@ -173,7 +151,7 @@ def test_parallel_hatching_fill_is_rasterised_and_spaced_like_fps(spy_region):
     ]
     pts, _ = drawing.sample_fill(items, 60)
     assert pts.shape == (60, 2)
-    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), 60)
+    assert nn(pts).min() >= 0.9 * fill_fps(exact_stroke_area(items), 60)
     assert nn(pts).min() / nn(pts).mean() >= 0.8
 
 
@@ -197,7 +175,7 @@ def test_random_crossing_strokes_fill_exact_n_and_spacing_vs_fps(k, width, n, se
     assert drawing._strokes_cross_often(items, n)
     pts, _ = drawing.sample_fill(items, n)
     assert pts.shape == (n, 2)
-    assert nn(pts).min() >= 0.9 * region_fps(exact_stroke_area(items), n)
+    assert nn(pts).min() >= 0.9 * fill_fps(exact_stroke_area(items), n)
     assert nn(pts).min() / nn(pts).mean() >= 0.8
 
 
@@ -337,4 +315,4 @@ def test_a_shape_geos_cannot_node_is_filled_on_the_grid(tmp_path):
     assert pts.shape == (30, 2) and (colors == (255, 0, 0, 255)).all()
     rect = shapely.affinity.rotate(shapely.box(0, -30, 60, 0), -15, origin=(0, 0))  # y up
     assert shapely.dwithin(rect, shapely.points(pts), 3.0).all()
-    assert nn(pts).min() >= 0.9 * region_fps(rect, 30)
+    assert nn(pts).min() >= 0.9 * fill_fps(rect, 30)

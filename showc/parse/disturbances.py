@@ -18,6 +18,8 @@ only with ``faults``; ``gusts`` or ``direction`` only with ``wind``.
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from showc.model import InputError
 from showc.model.disturbances import DisturbanceSpec
 from showc.parse.schema import _Disturbances
@@ -49,21 +51,5 @@ def disturbance_spec(
     for key in ("gusts", "direction"):
         if getattr(m, key) is not None and m.wind is None:
             raise InputError(at(key), "give wind (the mean speed, m/s) with it")
-    return DisturbanceSpec(
-        wind=m.wind,
-        gusts=m.gusts,
-        direction=m.direction,
-        shear=m.shear,
-        noise=m.noise,
-        link_loss=m.link_loss,
-        link_range=m.link_range,
-        dwell=m.dwell,
-        faults=m.faults,
-        fault_modes=modes,
-        spares=m.spares,
-        observer=m.observer,
-        avoidance=m.avoidance,
-        thrust=m.thrust,
-        trials=m.trials,
-        tolerance=m.tolerance,
-    )
+    given = {f.name: getattr(m, f.name) for f in fields(DisturbanceSpec)}  # same key names
+    return DisturbanceSpec(**{**given, "fault_modes": modes})

@@ -14,6 +14,7 @@ in drawing units.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,6 +99,18 @@ def grid_for(seg: np.ndarray, half: np.ndarray, n: int, area: float | None = Non
     return Grid(origin, cell, shape)
 
 
+def _chunks(counts: np.ndarray) -> Iterator[tuple[int, int]]:
+    """(start, stop) ranges over ``counts`` (K,) int, in order: as many items as keep a
+    chunk's summed count under ``SAMPLE_CHUNK`` (at least one item each), which bounds the
+    memory of the samples expanded per chunk."""
+    start = 0
+    while start < len(counts):
+        csum = np.cumsum(counts[start:])
+        stop = start + max(1, int(np.searchsorted(csum, SAMPLE_CHUNK, side="right")))
+        yield start, stop
+        start = stop
+
+
 def _centre_cells(seg: np.ndarray, grid: Grid) -> np.ndarray:
     """Boolean grid (rows, cols): the cells a segment's centre line passes through
     (sampled every half cell, in chunks of ``SAMPLE_CHUNK`` samples)."""
@@ -107,11 +120,7 @@ def _centre_cells(seg: np.ndarray, grid: Grid) -> np.ndarray:
     a, b = seg[:, 0], seg[:, 1]
     k = np.ceil(np.linalg.norm(b - a, axis=1) / (0.5 * grid.h)).astype(np.int64) + 1
     ox, oy = grid.origin
-    start = 0
-    while start < len(seg):
-        # as many segments as keep the chunk's samples under SAMPLE_CHUNK (at least one)
-        csum = np.cumsum(k[start:])
-        stop = start + max(1, int(np.searchsorted(csum, SAMPLE_CHUNK, side="right")))
+    for start, stop in _chunks(k):
         kk = k[start:stop]
         owner = np.repeat(np.arange(start, stop), kk)
         first = np.repeat(np.cumsum(kk) - kk, kk)
@@ -120,7 +129,6 @@ def _centre_cells(seg: np.ndarray, grid: Grid) -> np.ndarray:
         col = np.clip(((p[:, 0] - ox) / grid.h).astype(np.int64), 0, grid.shape[1] - 1)
         row = np.clip(((p[:, 1] - oy) / grid.h).astype(np.int64), 0, grid.shape[0] - 1)
         mark[row, col] = True
-        start = stop
     return mark
 
 
@@ -217,10 +225,7 @@ def winding_cells(rings: list[np.ndarray], grid: Grid) -> np.ndarray:
     j0 = np.clip(np.ceil((ylo - oy) / grid.h - 0.5), 0, rows).astype(np.int64)
     j1 = np.clip(np.ceil((yhi - oy) / grid.h - 0.5), 0, rows).astype(np.int64)
     span = np.maximum(j1 - j0, 0)
-    start = 0
-    while start < len(edges):
-        csum = np.cumsum(span[start:])
-        stop = start + max(1, int(np.searchsorted(csum, SAMPLE_CHUNK, side="right")))
+    for start, stop in _chunks(span):
         k = span[start:stop]
         e = np.repeat(np.arange(start, stop), k)
         j = j0[e] + (np.arange(len(e)) - np.repeat(np.cumsum(k) - k, k))
@@ -229,7 +234,6 @@ def winding_cells(rings: list[np.ndarray], grid: Grid) -> np.ndarray:
         x = a[e, 0] + t * (b[e, 0] - a[e, 0])
         c = np.clip(np.ceil((x - ox) / grid.h - 0.5), 0, cols).astype(np.int64)
         np.add.at(delta, (j, c), np.where(up[e], 1, -1))
-        start = stop
     return np.cumsum(delta, axis=1)[:, :cols]
 
 
